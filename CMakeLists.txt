@@ -1,0 +1,67 @@
+cmake_minimum_required(VERSION 3.25)
+project(fdbench VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FDB_BUILD_TESTS "Build the test suite" ON)
+option(FDB_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+option(FDB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FDB_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
+
+add_compile_options(-Wall -Wextra)
+if(FDB_NATIVE AND NOT FDB_SANITIZE)
+  add_compile_options(-march=native)
+endif()
+if(FDB_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# where the binaries find assets/ at run time (overridable with FDB_ASSETS)
+set(FDB_SOURCE_ASSETS "${CMAKE_CURRENT_SOURCE_DIR}/assets")
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
+
+# git hash for provenance blocks
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+  OUTPUT_VARIABLE FDB_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT FDB_GIT_HASH)
+  set(FDB_GIT_HASH "unknown")
+endif()
+
+if(FDB_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+if(FDB_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# modules in dependency order (DESIGN.md); each folder holds its own CMakeLists.txt
+foreach(module core nn sim policies detector baselines bench)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
+
+if(FDB_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(FDB_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+# install rules and the CMake package config (find_package(fdbench)), when present
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmake/install.cmake)
+  include(cmake/install.cmake)
+endif()

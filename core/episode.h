@@ -1,0 +1,49 @@
+// Episode: one recorded rollout, the unit every module exchanges (DESIGN.md, Contracts).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace fdb::core {
+
+// Row-major float32 matrix: rows are time steps, so a row is one contiguous step.
+using MatrixF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// A dense float32 array of any rank in C order (for [T, L, d] and [M, N, H, A]).
+struct TensorF {
+  std::vector<int64_t> shape;
+  std::vector<float> data;
+
+  int64_t size() const;  // product of shape (1 for rank 0)
+  float& at(std::initializer_list<int64_t> index);
+  float at(std::initializer_list<int64_t> index) const;
+};
+
+// Failure types that the simulator can observe (issue 3); kNone for successes or unknown.
+enum class FailureType { kNone, kDrop, kWrongObject, kCollision, kStuck, kGoalViolation, kOther };
+const char* FailureTypeName(FailureType t);                  // "none", "drop", "wrong-object", ...
+FailureType ParseFailureType(const std::string& name);       // throws fdb::Error on unknown names
+
+struct Episode {
+  int id = 0;            // unique within a dataset
+  int task = 0;          // task id, an index into DatasetInfo::tasks' ids
+  uint64_t seed = 0;     // the seed that produced it (0 for imported data)
+  bool success = false;  // trajectory-level label from the task's success predicate
+  int length = 0;        // T, the number of executed environment steps
+  std::optional<int> onset_step;          // first irreversible failure event, when known
+  FailureType failure_type = FailureType::kNone;
+  std::string video;     // path relative to the dataset folder, empty when none
+
+  MatrixF embeddings;    // [T, d]
+  MatrixF actions;       // [T, A]
+  std::optional<TensorF> layers;          // [T, L, d]
+  std::optional<TensorF> samples;         // [M, N, H, A]
+  std::vector<int32_t> inference_steps;   // [M], step index of each inference (with samples)
+  std::optional<MatrixF> token_prob;      // [T, K]
+  std::optional<MatrixF> token_entropy;   // [T, K]
+};
+
+}  // namespace fdb::core

@@ -1,0 +1,30 @@
+// A small reader/writer for numpy's .npy format 1.0: little-endian float32 and int32 in C
+// order, the only kinds the dataset schema uses.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace fdb::core {
+
+enum class NpyDtype { kFloat32, kInt32 };
+
+struct NpyArray {
+  NpyDtype dtype = NpyDtype::kFloat32;
+  std::vector<int64_t> shape;
+  std::vector<float> f32;    // filled when dtype == kFloat32
+  std::vector<int32_t> i32;  // filled when dtype == kInt32
+};
+
+// Bytes of a complete .npy file (header padded to a multiple of 64 bytes, as numpy writes).
+std::string EncodeNpy(NpyDtype dtype, const std::vector<int64_t>& shape, const void* data);
+// Parses a complete .npy file; `name` is used in error messages. Throws fdb::Error on bad
+// magic, version, header, dtype, fortran order or truncated / oversized data.
+NpyArray DecodeNpy(const std::string& bytes, const std::string& name);
+
+void WriteNpyF32(const std::string& path, const std::vector<int64_t>& shape, const float* data);
+void WriteNpyI32(const std::string& path, const std::vector<int64_t>& shape, const int32_t* data);
+NpyArray ReadNpy(const std::string& path);  // throws fdb::Error naming `path`
+
+}  // namespace fdb::core
