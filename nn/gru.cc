@@ -1,0 +1,161 @@
+#include "nn/gru.h"
+
+#include <cmath>
+
+#include "core/error.h"
+#include "nn/init.h"
+
+namespace fdb::nn {
+
+Gru::Gru(int in_dim, int hidden) : d_(in_dim), h_(hidden) { FDB_CHECK(in_dim > 0 && hidden > 0); }
+
+void Gru::Register(ParamLayout& layout) {
+  wx_ = layout.Add("gru.wx", 3 * h_, d_);
+  wh_ = layout.Add("gru.wh", 3 * h_, h_);
+  bx_ = layout.Add("gru.bx", 3 * h_, 1);
+  bh_ = layout.Add("gru.bh", 3 * h_, 1);
+}
+
+void Gru::Init(float* p, core::Rng& rng) const {
+  const float bound = 1.0f / std::sqrt(float(h_));
+  for (const Slot* s : {&wx_, &wh_, &bx_, &bh_}) FillUniform(p, *s, bound, rng);
+}
+
+// cache: 0 = x-part pre-activations, then activations [r; z; n] [3H, TB],
+//        1 = h-part Wh h + bh [3H, TB], 2 = dGx [3H, TB], 3 = dGh [3H, TB], 4 = dh [H, B],
+//        5 = h_{t-1} copy for dWh [H, (T-1)B]
+void Gru::Forward(const float* p, const Mat& x, int T, int B, Mat& y, SeqCache& cache) const {
+  FDB_CHECK(x.rows() == d_ && x.cols() == int64_t(T) * B);
+  const int H = h_;
+  const auto wx = View(p, wx_);
+  const auto wh = View(p, wh_);
+  const auto bx = ViewVec(p, bx_);
+  const auto bh = ViewVec(p, bh_);
+  Mat& a = cache.at(0);
+  Mat& gh = cache.at(1);
+  a.resize(3 * H, x.cols());
+  gh.resize(3 * H, x.cols());
+  y.resize(H, x.cols());
+  a.noalias() = wx * x;
+  a.colwise() += bx;
+  for (int t = 0; t < T; ++t) {
+    const int64_t col = int64_t(t) * B;
+    auto at = a.middleCols(col, B);
+    auto ght = gh.middleCols(col, B);
+    if (t > 0) {
+      ght.noalias() = wh * y.middleCols(col - B, B);
+      ght.colwise() += bh;
+    } else {
+      ght.colwise() = bh;
+    }
+    at.topRows(2 * H) += ght.topRows(2 * H);
+    SigmoidInPlace(at.topRows(2 * H));
+    at.bottomRows(H).array() += at.topRows(H).array() * ght.bottomRows(H).array();
+    TanhInPlace(at.bottomRows(H));
+    auto yt = y.middleCols(col, B);
+    const auto z = at.middleRows(H, H).array();
+    const auto n = at.bottomRows(H).array();
+    if (t > 0) {
+      yt.array() = (1.f - z) * n + z * y.middleCols(col - B, B).array();
+    } else {
+      yt.array() = (1.f - z) * n;
+    }
+  }
+}
+
+void Gru::Backward(const float* p, const Mat& x, const Mat& dy, int T, int B, SeqCache& cache,
+                   float* grad, Mat* dx) const {
+  const int H = h_;
+  const auto wx = View(p, wx_);
+  const auto wh = View(p, wh_);
+  const auto bh = ViewVec(p, bh_);
+  Mat& a = cache.at(0);
+  Mat& gh = cache.at(1);
+  Mat& dgx = cache.at(2);
+  Mat& dgh = cache.at(3);
+  Mat& dh = cache.at(4);
+  Mat& hprev = cache.at(5);
+  FDB_CHECK(a.cols() == int64_t(T) * B && dy.rows() == H && dy.cols() == a.cols());
+  dgx.resize(3 * H, a.cols());
+  dgh.resize(3 * H, a.cols());
+  dh.setZero(H, B);
+  // rebuild h_t from the activations: h_t = (1 - z) n + z h_{t-1}
+  hprev.resize(H, a.cols());
+  for (int t = 0; t < T; ++t) {
+    const int64_t col = int64_t(t) * B;
+    const auto z = a.middleCols(col, B).middleRows(H, H).array();
+    const auto n = a.middleCols(col, B).bottomRows(H).array();
+    if (t > 0) {
+      hprev.middleCols(col, B).array() = (1.f - z) * n + z * hprev.middleCols(col - B, B).array();
+    } else {
+      hprev.middleCols(col, B).array() = (1.f - z) * n;
+    }
+  }
+  for (int t = T - 1; t >= 0; --t) {
+    const int64_t col = int64_t(t) * B;
+    auto at = a.middleCols(col, B);
+    const auto r = at.topRows(H).array();
+    const auto z = at.middleRows(H, H).array();
+    const auto n = at.bottomRows(H).array();
+    auto dgxt = dgx.middleCols(col, B);
+    auto dght = dgh.middleCols(col, B);
+    dh += dy.middleCols(col, B);
+    // dn pre-activation
+    dgxt.bottomRows(H).array() = dh.array() * (1.f - z) * (1.f - n.square());
+    dght.bottomRows(H).array() = dgxt.bottomRows(H).array() * r;
+    // dr pre-activation: n's argument has r * gh_n
+    dgxt.topRows(H).array() =
+        dgxt.bottomRows(H).array() * gh.middleCols(col, B).bottomRows(H).array() * r * (1.f - r);
+    // dz pre-activation: h' = (1 - z) n + z h
+    if (t > 0) {
+      dgxt.middleRows(H, H).array() =
+          dh.array() * (hprev.middleCols(col - B, B).array() - n) * z * (1.f - z);
+    } else {
+      dgxt.middleRows(H, H).array() = dh.array() * (-n) * z * (1.f - z);
+    }
+    dght.topRows(2 * H) = dgxt.topRows(2 * H);
+    if (t > 0) {
+      dh.array() *= z;
+      dh.noalias() += wh.transpose() * dght;
+    }
+  }
+  (void)bh;
+  auto gwx = View(grad, wx_);
+  auto gwh = View(grad, wh_);
+  gwx.noalias() += dgx * x.transpose();
+  if (T > 1) {
+    gwh.noalias() += dgh.rightCols(int64_t(T - 1) * B) * hprev.leftCols(int64_t(T - 1) * B).transpose();
+  }
+  ViewVec(grad, bx_) += dgx.rowwise().sum();
+  ViewVec(grad, bh_) += dgh.rowwise().sum();
+  if (dx) dx->noalias() = wx.transpose() * dgx;
+}
+
+StreamState Gru::NewStream(int capacity) const {
+  StreamState s;
+  s.capacity = capacity;
+  s.v = {Vec::Zero(h_), Vec::Zero(3 * h_), Vec::Zero(3 * h_)};  // h, x-part, h-part
+  return s;
+}
+
+void Gru::Step(const float* p, const float* xp, StreamState& s, float* yp) const {
+  const int H = h_;
+  const auto wx = View(p, wx_);
+  const auto wh = View(p, wh_);
+  Vec& h = s.v[0];
+  Vec& a = s.v[1];
+  Vec& gh = s.v[2];
+  a.noalias() = wx * CMapVec(xp, d_);
+  a += ViewVec(p, bx_);
+  gh.noalias() = wh * h;
+  gh += ViewVec(p, bh_);
+  a.head(2 * H) += gh.head(2 * H);
+  SigmoidInPlace(a.head(2 * H));
+  a.tail(H).array() += a.head(H).array() * gh.tail(H).array();
+  TanhInPlace(a.tail(H));
+  h.array() = (1.f - a.segment(H, H).array()) * a.tail(H).array() + a.segment(H, H).array() * h.array();
+  MapVec(yp, H) = h;
+  ++s.t;
+}
+
+}  // namespace fdb::nn

@@ -1,0 +1,66 @@
+// The interface of a sequence backbone (LSTM, GRU, causal Transformer, per-step MLP).
+//
+// Batch layout: a batch of B sequences padded to T steps is a [D, T * B] column-major matrix
+// whose column t * B + b is step t of sequence b (time-major), so the columns of one step are
+// contiguous and the input projection of all steps is one GEMM. Every backbone is causal, so
+// padding after a sequence's end never changes its valid outputs; masking is done by the loss,
+// which puts zero gradient on padded columns (and inputs there should be zero).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/random.h"
+#include "nn/params.h"
+
+namespace fdb::nn {
+
+// Activations a backbone keeps between Forward and Backward; reused across calls so that a
+// training loop stops allocating after the first step.
+struct SeqCache {
+  static constexpr size_t kSlots = 24;
+  std::vector<Mat> m = std::vector<Mat>(kSlots);  // fixed size: references stay valid
+  Mat& at(size_t i) { return m.at(i); }
+};
+
+// Streaming state for one sequence, allocated once by NewStream (capacity = the longest
+// sequence for backbones whose step cost grows with t, the Transformer).
+struct StreamState {
+  std::vector<Vec> v;
+  Mat k, val;  // key / value cache (Transformer)
+  int t = 0;
+  int capacity = 0;
+  void Reset() {
+    for (auto& x : v) x.setZero();
+    t = 0;
+  }
+};
+
+class SequenceModel {
+ public:
+  virtual ~SequenceModel() = default;
+  virtual std::string Kind() const = 0;
+  virtual int in_dim() const = 0;
+  virtual int out_dim() const = 0;
+  // Records this model's blocks in `layout` (once, before any other call).
+  virtual void Register(ParamLayout& layout) = 0;
+  virtual void Init(float* params, core::Rng& rng) const = 0;
+  // y = [out_dim, T * B].
+  virtual void Forward(const float* params, const Mat& x, int T, int B, Mat& y,
+                       SeqCache& cache) const = 0;
+  // Accumulates dL/dparams into `grad` (+=) given dy = dL/dy; writes dL/dx into dx when given.
+  // Must follow the Forward call that filled `cache` with the same x.
+  virtual void Backward(const float* params, const Mat& x, const Mat& dy, int T, int B,
+                        SeqCache& cache, float* grad, Mat* dx) const = 0;
+  // Streaming: one step of one sequence, no allocation after NewStream.
+  virtual StreamState NewStream(int capacity) const = 0;
+  virtual void Step(const float* params, const float* x, StreamState& state, float* y) const = 0;
+  // Multiply-adds per step per sequence, for FLOP accounting in benchmarks (forward only).
+  virtual double ForwardMacsPerStep(int T) const = 0;
+};
+
+// "lstm", "gru", "transformer", "mlp"; throws fdb::Error on unknown kinds.
+std::unique_ptr<SequenceModel> MakeSequenceModel(const std::string& kind, int in_dim, int hidden);
+
+}  // namespace fdb::nn

@@ -1,0 +1,227 @@
+// Gradient checks for every layer against central finite differences, with a proof that the
+// check catches a wrong gradient; masking, streaming and AdamW known answers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/error.h"
+#include "core/random.h"
+#include "nn/adamw.h"
+#include "nn/dense.h"
+#include "nn/gradcheck.h"
+#include "nn/sequence.h"
+#include "nn/transformer.h"
+
+namespace fdb::nn {
+namespace {
+
+constexpr double kTol = 1e-2;
+
+Mat RandomMat(int r, int c, uint64_t seed, float scale = 1.f) {
+  core::Rng rng(seed, "test-mat");
+  Mat m(r, c);
+  for (int j = 0; j < c; ++j)
+    for (int i = 0; i < r; ++i) m(i, j) = float(rng.Normal()) * scale;
+  return m;
+}
+
+// A sequence problem with variable lengths: padded columns carry zero input and zero weight.
+struct SeqProblem {
+  int T = 6, B = 3, D = 5;
+  std::vector<int> lengths{6, 4, 1};
+  Mat x, w;  // input [D, T*B], loss weights [out, T*B]
+};
+
+SeqProblem MakeProblem(int out) {
+  SeqProblem p;
+  p.x = RandomMat(p.D, p.T * p.B, 7);
+  p.w = RandomMat(out, p.T * p.B, 8);
+  for (int t = 0; t < p.T; ++t)
+    for (int b = 0; b < p.B; ++b)
+      if (t >= p.lengths[b]) {
+        p.x.col(t * p.B + b).setZero();
+        p.w.col(t * p.B + b).setZero();
+      }
+  return p;
+}
+
+double WeightedSum(const Mat& y, const Mat& w) {
+  double s = 0;
+  for (int64_t i = 0; i < y.size(); ++i) s += double(y.data()[i]) * w.data()[i];
+  return s;
+}
+
+struct SeqGrad {
+  std::vector<float> params, grad;
+  Mat dx;
+  std::function<double(const std::vector<float>&)> loss;
+  std::function<double(const Mat&)> loss_x;
+};
+
+SeqGrad Analytic(const std::string& kind, int hidden = 8) {
+  auto model = MakeSequenceModel(kind, 5, hidden);
+  ParamLayout layout;
+  model->Register(layout);
+  SeqGrad r;
+  r.params.resize(size_t(layout.size()));
+  core::Rng rng(3, "init");
+  model->Init(r.params.data(), rng);
+  auto prob = std::make_shared<SeqProblem>(MakeProblem(hidden));
+  std::shared_ptr<SequenceModel> m(std::move(model));
+  SeqCache cache;
+  Mat y;
+  m->Forward(r.params.data(), prob->x, prob->T, prob->B, y, cache);
+  r.grad.assign(r.params.size(), 0.f);
+  m->Backward(r.params.data(), prob->x, prob->w, prob->T, prob->B, cache, r.grad.data(), &r.dx);
+  r.loss = [m, prob](const std::vector<float>& p) {
+    SeqCache c;
+    Mat yy;
+    m->Forward(p.data(), prob->x, prob->T, prob->B, yy, c);
+    return WeightedSum(yy, prob->w);
+  };
+  auto params = r.params;
+  r.loss_x = [m, prob, params](const Mat& x) {
+    SeqCache c;
+    Mat yy;
+    m->Forward(params.data(), x, prob->T, prob->B, yy, c);
+    return WeightedSum(yy, prob->w);
+  };
+  return r;
+}
+
+class SequenceGradTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SequenceGradTest, ParamsMatchFiniteDifferences) {
+  SeqGrad g = Analytic(GetParam());
+  const auto res = CheckGradient(g.loss, g.params, g.grad, 400);
+  EXPECT_LT(res.rel_error, kTol) << GetParam() << " max abs " << res.max_abs_error;
+}
+
+TEST_P(SequenceGradTest, PerturbedGradientFailsTheCheck) {
+  // the check must notice a wrong gradient: scale a tenth of the coordinates by 1.3
+  SeqGrad g = Analytic(GetParam());
+  auto bad = g.grad;
+  for (size_t i = 0; i < bad.size(); i += 10) bad[i] *= 1.3f;
+  const auto res = CheckGradient(g.loss, g.params, bad, int(bad.size()));
+  EXPECT_GT(res.rel_error, kTol) << GetParam();
+  // and a dropped recurrent term (zeroed gradient of the recurrent block)
+  auto dropped = g.grad;
+  for (size_t i = size_t(8 * 5 * (GetParam() == "mlp" ? 0 : 1)); i < dropped.size() / 2; ++i) dropped[i] = 0;
+  EXPECT_GT(CheckGradient(g.loss, g.params, dropped, int(bad.size())).rel_error, kTol);
+}
+
+TEST_P(SequenceGradTest, InputGradientMatchesFiniteDifferences) {
+  SeqGrad g = Analytic(GetParam());
+  const auto prob = MakeProblem(8);
+  std::vector<float> xv(prob.x.data(), prob.x.data() + prob.x.size());
+  std::vector<float> dxv(g.dx.data(), g.dx.data() + g.dx.size());
+  auto loss = [&](const std::vector<float>& v) {
+    return g.loss_x(Eigen::Map<const Mat>(v.data(), prob.D, prob.T * prob.B));
+  };
+  EXPECT_LT(CheckGradient(loss, xv, dxv, int(xv.size())).rel_error, kTol);
+}
+
+TEST_P(SequenceGradTest, PaddingDoesNotChangeValidOutputsAndStepMatchesForward) {
+  auto m = MakeSequenceModel(GetParam(), 5, 8);
+  ParamLayout layout;
+  m->Register(layout);
+  std::vector<float> p(size_t(layout.size()));
+  core::Rng rng(4, "init");
+  m->Init(p.data(), rng);
+  const int T = 7;
+  Mat x1 = RandomMat(5, T, 11);
+  // batch of 2: sequence 0 is x1 truncated to 4 steps (padded with garbage), sequence 1 is x1
+  Mat xb(5, 2 * T);
+  Mat junk = RandomMat(5, T, 12, 5.f);
+  for (int t = 0; t < T; ++t) {
+    xb.col(2 * t) = t < 4 ? Vec(x1.col(t)) : Vec(junk.col(t));
+    xb.col(2 * t + 1) = x1.col(t);
+  }
+  SeqCache c;
+  Mat yb, y1;
+  m->Forward(p.data(), xb, T, 2, yb, c);
+  m->Forward(p.data(), x1, T, 1, y1, c);
+  auto stream = m->NewStream(T);
+  Vec ys(m->out_dim());
+  for (int t = 0; t < T; ++t) {
+    m->Step(p.data(), x1.col(t).data(), stream, ys.data());
+    EXPECT_LT((ys - y1.col(t)).cwiseAbs().maxCoeff(), 1e-5) << "step " << t;
+    EXPECT_LT((yb.col(2 * t + 1) - y1.col(t)).cwiseAbs().maxCoeff(), 1e-5);
+    if (t < 4) EXPECT_LT((yb.col(2 * t) - y1.col(t)).cwiseAbs().maxCoeff(), 1e-5);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllBackbones, SequenceGradTest,
+                         ::testing::Values("lstm", "gru", "transformer", "mlp"));
+
+TEST(Dense, EveryActivationMatchesFiniteDifferences) {
+  for (auto act : {Activation::kIdentity, Activation::kRelu, Activation::kTanh, Activation::kSigmoid}) {
+    Mlp mlp({4, 6, 3}, act, act);
+    ParamLayout layout;
+    mlp.Register(layout, "mlp");
+    std::vector<float> p(size_t(layout.size()));
+    core::Rng rng(5, "init");
+    mlp.Init(p.data(), rng);
+    const Mat x = RandomMat(4, 9, 13);
+    const Mat w = RandomMat(3, 9, 14);
+    Mlp::Cache c;
+    mlp.Forward(p.data(), x, c);
+    std::vector<float> g(p.size(), 0.f);
+    Mat dx;
+    mlp.Backward(p.data(), x, w, c, g.data(), &dx);
+    auto loss = [&](const std::vector<float>& pp) {
+      Mlp::Cache cc;
+      return WeightedSum(mlp.Forward(pp.data(), x, cc), w);
+    };
+    EXPECT_LT(CheckGradient(loss, p, g, int(p.size())).rel_error, kTol) << int(act);
+    auto bad = g;
+    bad[0] += 0.5f * (std::abs(bad[0]) + 0.1f);
+    bad[bad.size() - 1] *= -1.f;
+    EXPECT_GT(CheckGradient(loss, p, bad, int(p.size())).rel_error, kTol) << int(act);
+  }
+}
+
+TEST(Dense, ParseActivationRejectsUnknown) {
+  EXPECT_EQ(ParseActivation("relu"), Activation::kRelu);
+  EXPECT_THROW(ParseActivation("gelu"), Error);
+  EXPECT_THROW(MakeSequenceModel("rnn", 4, 4), Error);
+  EXPECT_THROW(MakeSequenceModel("lstm", 0, 4), Error);
+}
+
+TEST(ParamLayout, BlocksAreContiguousInOrder) {
+  ParamLayout l;
+  const Slot a = l.Add("a", 2, 3), b = l.Add("b", 4, 1);
+  EXPECT_EQ(a.offset, 0);
+  EXPECT_EQ(b.offset, 6);
+  EXPECT_EQ(l.size(), 10);
+  std::vector<float> v(10);
+  View(v.data(), b)(2, 0) = 5.f;
+  EXPECT_EQ(v[8], 5.f);
+}
+
+TEST(AdamW, FirstStepsMatchHandComputation) {
+  AdamWOptions o;
+  o.lr = 0.1f;
+  o.weight_decay = 0.5f;
+  AdamW opt(2, o);
+  std::vector<float> p{1.f, -2.f};
+  const std::vector<float> g{0.5f, -0.25f};
+  opt.Step(p.data(), g.data());
+  // step 1: p *= (1 - 0.05); m_hat = g, v_hat = g^2 -> p -= lr * sign(g) (up to eps)
+  EXPECT_NEAR(p[0], 0.95f - 0.1f, 1e-6);
+  EXPECT_NEAR(p[1], -1.9f + 0.1f, 1e-6);
+  opt.Step(p.data(), g.data());
+  // step 2 with the same gradient: m_hat = g, v_hat = g^2 again
+  EXPECT_NEAR(p[0], 0.85f * 0.95f - 0.1f, 1e-5);
+  EXPECT_EQ(opt.steps(), 2);
+}
+
+TEST(Transformer, PositionalEncodingIsSinusoidal) {
+  EXPECT_FLOAT_EQ(Transformer::Encoding(0, 0, 8), 0.f);
+  EXPECT_FLOAT_EQ(Transformer::Encoding(0, 1, 8), 1.f);
+  EXPECT_NEAR(Transformer::Encoding(3, 0, 8), std::sin(3.0), 1e-6);
+  EXPECT_NEAR(Transformer::Encoding(3, 3, 8), std::cos(3.0 * std::pow(10000.0, -2.0 / 8)), 1e-6);
+}
+
+}  // namespace
+}  // namespace fdb::nn
