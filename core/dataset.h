@@ -5,6 +5,7 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,13 @@ struct EpisodeMeta {
 
 EpisodeMeta MetaOf(const Episode& e);
 
+// "ep_000042": the folder of episode `id` inside a dataset.
+std::string EpisodeDirName(int episode_id);
+
+// Checks an in-memory episode against the dataset's dims and task list (shapes, finiteness,
+// onset, labels) before it is written. Throws fdb::Error naming the episode and the field.
+void ValidateEpisode(const DatasetInfo& info, const Episode& e);
+
 // Writes episodes into a dataset folder. Each episode goes to a temporary folder that is
 // renamed into place, then the manifest is rewritten through a temporary file and rename,
 // so a killed run never leaves a listed but partial episode. Opening an existing dataset
@@ -72,6 +80,8 @@ class DatasetWriter {
   std::string dir_;
   DatasetInfo info_;
   std::vector<EpisodeMeta> metas_;
+  std::set<int> pending_;  // ids being written right now (outside the lock)
+  int lock_fd_ = -1;       // flock on DIR/.lock: one writer per folder
   mutable std::mutex mu_;
 };
 
