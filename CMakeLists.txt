@@ -16,7 +16,10 @@ option(FDB_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
 
 add_compile_options(-Wall -Wextra)
 if(FDB_NATIVE AND NOT FDB_SANITIZE)
-  add_compile_options(-march=native)
+  # AVX-512 matters for the hand-written networks in nn/. GCC 12 reports a false
+  # -Wmaybe-uninitialized inside avx512fintrin.h when Eigen's packet code is inlined with
+  # -march=native; that diagnostic alone is silenced for native builds.
+  add_compile_options(-march=native -Wno-maybe-uninitialized)
 endif()
 if(FDB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -1,0 +1,9 @@
+add_library(fdb_bench STATIC rollout.cc collect.cc provenance.cc cli.cc)
+add_library(fdb::bench ALIAS fdb_bench)
+target_include_directories(fdb_bench PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_compile_definitions(fdb_bench PRIVATE FDB_GIT_HASH="${FDB_GIT_HASH}")
+target_link_libraries(fdb_bench PUBLIC fdb::policies fdb::sim fdb::core)
+
+add_executable(fdbench main.cc)
+target_link_libraries(fdbench PRIVATE fdb::bench)
+set_target_properties(fdbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,0 +1,189 @@
+#include "bench/collect.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <map>
+#include <memory>
+#include <ostream>
+#include <sstream>
+
+#include "bench/provenance.h"
+#include "bench/rollout.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "core/random.h"
+#include "core/thread_pool.h"
+#include "policies/policy.h"
+#include "sim/registry.h"
+
+namespace fdb::bench {
+
+uint64_t EpisodeSeed(uint64_t seed, const std::string& suite, const std::string& task, int k) {
+  return core::StreamKey(seed, "episode/" + suite + "/" + task, static_cast<uint64_t>(k));
+}
+
+namespace {
+
+void Validate(const CollectConfig& c) {
+  if (c.out.empty()) throw Error("collect: --out is required");
+  if (c.episodes_per_task <= 0) throw Error("collect: --episodes must be positive");
+  if (c.jobs <= 0) throw Error("collect: --jobs must be positive");
+  if (c.video_per_task < 0) throw Error("collect: --video must be non-negative");
+  if (c.embed_dim <= 0) throw Error("collect: --embed-dim must be positive");
+  if (c.video_size < 16 || c.video_size > 512) throw Error("collect: --video-size must be in [16, 512]");
+}
+
+// what one worker keeps between episodes: an Env, a policy and a renderer per scene
+struct WorkerState {
+  std::map<int, std::unique_ptr<sim::Env>> envs;
+  std::map<int, std::unique_ptr<sim::Renderer>> renderers;
+  std::unique_ptr<policies::Policy> policy;
+};
+
+}  // namespace
+
+CollectSummary Collect(const CollectConfig& config) {
+  Validate(config);
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<std::unique_ptr<sim::Task>> all = sim::SuiteTasks(config.suite);
+  std::vector<const sim::Task*> tasks;
+  if (config.tasks.empty()) {
+    for (const auto& t : all) tasks.push_back(t.get());
+  } else {
+    for (int id : config.tasks) {
+      if (id < 0 || id >= static_cast<int>(all.size())) {
+        throw Error("collect: suite " + config.suite + " has no task " + std::to_string(id) +
+                    " (it has " + std::to_string(all.size()) + ")");
+      }
+      tasks.push_back(all[id].get());
+    }
+  }
+  policies::PolicyConfig pconfig;
+  pconfig.embed_dim = config.embed_dim;
+  auto probe = policies::MakePolicy(config.policy, pconfig);  // validates the name early
+
+  // scenes are loaded once and shared read-only by the workers
+  std::map<int, std::unique_ptr<sim::Scene>> scenes;
+  for (const sim::Task* t : tasks) scenes[t->Id()] = std::make_unique<sim::Scene>(*t);
+
+  core::DatasetInfo info;
+  info.suite = config.suite;
+  info.policy = config.policy;
+  info.embed_dim = probe->EmbedDim();
+  info.action_dim = probe->ActionDim();
+  info.control_hz = tasks.front()->ControlHz();
+  for (const auto& t : all) info.tasks.push_back({t->Id(), t->Name(), t->Instruction()});
+  info.provenance = MakeProvenance("collect", config.seed);
+  core::DatasetWriter writer(config.out, info);
+
+  struct Job {
+    const sim::Task* task;
+    int k, id;
+  };
+  std::vector<Job> jobs;
+  for (const sim::Task* t : tasks) {
+    for (int k = 0; k < config.episodes_per_task; ++k) {
+      const int id = t->Id() * config.episodes_per_task + k;
+      if (!writer.Has(id)) jobs.push_back({t, k, id});
+    }
+  }
+
+  core::ThreadPool pool(std::min<int>(config.jobs, std::max<size_t>(jobs.size(), 1)));
+  std::vector<WorkerState> workers(pool.size());
+  core::ProgressBar bar("collect " + config.policy, jobs.size(), config.quiet);
+  std::atomic<int> done{0}, successes{0}, videos{0};
+  pool.ParallelFor(jobs.size(), [&](size_t i, int w) {
+    const Job& job = jobs[i];
+    WorkerState& ws = workers[w];
+    const sim::Scene& scene = *scenes.at(job.task->Id());
+    auto& env = ws.envs[job.task->Id()];
+    if (!env) env = std::make_unique<sim::Env>(scene);
+    if (!ws.policy) ws.policy = policies::MakePolicy(config.policy, pconfig);
+    const uint64_t seed = EpisodeSeed(config.seed, config.suite, job.task->Name(), job.k);
+
+    RolloutOptions options;
+    std::unique_ptr<sim::VideoWriter> video;
+    const std::string video_rel = core::DatasetWriter::VideoPath(job.id);
+    if (job.k < config.video_per_task) {
+      auto& r = ws.renderers[job.task->Id()];
+      if (!r) r = sim::MakeOsMesaRenderer(scene.model(), config.video_size, config.video_size);
+      video = std::make_unique<sim::VideoWriter>(config.out + "/" + video_rel, config.video_size,
+                                                 config.video_size, job.task->ControlHz());
+      options.renderer = r.get();
+      options.video = video.get();
+    }
+    core::Episode e = RunEpisode(*env, *ws.policy, job.id, seed, options);
+    if (video) {
+      video->Close();
+      e.video = video_rel;
+      videos.fetch_add(1);
+    }
+    writer.Write(e);
+    if (e.success) successes.fetch_add(1);
+    const int n = done.fetch_add(1) + 1;
+    std::ostringstream status;
+    status << "success " << std::fixed << std::setprecision(0)
+           << 100.0 * successes.load() / n << "%";
+    bar.SetStatus(status.str());
+    bar.Tick();
+  });
+
+  CollectSummary s;
+  s.collected = done.load();
+  s.episodes = static_cast<int>(writer.episodes().size());
+  for (const core::EpisodeMeta& m : writer.episodes()) s.successes += m.success ? 1 : 0;
+  s.videos = videos.load();
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return s;
+}
+
+void PrintInfo(const core::Dataset& ds, std::ostream& out) {
+  struct Row {
+    int n = 0, succ = 0, videos = 0, failures_with_onset = 0;
+    int min_len = 1 << 30, max_len = 0;
+    double sum_len = 0;
+  };
+  std::map<int, Row> rows;
+  for (const core::EpisodeMeta& m : ds.metas) {
+    Row& r = rows[m.task];
+    ++r.n;
+    r.succ += m.success;
+    r.videos += !m.video.empty();
+    r.failures_with_onset += (!m.success && m.onset_step.has_value());
+    r.min_len = std::min(r.min_len, m.length);
+    r.max_len = std::max(r.max_len, m.length);
+    r.sum_len += m.length;
+  }
+  out << "dataset   " << ds.dir << "\n"
+      << "suite     " << ds.info.suite << "    policy " << ds.info.policy << "\n"
+      << "dims      embedding d=" << ds.info.embed_dim << "  action A=" << ds.info.action_dim
+      << "  control " << ds.info.control_hz << " Hz\n"
+      << "episodes  " << ds.metas.size() << "\n\n";
+  out << std::left << std::setw(6) << "task" << std::setw(44) << "name" << std::right
+      << std::setw(6) << "n" << std::setw(9) << "success" << std::setw(8) << "len"
+      << std::setw(6) << "min" << std::setw(6) << "max" << std::setw(7) << "video" << "\n";
+  int total = 0, total_succ = 0;
+  for (const auto& [task, r] : rows) {
+    std::string name = "?";
+    for (const core::TaskInfo& t : ds.info.tasks) {
+      if (t.id == task) name = t.name;
+    }
+    out << std::left << std::setw(6) << task << std::setw(44) << name.substr(0, 43) << std::right
+        << std::setw(6) << r.n << std::setw(8) << std::fixed << std::setprecision(1)
+        << 100.0 * r.succ / r.n << "%" << std::setw(8) << std::setprecision(1)
+        << r.sum_len / r.n << std::setw(6) << r.min_len << std::setw(6) << r.max_len
+        << std::setw(7) << r.videos << "\n";
+    total += r.n;
+    total_succ += r.succ;
+  }
+  if (total > 0) {
+    out << "\nall tasks: " << total << " episodes, success " << std::fixed
+        << std::setprecision(1) << 100.0 * total_succ / total << "%\n";
+  }
+}
+
+}  // namespace fdb::bench

@@ -1,0 +1,47 @@
+// `fdbench collect` and `fdbench info` as library functions (STYLE.md 4): the executable parses
+// flags and calls these; tests call them with tiny budgets.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "core/dataset.h"
+
+namespace fdb::bench {
+
+struct CollectConfig {
+  std::string suite = "libero10";
+  std::vector<int> tasks;        // task ids; empty = every task of the suite
+  std::string policy = "scripted";
+  int episodes_per_task = 10;
+  uint64_t seed = 0;
+  int video_per_task = 0;        // the first K episodes of each task are rendered
+  int video_size = 256;
+  int jobs = 1;
+  int embed_dim = 64;
+  std::string out;
+  bool quiet = false;
+};
+
+struct CollectSummary {
+  int episodes = 0;       // in the dataset after the run
+  int collected = 0;      // collected by this run (the rest were already complete)
+  int successes = 0;
+  int videos = 0;
+  double seconds = 0;
+};
+
+// Deterministic whatever `jobs` is: episode k of task t always gets the seed
+// StreamKey(seed, "episode/<suite>/<task>", k) and the id t * episodes_per_task + k.
+// Resumable: episodes already complete in `out` are skipped. Throws fdb::Error on bad config.
+CollectSummary Collect(const CollectConfig& config);
+
+// The seed of episode k of a task, as Collect assigns it.
+uint64_t EpisodeSeed(uint64_t seed, const std::string& suite, const std::string& task, int k);
+
+// Per-task counts, success rate, lengths and dimensions of a dataset, as a text table.
+void PrintInfo(const core::Dataset& ds, std::ostream& out);
+
+}  // namespace fdb::bench

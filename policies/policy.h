@@ -1,0 +1,46 @@
+// The Policy interface (DESIGN.md, Policy): Reset(task, seed), then Act(observation) once per
+// control step, returning the action and what a VLA exposes to a monitor.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sim/controller.h"
+#include "sim/observation.h"
+#include "sim/task.h"
+
+namespace fdb::policies {
+
+struct PolicyOutput {
+  sim::Action action{};               // [dx, dy, dz, dax, day, daz, gripper] in [-1, 1]
+  std::vector<float> embedding;       // [d], the policy's internal embedding at this step
+  std::optional<std::vector<float>> layers;         // [L * d], when the policy exposes layers
+  std::optional<std::vector<float>> samples;        // [N * H * A], at inference steps only
+  std::optional<std::vector<float>> token_prob;     // [K], autoregressive policies
+  std::optional<std::vector<float>> token_entropy;  // [K]
+};
+
+struct PolicyConfig {
+  int embed_dim = 64;
+};
+
+class Policy {
+ public:
+  virtual ~Policy() = default;
+  virtual std::string Name() const = 0;
+  virtual int EmbedDim() const = 0;
+  virtual int ActionDim() const { return 7; }
+  // Starts an episode of `task`; deterministic given the seed.
+  virtual void Reset(const sim::Task& task, uint64_t seed) = 0;
+  virtual PolicyOutput Act(const sim::Observation& obs) = 0;
+};
+
+// The registry of policies (STYLE.md 2): names in order, and a factory that throws
+// fdb::Error naming an unknown policy.
+std::vector<std::string> PolicyNames();
+std::unique_ptr<Policy> MakePolicy(const std::string& name, const PolicyConfig& config = {});
+
+}  // namespace fdb::policies

@@ -1,0 +1,19 @@
+# Debian's mujoco CMake package names a qhull include folder that only libqhull-dev creates;
+# the library itself needs nothing beyond its own header and shared object.
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
+find_library(MUJOCO_LIBRARY mujoco REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
+find_library(OSMESA_LIBRARY OSMesa REQUIRED)
+
+add_library(fdb_sim STATIC
+  world.cc controller.cc scene.cc task.cc predicates.cc env.cc registry.cc
+  render.cc video.cc
+  tasks/libero10/registry.cc
+  tasks/libero10/put_soup_and_sauce_in_basket.cc)
+add_library(fdb::sim ALIAS fdb_sim)
+target_include_directories(fdb_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_compile_definitions(fdb_sim PRIVATE FDB_SOURCE_ASSETS="${FDB_SOURCE_ASSETS}")
+target_link_libraries(fdb_sim PUBLIC fdb::core ${MUJOCO_LIBRARY} Eigen3::Eigen
+  PRIVATE ${OpenCV_LIBS} ${OSMESA_LIBRARY})
+target_include_directories(fdb_sim PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_include_directories(fdb_sim SYSTEM PUBLIC ${MUJOCO_INCLUDE_DIR})

@@ -1,0 +1,104 @@
+#include "sim/env.h"
+
+#include "core/error.h"
+#include "sim/predicates.h"
+
+namespace fdb::sim {
+
+const ObjectState& Observation::object(const std::string& name) const {
+  for (const ObjectState& o : objects) {
+    if (o.name == name) return o;
+  }
+  FDB_CHECK_MSG(false, "observation has no object " + name);
+  return objects.front();
+}
+
+Env::Env(const Scene& scene, EnvConfig config)
+    : scene_(scene),
+      config_(config),
+      data_(MakeData(scene.model())),
+      controller_(scene.model(), scene.panda(), config.osc) {}
+
+void Env::Reset(uint64_t seed) {
+  core::Rng rng(seed, "init/" + scene_.task().Suite() + "/" + scene_.task().Name());
+  SampleInitialState(scene_, data_.get(), rng);
+  step_ = 0;
+  // settle: hold the home pose with the gripper open
+  const Action noop = {0, 0, 0, 0, 0, 0, -1};
+  for (int i = 0; i < config_.settle_steps; ++i) PhysicsStep(noop);
+}
+
+void Env::PhysicsStep(const Action& action, std::vector<double>* ctrl_log) {
+  const mjModel* m = scene_.model();
+  mjData* d = data_.get();
+  controller_.SetAction(d, action);
+  for (int i = 0; i < config_.substeps; ++i) {
+    controller_.Apply(m, d);
+    if (ctrl_log) ctrl_log->insert(ctrl_log->end(), d->ctrl, d->ctrl + m->nu);
+    mj_step(m, d);
+  }
+}
+
+void Env::Step(const Action& action) {
+  PhysicsStep(action);
+  ++step_;
+}
+
+void Env::Step(const Action& action, std::vector<double>* ctrl_log) {
+  PhysicsStep(action, ctrl_log);
+  ++step_;
+}
+
+bool Env::Success() const { return scene_.task().Success(MjSceneQuery(scene_, data_.get())); }
+
+Observation Env::Observe() const {
+  const mjModel* m = scene_.model();
+  const mjData* d = data_.get();
+  const PandaIndex& idx = scene_.panda();
+  Observation obs;
+  obs.step = step_;
+  const double* p = d->site_xpos + 3 * idx.grip_site;
+  const double* r = d->site_xmat + 9 * idx.grip_site;
+  obs.ee_pos = {p[0], p[1], p[2]};
+  obs.ee_rot << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
+  obs.gripper_opening = d->qpos[idx.finger_left_qpos] + d->qpos[idx.finger_right_qpos];
+  for (int k = 0; k < 7; ++k) {
+    obs.joint_pos[k] = d->qpos[idx.qpos[k]];
+    obs.joint_vel[k] = d->qvel[idx.dof[k]];
+  }
+  auto box_of = [&](int body) {
+    Eigen::Vector3d h = Eigen::Vector3d::Zero();
+    for (int g = 0; g < m->ngeom; ++g) {
+      if (m->geom_bodyid[g] != body || m->geom_contype[g] == 0) continue;
+      for (int i = 0; i < 3; ++i) {
+        h[i] = std::max(h[i], std::abs(m->geom_pos[3 * g + i]) + m->geom_size[3 * g + i]);
+      }
+    }
+    return h;
+  };
+  for (const std::string& name : scene_.task().Objects()) {
+    const int b = scene_.body(name);
+    ObjectState o;
+    o.name = name;
+    o.pos = {d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2]};
+    o.quat = Eigen::Quaterniond(d->xquat[4 * b], d->xquat[4 * b + 1], d->xquat[4 * b + 2],
+                                d->xquat[4 * b + 3]);
+    o.half_extent = box_of(b);
+    obs.objects.push_back(std::move(o));
+  }
+  for (const Subgoal& g : scene_.task().Plan()) {
+    const int s = scene_.site(g.target);
+    ObjectState t;
+    t.name = g.target;
+    t.pos = {d->site_xpos[3 * s], d->site_xpos[3 * s + 1], d->site_xpos[3 * s + 2]};
+    double q[4];
+    mju_mat2Quat(q, d->site_xmat + 9 * s);
+    t.quat = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+    t.half_extent = {m->site_size[3 * s], m->site_size[3 * s + 1], m->site_size[3 * s + 2]};
+    obs.targets.push_back(std::move(t));
+  }
+  obs.table_top = scene_.table_top();
+  return obs;
+}
+
+}  // namespace fdb::sim

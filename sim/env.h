@@ -1,0 +1,51 @@
+// One environment instance: an mjData over a shared Scene, the OSC controller, and the
+// episode clock. One Env per worker thread.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "sim/controller.h"
+#include "sim/observation.h"
+#include "sim/scene.h"
+#include "sim/task.h"
+
+namespace fdb::sim {
+
+struct EnvConfig {
+  int substeps = 25;        // physics steps per control step (20 Hz over 2 ms)
+  int settle_steps = 10;    // LIBERO's no-op steps after reset, not counted as episode steps
+  OscConfig osc;
+};
+
+class Env {
+ public:
+  explicit Env(const Scene& scene, EnvConfig config = {});
+
+  // Samples the initial state from (seed, task) and lets the objects settle.
+  void Reset(uint64_t seed);
+  // One control step: the action sets the pose goal, then `substeps` physics steps.
+  void Step(const Action& action);
+  // The same, appending every substep's ctrl vector to ctrl_log (benchmarks replay it).
+  void Step(const Action& action, std::vector<double>* ctrl_log);
+  Observation Observe() const;
+  bool Success() const;
+  int step() const { return step_; }
+  bool Done() const { return step_ >= scene_.task().MaxSteps(); }
+
+  const Scene& scene() const { return scene_; }
+  const mjModel* model() const { return scene_.model(); }
+  const mjData* data() const { return data_.get(); }
+  mjData* mutable_data() { return data_.get(); }
+  OscController& controller() { return controller_; }
+
+ private:
+  void PhysicsStep(const Action& action, std::vector<double>* ctrl_log = nullptr);
+  const Scene& scene_;
+  EnvConfig config_;
+  DataPtr data_;
+  OscController controller_;
+  int step_ = 0;
+};
+
+}  // namespace fdb::sim

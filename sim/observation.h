@@ -1,0 +1,34 @@
+// What a policy perceives at one control step; free of MuJoCo types.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <string>
+#include <vector>
+
+namespace fdb::sim {
+
+struct ObjectState {
+  std::string name;
+  Eigen::Vector3d pos = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond quat = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d half_extent = Eigen::Vector3d::Zero();  // collision box, object frame
+};
+
+struct Observation {
+  int step = 0;                    // control steps since the episode started
+  Eigen::Vector3d ee_pos = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d ee_rot = Eigen::Matrix3d::Identity();
+  double gripper_opening = 0.0;    // distance between the finger pads, metres
+  std::array<double, 7> joint_pos{}, joint_vel{};
+  std::vector<ObjectState> objects;  // Task::Objects() order, as the simulator has them
+  // targets named by the task's plan (region sites), same order as Task::Plan()
+  std::vector<ObjectState> targets;
+  double table_top = 0.0;
+  const std::string* instruction = nullptr;
+
+  const ObjectState& object(const std::string& name) const;  // FDB_CHECKs that it exists
+};
+
+}  // namespace fdb::sim

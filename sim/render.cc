@@ -1,0 +1,110 @@
+#include "sim/render.h"
+
+#include <GL/osmesa.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "core/error.h"
+
+namespace fdb::sim {
+
+namespace {
+
+int CameraId(const mjModel* m, const std::string& camera) {
+  int id = mj_name2id(m, mjOBJ_CAMERA, camera.c_str());
+  if (id < 0) throw Error("model has no camera named '" + camera + "'");
+  return id;
+}
+
+class OsMesaRenderer final : public Renderer {
+ public:
+  OsMesaRenderer(const mjModel* m, int width, int height)
+      : width_(width), height_(height), buffer_(static_cast<size_t>(width) * height * 4) {
+    if (m->vis.global.offwidth < width || m->vis.global.offheight < height) {
+      throw Error("model's offscreen buffer " + std::to_string(m->vis.global.offwidth) + "x" +
+                  std::to_string(m->vis.global.offheight) + " is smaller than the requested " +
+                  std::to_string(width) + "x" + std::to_string(height));
+    }
+    ctx_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
+    if (!ctx_) throw Error("cannot create an OSMesa context");
+    MakeCurrent();
+    mjv_defaultScene(&scene_);
+    mjv_defaultOption(&option_);
+    mjv_defaultCamera(&camera_);
+    mjr_defaultContext(&context_);
+    mjv_makeScene(m, &scene_, 2000);
+    mjr_makeContext(m, &context_, mjFONTSCALE_100);
+    mjr_setBuffer(mjFB_OFFSCREEN, &context_);
+    if (context_.currentBuffer != mjFB_OFFSCREEN) throw Error("offscreen buffer not supported");
+  }
+
+  ~OsMesaRenderer() override {
+    MakeCurrent();
+    mjr_freeContext(&context_);
+    mjv_freeScene(&scene_);
+    OSMesaDestroyContext(ctx_);
+  }
+
+  bool enabled() const override { return true; }
+
+  void Render(const mjModel* m, const mjData* d, const std::string& camera, Image* out) override {
+    MakeCurrent();
+    camera_.type = mjCAMERA_FIXED;
+    camera_.fixedcamid = CameraId(m, camera);
+    // mjv_updateScene takes a mutable mjData but only reads it
+    mjv_updateScene(m, const_cast<mjData*>(d), &option_, nullptr, &camera_, mjCAT_ALL, &scene_);
+    mjrRect viewport = {0, 0, width_, height_};
+    mjr_render(viewport, &scene_, &context_);
+    flipped_.resize(static_cast<size_t>(width_) * height_ * 3);
+    mjr_readPixels(flipped_.data(), nullptr, viewport, &context_);
+    out->width = width_;
+    out->height = height_;
+    out->rgb.resize(flipped_.size());
+    const size_t row = static_cast<size_t>(width_) * 3;
+    for (int y = 0; y < height_; ++y) {  // GL rows come bottom-up
+      std::memcpy(out->rgb.data() + y * row, flipped_.data() + (height_ - 1 - y) * row, row);
+    }
+  }
+
+ private:
+  void MakeCurrent() {
+    if (!OSMesaMakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_)) {
+      throw Error("cannot make the OSMesa context current");
+    }
+  }
+
+  int width_, height_;
+  std::vector<unsigned char> buffer_;
+  std::vector<unsigned char> flipped_;
+  OSMesaContext ctx_ = nullptr;
+  mjvScene scene_;
+  mjvOption option_;
+  mjvCamera camera_;
+  mjrContext context_;
+};
+
+}  // namespace
+
+std::unique_ptr<Renderer> MakeOsMesaRenderer(const mjModel* m, int width, int height) {
+  return std::make_unique<OsMesaRenderer>(m, width, height);
+}
+
+bool ProjectToPixel(const mjModel* m, const mjData* d, const std::string& camera,
+                    const double world[3], int width, int height, double* col, double* row) {
+  const int id = CameraId(m, camera);
+  const double* cp = d->cam_xpos + 3 * id;
+  const double* cr = d->cam_xmat + 9 * id;  // columns are the camera axes in world frame
+  double rel[3] = {world[0] - cp[0], world[1] - cp[1], world[2] - cp[2]};
+  double xc = cr[0] * rel[0] + cr[3] * rel[1] + cr[6] * rel[2];
+  double yc = cr[1] * rel[0] + cr[4] * rel[1] + cr[7] * rel[2];
+  double zc = cr[2] * rel[0] + cr[5] * rel[1] + cr[8] * rel[2];
+  if (zc >= 0) return false;  // MuJoCo cameras look along their -z axis
+  const double fovy = m->cam_fovy[id] * M_PI / 180.0;
+  const double f = 0.5 * height / std::tan(0.5 * fovy);
+  *col = 0.5 * width + f * xc / -zc;
+  *row = 0.5 * height - f * yc / -zc;
+  return true;
+}
+
+}  // namespace fdb::sim

@@ -1,0 +1,49 @@
+// Off-screen rendering behind an interface with a null backend (STYLE.md 12): OSMesa (software
+// GL, no display, no GPU) with MuJoCo's renderer, or nothing when video is off.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace fdb::sim {
+
+// RGB, 8 bits per channel, rows top to bottom.
+struct Image {
+  int width = 0, height = 0;
+  std::vector<uint8_t> rgb;
+  const uint8_t* pixel(int x, int y) const { return rgb.data() + 3 * (y * width + x); }
+};
+
+class Renderer {
+ public:
+  virtual ~Renderer() = default;
+  virtual bool enabled() const = 0;
+  // Renders the named camera of the model for the state in d into out (resized as needed).
+  virtual void Render(const mjModel* m, const mjData* d, const std::string& camera, Image* out) = 0;
+};
+
+// Renders nothing; Render() leaves out empty. For runs without video and for tests.
+class NullRenderer final : public Renderer {
+ public:
+  bool enabled() const override { return false; }
+  void Render(const mjModel*, const mjData*, const std::string&, Image* out) override {
+    *out = Image{};
+  }
+};
+
+// An OSMesa context and MuJoCo render context of width x height for model m. One renderer
+// belongs to one thread at a time (it makes its context current on each Render call).
+// Throws fdb::Error when the context cannot be created or the model's offscreen buffer
+// (<visual><global offwidth offheight>) is smaller than the requested size.
+std::unique_ptr<Renderer> MakeOsMesaRenderer(const mjModel* m, int width = 256, int height = 256);
+
+// Pixel (column, row from the top) where a world point projects in a fixed camera, for
+// tests and overlays; returns false when the point is behind the camera.
+bool ProjectToPixel(const mjModel* m, const mjData* d, const std::string& camera,
+                    const double world[3], int width, int height, double* col, double* row);
+
+}  // namespace fdb::sim

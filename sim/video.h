@@ -1,0 +1,37 @@
+// H.264 MP4 through OpenCV's FFmpeg backend (fourcc avc1, which browsers play). The file is
+// written under a temporary name and renamed into place by Close(), so a killed run never
+// leaves a truncated video under the final name.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "sim/render.h"
+
+namespace fdb::sim {
+
+class VideoWriter {
+ public:
+  // Throws fdb::Error naming the path when the encoder cannot be opened.
+  VideoWriter(const std::string& path, int width, int height, double fps = 20.0);
+  ~VideoWriter();  // without Close(), the temporary file is removed
+  VideoWriter(const VideoWriter&) = delete;
+  VideoWriter& operator=(const VideoWriter&) = delete;
+
+  // Appends a frame (must match the size); `caption` is drawn at the bottom when non-empty.
+  void Write(const Image& frame, const std::string& caption = "");
+  void Close();  // finishes the file and renames it into place
+  int frames() const { return frames_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::string path_, tmp_path_;
+  int width_, height_, frames_ = 0;
+  bool closed_ = false;
+};
+
+// Number of frames in a video file as decoded by OpenCV (for tests and `fdbench info`).
+int CountVideoFrames(const std::string& path);
+
+}  // namespace fdb::sim

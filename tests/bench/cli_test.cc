@@ -1,0 +1,63 @@
+#include "bench/cli.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "core/error.h"
+
+namespace fdb::bench {
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::vector<OptionSpec> kSpecs = {{"episodes", true, ""}, {"task", true, ""}, {"quiet", false, ""}};
+
+TEST(CliTest, ParsesValuesFlagsAndLists) {
+  const char* argv[] = {"fdbench", "collect", "--episodes", "12", "--task=0,3", "--quiet", "pos"};
+  Args a("collect", kSpecs, 7, argv, 2);
+  EXPECT_EQ(a.Int("episodes", 0), 12);
+  EXPECT_EQ(a.IntList("task"), (std::vector<int>{0, 3}));
+  EXPECT_TRUE(a.Has("quiet"));
+  EXPECT_EQ(a.Int("missing", 5), 5);
+  EXPECT_EQ(a.positional(), (std::vector<std::string>{"pos"}));
+}
+
+TEST(CliTest, UnknownOptionsAndBadNumbersNameTheOption) {
+  const char* unknown[] = {"fdbench", "collect", "--epsiodes", "3"};
+  EXPECT_THAT([&] { Args("collect", kSpecs, 4, unknown, 2); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("--epsiodes")));
+  const char* missing[] = {"fdbench", "collect", "--episodes"};
+  EXPECT_THAT([&] { Args("collect", kSpecs, 3, missing, 2); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("needs a value")));
+  const char* bad[] = {"fdbench", "collect", "--episodes", "12x"};
+  Args a("collect", kSpecs, 4, bad, 2);
+  EXPECT_THAT([&] { a.Int("episodes", 0); }, ::testing::ThrowsMessage<Error>(HasSubstr("--episodes")));
+  const char* neg[] = {"fdbench", "collect", "--episodes", "-3"};
+  Args b("collect", kSpecs, 4, neg, 2);
+  EXPECT_THROW(b.U64("episodes", 0), Error);
+}
+
+int RunFdbench(const std::string& args) {
+  const std::string cmd = std::string(FDBENCH_BINARY) + " " + args + " >/dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WEXITSTATUS(status);
+}
+
+TEST(CliTest, ExecutableExitsNonZeroOnBadInputWithoutOutput) {
+  const std::string out = (std::filesystem::temp_directory_path() / "fdb_cli_out").string();
+  std::filesystem::remove_all(out);
+  EXPECT_NE(RunFdbench("collect --episodes 1 --bogus 1 --out " + out), 0);
+  EXPECT_NE(RunFdbench("collect --episodes 1 --task 77 --quiet --out " + out), 0);
+  EXPECT_FALSE(std::filesystem::exists(out + "/dataset.json"));
+  EXPECT_NE(RunFdbench("info /nonexistent/dataset"), 0);
+  EXPECT_NE(RunFdbench("frobnicate"), 0);
+  EXPECT_EQ(RunFdbench("--help"), 0);
+}
+
+}  // namespace
+}  // namespace fdb::bench

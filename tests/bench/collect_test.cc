@@ -1,0 +1,191 @@
+#include "bench/collect.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "bench/rollout.h"
+#include "core/dataset.h"
+#include "core/error.h"
+#include "policies/scripted.h"
+#include "sim/registry.h"
+#include "sim/video.h"
+
+namespace fdb::bench {
+namespace {
+
+namespace fs = std::filesystem;
+
+class TempDir {
+ public:
+  explicit TempDir(const std::string& name)
+      : path_(fs::temp_directory_path() / ("fdb_" + name + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  std::string str() const { return path_.string(); }
+  std::string operator/(const std::string& s) const { return (path_ / s).string(); }
+
+ private:
+  fs::path path_;
+};
+
+std::string ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  EXPECT_TRUE(in.good()) << path;
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+CollectConfig Tiny(const std::string& out, int episodes, int jobs) {
+  CollectConfig c;
+  c.suite = "libero10";
+  c.tasks = {0};
+  c.policy = "scripted";
+  c.episodes_per_task = episodes;
+  c.seed = 2024;
+  c.jobs = jobs;
+  c.out = out;
+  c.quiet = true;
+  return c;
+}
+
+// the target: the scripted expert succeeds in at least 90 % of 50 seeded episodes
+TEST(CollectTest, ScriptedPolicySucceedsInAtLeast90PercentOf50Episodes) {
+  TempDir dir("success");
+  CollectConfig c = Tiny(dir.str(), 50, 2);
+  c.seed = 7;
+  CollectSummary s = Collect(c);
+  EXPECT_EQ(s.episodes, 50);
+  EXPECT_GE(s.successes, 45) << "success rate " << s.successes * 2 << "%";
+  // every episode is labelled by the predicate and bounded by the cap
+  core::Dataset ds = core::OpenDataset(dir.str());
+  for (const core::EpisodeMeta& m : ds.metas) {
+    EXPECT_GT(m.length, 0);
+    EXPECT_LE(m.length, 520);
+    if (!m.success) EXPECT_EQ(m.length, 520);
+  }
+}
+
+TEST(CollectTest, SameSeedGivesByteIdenticalArraysWithOneOrTwoJobs) {
+  TempDir a("jobs1"), b("jobs2");
+  Collect(Tiny(a.str(), 4, 1));
+  Collect(Tiny(b.str(), 4, 2));
+  core::Dataset da = core::OpenDataset(a.str()), db = core::OpenDataset(b.str());
+  ASSERT_EQ(da.metas.size(), 4u);
+  ASSERT_EQ(db.metas.size(), 4u);
+  for (size_t i = 0; i < da.metas.size(); ++i) {
+    EXPECT_EQ(da.metas[i].id, db.metas[i].id);
+    EXPECT_EQ(da.metas[i].seed, db.metas[i].seed);
+    EXPECT_EQ(da.metas[i].success, db.metas[i].success);
+    for (const char* f : {"embeddings.npy", "actions.npy"}) {
+      const std::string pa = a / (da.metas[i].dir + "/" + f), pb = b / (db.metas[i].dir + "/" + f);
+      EXPECT_EQ(ReadBytes(pa), ReadBytes(pb)) << pa;
+    }
+  }
+  // a different seed gives different rollouts
+  TempDir c("seed");
+  CollectConfig other = Tiny(c.str(), 1, 1);
+  other.seed = 99;
+  Collect(other);
+  core::Dataset dc = core::OpenDataset(c.str());
+  EXPECT_NE(ReadBytes(c / (dc.metas[0].dir + "/actions.npy")),
+            ReadBytes(a / (da.metas[0].dir + "/actions.npy")));
+}
+
+TEST(CollectTest, RerunResumesAndSkipsCompleteEpisodes) {
+  TempDir dir("resume"), fresh("fresh");
+  CollectSummary first = Collect(Tiny(dir.str(), 2, 1));
+  EXPECT_EQ(first.collected, 2);
+  CollectSummary second = Collect(Tiny(dir.str(), 4, 2));
+  EXPECT_EQ(second.collected, 2);
+  EXPECT_EQ(second.episodes, 4);
+  Collect(Tiny(fresh.str(), 4, 1));
+  core::Dataset dr = core::OpenDataset(dir.str()), df = core::OpenDataset(fresh.str());
+  ASSERT_EQ(dr.metas.size(), 4u);
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(ReadBytes(dir / (dr.metas[i].dir + "/embeddings.npy")),
+              ReadBytes(fresh / (df.metas[i].dir + "/embeddings.npy")));
+  }
+  CollectSummary third = Collect(Tiny(dir.str(), 4, 2));
+  EXPECT_EQ(third.collected, 0);
+}
+
+TEST(CollectTest, VideoIsWrittenForTheFirstEpisodesAndDecodes) {
+  TempDir dir("video");
+  CollectConfig c = Tiny(dir.str(), 2, 2);
+  c.video_per_task = 1;
+  c.video_size = 128;
+  CollectSummary s = Collect(c);
+  EXPECT_EQ(s.videos, 1);
+  core::Dataset ds = core::OpenDataset(dir.str());
+  ASSERT_EQ(ds.metas.size(), 2u);
+  ASSERT_FALSE(ds.metas[0].video.empty());
+  EXPECT_TRUE(ds.metas[1].video.empty());
+  // one frame per executed step, plus a short hold on the final frame after a failure
+  const int frames = sim::CountVideoFrames(dir / ds.metas[0].video);
+  EXPECT_EQ(frames, ds.metas[0].length + (ds.metas[0].success ? 0 : 10));
+}
+
+TEST(CollectTest, LoadedEpisodesMatchTheManifestAndAreFinite) {
+  TempDir dir("load");
+  Collect(Tiny(dir.str(), 2, 1));
+  core::Dataset ds = core::OpenDataset(dir.str());
+  EXPECT_EQ(ds.info.embed_dim, 64);
+  EXPECT_EQ(ds.info.action_dim, 7);
+  EXPECT_EQ(ds.info.control_hz, 20);
+  EXPECT_EQ(ds.info.provenance.at("command"), "collect");
+  for (const core::EpisodeMeta& m : ds.metas) {
+    core::Episode e = core::LoadEpisode(ds, m);
+    EXPECT_EQ(e.embeddings.rows(), m.length);
+    EXPECT_EQ(e.embeddings.cols(), 64);
+    EXPECT_TRUE(e.embeddings.allFinite());
+    EXPECT_LE(e.actions.cwiseAbs().maxCoeff(), 1.0f);
+    // the embedding changes over the episode (it carries the policy's state)
+    EXPECT_GT((e.embeddings.row(0) - e.embeddings.row(m.length - 1)).norm(), 1e-3);
+  }
+}
+
+TEST(CollectTest, BadConfigIsAClearError) {
+  TempDir dir("bad");
+  CollectConfig c = Tiny(dir.str(), 1, 1);
+  c.tasks = {42};
+  EXPECT_THAT([&] { Collect(c); }, ::testing::ThrowsMessage<Error>(::testing::HasSubstr("no task 42")));
+  c = Tiny(dir.str(), 1, 1);
+  c.policy = "gpt";
+  EXPECT_THAT([&] { Collect(c); }, ::testing::ThrowsMessage<Error>(::testing::HasSubstr("unknown policy 'gpt'")));
+  c = Tiny(dir.str(), 0, 1);
+  EXPECT_THROW(Collect(c), Error);
+  c = Tiny("", 1, 1);
+  EXPECT_THROW(Collect(c), Error);
+  c = Tiny(dir.str(), 1, 1);
+  c.suite = "libero99";
+  EXPECT_THROW(Collect(c), Error);
+  EXPECT_FALSE(fs::exists(dir / "dataset.json")) << "a rejected config wrote output";
+}
+
+TEST(CollectTest, ScriptedPolicyWalksThroughEveryPhaseOfThePlan) {
+  auto tasks = sim::SuiteTasks("libero10");
+  sim::Scene scene(*tasks[0]);
+  sim::Env env(scene);
+  policies::ScriptedPolicy policy({});
+  env.Reset(1);
+  policy.Reset(*tasks[0], 1);
+  std::vector<bool> seen(policies::kNumPhases, false);
+  int max_subgoal = 0;
+  for (int t = 0; t < 520 && !env.Success(); ++t) {
+    env.Step(policy.Act(env.Observe()).action);
+    seen[static_cast<int>(policy.phase())] = true;
+    max_subgoal = std::max(max_subgoal, policy.subgoal());
+  }
+  EXPECT_TRUE(env.Success());
+  EXPECT_EQ(max_subgoal, 1);
+  for (int p = 0; p < policies::kNumPhases - 1; ++p) {
+    EXPECT_TRUE(seen[p]) << policies::PhaseName(static_cast<policies::Phase>(p));
+  }
+}
+
+}  // namespace
+}  // namespace fdb::bench

@@ -1,0 +1,128 @@
+#include "sim/render.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "sim/video.h"
+#include "sim/world.h"
+#include "tests/sim/fixture.h"
+
+namespace fdb::sim {
+namespace {
+
+class RenderTest : public testing::MujocoTest {};
+
+constexpr char kColourScene[] = R"(
+<mujoco>
+  <visual><global offwidth="256" offheight="256"/></visual>
+  <worldbody>
+    <light pos="0 0 3" dir="0 0 -1"/>
+    <geom type="plane" size="2 2 0.1" rgba="0.5 0.5 0.5 1"/>
+    <body name="red" pos="0.3 0.2 0.05"><geom type="box" size="0.05 0.05 0.05" rgba="1 0 0 1"/></body>
+    <body name="blue" pos="-0.3 -0.1 0.05"><geom type="sphere" size="0.05" rgba="0 0 1 1"/></body>
+    <camera name="cam" pos="0 -1.2 1.0" xyaxes="1 0 0 0 0.64 0.77" fovy="45"/>
+  </worldbody>
+</mujoco>)";
+
+TEST_F(RenderTest, KnownColourObjectAppearsWhereItsProjectionSays) {
+  ModelPtr m = LoadModelFromString(kColourScene);
+  DataPtr d = MakeData(m.get());
+  mj_forward(m.get(), d.get());
+  auto renderer = MakeOsMesaRenderer(m.get(), 256, 256);
+  Image img;
+  renderer->Render(m.get(), d.get(), "cam", &img);
+  ASSERT_EQ(img.width, 256);
+  ASSERT_EQ(img.rgb.size(), 256u * 256u * 3u);
+  struct Case {
+    const char* body;
+    int channel;
+  } cases[] = {{"red", 0}, {"blue", 2}};
+  for (const Case& c : cases) {
+    const double* p = d->xpos + 3 * mj_name2id(m.get(), mjOBJ_BODY, c.body);
+    double col, row;
+    ASSERT_TRUE(ProjectToPixel(m.get(), d.get(), "cam", p, 256, 256, &col, &row));
+    const uint8_t* px = img.pixel(static_cast<int>(col), static_cast<int>(row));
+    // the object's own channel dominates (shading darkens it, but never tints it)
+    EXPECT_GT(px[c.channel], 80) << c.body << " at " << col << "," << row;
+    for (int ch = 0; ch < 3; ++ch) {
+      if (ch != c.channel) {
+        EXPECT_LT(3 * px[ch], px[c.channel]) << c.body << " channel " << ch;
+      }
+    }
+  }
+  // a floor pixel far from both objects is grey
+  const uint8_t* corner = img.pixel(128, 250);
+  EXPECT_NEAR(corner[0], corner[1], 10);
+  EXPECT_NEAR(corner[1], corner[2], 10);
+}
+
+TEST_F(RenderTest, AgentviewOfTheTaskSceneShowsTheTable) {
+  const Scene& scene = testing::Libero0Scene();
+  Env env(scene);
+  env.Reset(0);
+  auto renderer = MakeOsMesaRenderer(scene.model(), 256, 256);
+  Image img;
+  renderer->Render(scene.model(), env.data(), "agentview", &img);
+  // the soup can (red) projects onto a reddish pixel
+  const double* p = env.data()->xpos + 3 * scene.body("alphabet_soup");
+  double col, row;
+  ASSERT_TRUE(ProjectToPixel(scene.model(), env.data(), "agentview", p, 256, 256, &col, &row));
+  ASSERT_GE(col, 0);
+  ASSERT_LT(col, 256);
+  const uint8_t* px = img.pixel(static_cast<int>(col), static_cast<int>(row));
+  EXPECT_GT(px[0], px[1] + 40) << "expected the red can at " << col << "," << row;
+  renderer->Render(scene.model(), env.data(), "eye_in_hand", &img);
+  EXPECT_EQ(img.width, 256);
+}
+
+TEST_F(RenderTest, NullRendererRendersNothing) {
+  NullRenderer r;
+  Image img;
+  img.width = 3;
+  r.Render(nullptr, nullptr, "cam", &img);
+  EXPECT_FALSE(r.enabled());
+  EXPECT_EQ(img.width, 0);
+}
+
+TEST_F(RenderTest, WrittenVideoDecodesToTheExpectedFrameCount) {
+  ModelPtr m = LoadModelFromString(kColourScene);
+  DataPtr d = MakeData(m.get());
+  auto renderer = MakeOsMesaRenderer(m.get(), 128, 128);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("fdb_video_" + std::to_string(getpid()) + ".mp4"))
+          .string();
+  {
+    VideoWriter video(path, 128, 128, 20.0);
+    Image img;
+    for (int i = 0; i < 17; ++i) {
+      d->qpos[0] = 0;  // a static scene; frames still count
+      mj_forward(m.get(), d.get());
+      renderer->Render(m.get(), d.get(), "cam", &img);
+      video.Write(img, "step " + std::to_string(i));
+    }
+    EXPECT_FALSE(std::filesystem::exists(path)) << "published before Close()";
+    video.Close();
+  }
+  EXPECT_EQ(CountVideoFrames(path), 17);
+  // the container holds an H.264 stream ("avc1" in the MP4 sample description)
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(bytes.find("avc1"), std::string::npos);
+  std::filesystem::remove(path);
+}
+
+TEST_F(RenderTest, AbandonedVideoLeavesNoFile) {
+  const std::string path = (std::filesystem::temp_directory_path() / "fdb_abandoned.mp4").string();
+  {
+    VideoWriter video(path, 64, 64);
+    Image img{64, 64, std::vector<uint8_t>(64 * 64 * 3, 100)};
+    video.Write(img);
+  }
+  EXPECT_FALSE(std::filesystem::exists(path));
+}
+
+}  // namespace
+}  // namespace fdb::sim
