@@ -146,15 +146,16 @@ bool SafeRelative(const std::string& p) {
 void CheckLabels(bool success, int length, std::optional<int> onset, FailureType type,
                  const std::function<void(const std::string&, const std::string&)>& fail) {
   if (onset) {
-    if (success) fail("onset_step", "must be null on a success (got " + std::to_string(*onset) + ")");
+    if (success)
+      fail("onset_step", "must be null on a success (got " + std::to_string(*onset) + ")");
     if (*onset < 0 || *onset >= length) {
       fail("onset_step", std::to_string(*onset) + " is outside [0, length) = [0, " +
                              std::to_string(length) + ")");
     }
   }
   if (success && type != FailureType::kNone) {
-    fail("failure_type", std::string("must be 'none' on a success (got '") +
-                             FailureTypeName(type) + "')");
+    fail("failure_type",
+         std::string("must be 'none' on a success (got '") + FailureTypeName(type) + "')");
   }
 }
 
@@ -243,8 +244,8 @@ Dataset ParseManifest(const json& j, const std::string& file) {
       e.Fail("dir", "'" + m.dir + "' must be a relative path inside the dataset folder");
     }
     if (auto [it, fresh] = seen_dirs.emplace(m.dir, i); !fresh) {
-      e.Fail("dir", "'" + m.dir + "' is also the folder of episodes[" +
-                        std::to_string(it->second) + "]");
+      e.Fail("dir",
+             "'" + m.dir + "' is also the folder of episodes[" + std::to_string(it->second) + "]");
     }
     ds.metas.push_back(std::move(m));
   }
@@ -256,8 +257,7 @@ Dataset ParseManifest(const json& j, const std::string& file) {
 json ReadJsonFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    throw Error(path + ": " + (fs::exists(path) ? "cannot open" : "missing file") +
-                (errno ? std::string(" (") + std::strerror(errno) + ")" : ""));
+    throw Error(path + ": " + (fs::exists(path) ? "cannot open" : "missing file"));
   }
   std::stringstream ss;
   ss << in.rdbuf();
@@ -289,16 +289,15 @@ bool AllFinite(const float* p, size_t n) {
 std::string FirstNonFinite(const float* p, size_t n) {
   for (size_t i = 0; i < n; ++i) {
     if (!std::isfinite(p[i])) {
-      return std::string(std::isnan(p[i]) ? "NaN" : "Inf") + " at flat index " +
-             std::to_string(i);
+      return std::string(std::isnan(p[i]) ? "NaN" : "Inf") + " at flat index " + std::to_string(i);
     }
   }
   return "";
 }
 
 // reads one array of the episode folder and checks existence, dtype and rank
-NpyArray ReadArray(const fs::path& folder, const std::string& name, NpyDtype dtype,
-                   size_t rank, const std::string& why) {
+NpyArray ReadArray(const fs::path& folder, const std::string& name, NpyDtype dtype, size_t rank,
+                   const std::string& why) {
   const std::string path = Join(folder, name + ".npy");
   if (!fs::exists(path)) throw Error(path + ": missing file (" + why + ")");
   NpyArray a = ReadNpy(path);
@@ -343,8 +342,8 @@ MatrixF ToMatrix(NpyArray&& a) {
 
 std::string RandomSuffix() {
   std::random_device rd;
-  const uint64_t x = (static_cast<uint64_t>(rd()) << 32) ^ rd() ^
-                     (static_cast<uint64_t>(::getpid()) << 16);
+  const uint64_t x =
+      (static_cast<uint64_t>(rd()) << 32) ^ rd() ^ (static_cast<uint64_t>(::getpid()) << 16);
   char buf[20];
   std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(x));
   return buf;
@@ -361,8 +360,8 @@ void WriteTextFile(const std::string& path, const std::string& text) {
 void Rename(const fs::path& from, const fs::path& to) {
   std::error_code ec;
   fs::rename(from, to, ec);
-  if (ec) throw Error(to.string() + ": cannot rename " + from.string() + " into place: " +
-                      ec.message());
+  if (ec)
+    throw Error(to.string() + ": cannot rename " + from.string() + " into place: " + ec.message());
 }
 
 }  // namespace
@@ -470,14 +469,14 @@ void ValidateEpisode(const DatasetInfo& info, const Episode& e) {
       tensor("samples", *e.samples, {-1, -1, -1, A});
     }
     if (static_cast<int64_t>(e.inference_steps.size()) != e.samples->shape[0]) {
-      fail("inference_steps", "has " + std::to_string(e.inference_steps.size()) +
-                                  " entries but samples has M = " +
-                                  std::to_string(e.samples->shape[0]));
+      fail("inference_steps",
+           "has " + std::to_string(e.inference_steps.size()) +
+               " entries but samples has M = " + std::to_string(e.samples->shape[0]));
     }
     for (size_t i = 0; i < e.inference_steps.size(); ++i) {
       if (e.inference_steps[i] < 0 || e.inference_steps[i] >= T) {
-        fail("inference_steps", "[" + std::to_string(i) + "] = " +
-                                    std::to_string(e.inference_steps[i]) +
+        fail("inference_steps", "[" + std::to_string(i) +
+                                    "] = " + std::to_string(e.inference_steps[i]) +
                                     " is outside [0, length)");
       }
     }
@@ -559,8 +558,7 @@ Episode LoadEpisode(const Dataset& ds, const EpisodeMeta& meta) {
     NpyArray p = ReadArray(folder, "token_prob", NpyDtype::kFloat32, 2, "has_tokens is true");
     ExpectShape(folder, "token_prob", p, {T, -1}, lenstr + ", K >= 1");
     NpyArray h = ReadArray(folder, "token_entropy", NpyDtype::kFloat32, 2, "has_tokens is true");
-    ExpectShape(folder, "token_entropy", h, {T, p.shape[1]},
-                lenstr + ", K = token_prob.shape[1]");
+    ExpectShape(folder, "token_entropy", h, {T, p.shape[1]}, lenstr + ", K = token_prob.shape[1]");
     e.token_prob = ToMatrix(std::move(p));
     e.token_entropy = ToMatrix(std::move(h));
   }
@@ -610,8 +608,7 @@ DatasetWriter::DatasetWriter(const std::string& dir, const DatasetInfo& info)
       mismatch("suite", "'" + old.info.suite + "'", "'" + info_.suite + "'");
       mismatch("policy", "'" + old.info.policy + "'", "'" + info_.policy + "'");
       mismatch("embed_dim", std::to_string(old.info.embed_dim), std::to_string(info_.embed_dim));
-      mismatch("action_dim", std::to_string(old.info.action_dim),
-               std::to_string(info_.action_dim));
+      mismatch("action_dim", std::to_string(old.info.action_dim), std::to_string(info_.action_dim));
       for (const auto& m : old.metas) {
         if (!fs::is_directory(fs::path(dir_) / m.dir)) continue;  // removed by hand: recollect
         if (std::none_of(info_.tasks.begin(), info_.tasks.end(),
@@ -629,9 +626,10 @@ DatasetWriter::DatasetWriter(const std::string& dir, const DatasetInfo& info)
     for (const auto& entry : fs::directory_iterator(dir_)) {
       const std::string name = entry.path().filename().string();
       const bool tmp = name.rfind(kTmpPrefix, 0) == 0 || name == std::string(kManifest) + ".tmp";
-      const bool orphan = entry.is_directory() && name.size() == 9 && name.rfind("ep_", 0) == 0 &&
-                          std::all_of(name.begin() + 3, name.end(), [](char c) { return c >= '0' && c <= '9'; }) &&
-                          !listed.count(name);
+      const bool orphan =
+          entry.is_directory() && name.size() == 9 && name.rfind("ep_", 0) == 0 &&
+          std::all_of(name.begin() + 3, name.end(), [](char c) { return c >= '0' && c <= '9'; }) &&
+          !listed.count(name);
       if (tmp || orphan) fs::remove_all(entry.path());
     }
     std::lock_guard<std::mutex> lock(mu_);
@@ -661,8 +659,8 @@ void DatasetWriter::Write(const Episode& episode) {
   ValidateEpisode(info_, episode);
   const EpisodeMeta meta = MetaOf(episode);
   if (!meta.video.empty() && !fs::exists(fs::path(dir_) / meta.video)) {
-    throw Error("episode " + std::to_string(episode.id) + ": video: " +
-                Join(dir_, meta.video) + " does not exist (write it before Write())");
+    throw Error("episode " + std::to_string(episode.id) + ": video: " + Join(dir_, meta.video) +
+                " does not exist (write it before Write())");
   }
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -690,8 +688,7 @@ void DatasetWriter::Write(const Episode& episode) {
       WriteNpyF32(Join(tmp, "layers.npy"), episode.layers->shape, episode.layers->data.data());
     }
     if (episode.samples) {
-      WriteNpyF32(Join(tmp, "samples.npy"), episode.samples->shape,
-                  episode.samples->data.data());
+      WriteNpyF32(Join(tmp, "samples.npy"), episode.samples->shape, episode.samples->data.data());
       WriteNpyI32(Join(tmp, "inference_steps.npy"),
                   {static_cast<int64_t>(episode.inference_steps.size())},
                   episode.inference_steps.data());

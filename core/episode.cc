@@ -23,10 +23,9 @@ int64_t Offset(const std::vector<int64_t>& shape, std::initializer_list<int64_t>
   int64_t offset = 0;
   size_t axis = 0;
   for (int64_t i : index) {
-    FDB_CHECK_MSG(i >= 0 && i < shape[axis], "TensorF::at: index " + std::to_string(i) +
-                                                 " out of range [0, " +
-                                                 std::to_string(shape[axis]) + ") on axis " +
-                                                 std::to_string(axis));
+    FDB_CHECK_MSG(i >= 0 && i < shape[axis],
+                  "TensorF::at: index " + std::to_string(i) + " out of range [0, " +
+                      std::to_string(shape[axis]) + ") on axis " + std::to_string(axis));
     offset = offset * shape[axis] + i;
     ++axis;
   }

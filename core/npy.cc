@@ -140,8 +140,8 @@ class DictParser {
 
  private:
   [[noreturn]] void Fail(const std::string& what) const {
-    throw Error(name_ + ": malformed npy header: " + what + " at column " +
-                std::to_string(pos_) + " in \"" + std::string(s_) + "\"");
+    throw Error(name_ + ": malformed npy header: " + what + " at column " + std::to_string(pos_) +
+                " in \"" + std::string(s_) + "\"");
   }
   char Peek() const { return pos_ < s_.size() ? s_[pos_] : '\0'; }
   void Skip() {
@@ -207,8 +207,8 @@ Preamble ParsePreamble(std::string_view head, const std::string& name) {
   const auto major = static_cast<unsigned char>(head[6]);
   const auto minor = static_cast<unsigned char>(head[7]);
   if ((major != 1 && major != 2 && major != 3) || minor != 0) {
-    throw Error(name + ": version: unsupported npy format version " + std::to_string(major) +
-                "." + std::to_string(minor) + " (supported: 1.0, 2.0, 3.0)");
+    throw Error(name + ": version: unsupported npy format version " + std::to_string(major) + "." +
+                std::to_string(minor) + " (supported: 1.0, 2.0, 3.0)");
   }
   Preamble p;
   const size_t len_bytes = major == 1 ? 2 : 4;
@@ -229,12 +229,12 @@ ParsedHeader ParseHeaderText(std::string_view text, size_t prefix, const std::st
 void CheckDataSize(const ParsedHeader& h, uint64_t data_bytes, const std::string& name) {
   const uint64_t want = static_cast<uint64_t>(CheckedCount(h.shape, name)) * 4;
   if (data_bytes < want) {
-    throw Error(name + ": truncated: data has " + std::to_string(data_bytes) +
-                " bytes but shape " + ShapeRepr(h.shape) + " needs " + std::to_string(want));
+    throw Error(name + ": truncated: data has " + std::to_string(data_bytes) + " bytes but shape " +
+                ShapeRepr(h.shape) + " needs " + std::to_string(want));
   }
   if (data_bytes > want) {
-    throw Error(name + ": oversized: data has " + std::to_string(data_bytes) +
-                " bytes but shape " + ShapeRepr(h.shape) + " needs only " + std::to_string(want));
+    throw Error(name + ": oversized: data has " + std::to_string(data_bytes) + " bytes but shape " +
+                ShapeRepr(h.shape) + " needs only " + std::to_string(want));
   }
 }
 

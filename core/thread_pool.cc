@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "core/error.h"
+
 namespace fdb::core {
 
 // The calling thread takes part as worker 0, so `threads` threads do the work and
@@ -27,6 +29,8 @@ void ThreadPool::ParallelFor(size_t n, const std::function<void(size_t i, int wo
     return;
   }
   std::unique_lock<std::mutex> lock(mu_);
+  // one ParallelFor at a time: a nested or concurrent call would overwrite the running one
+  FDB_CHECK_MSG(fn_ == nullptr, "ThreadPool::ParallelFor is not reentrant");
   fn_ = &fn;
   next_ = 0;
   total_ = n;

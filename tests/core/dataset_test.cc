@@ -17,9 +17,9 @@ namespace fdb::core {
 namespace {
 
 namespace fs = std::filesystem;
+using nlohmann::json;
 using ::testing::AllOf;
 using ::testing::HasSubstr;
-using nlohmann::json;
 using testing::TempDir;
 
 constexpr int kD = 4, kA = 3;
@@ -182,11 +182,20 @@ TEST(Dataset, ManifestJsonLayout) {
   WriteDataset(tmp.path(), 2);
   const json j = json::parse(testing::ReadBytes(tmp / "dataset.json"));
   EXPECT_EQ(j["schema_version"], kSchemaVersion);
-  EXPECT_EQ(j["tasks"][0], (json{{"id", 0}, {"name", "pick"}, {"instruction", "pick up the cube"}}));
+  EXPECT_EQ(j["tasks"][0],
+            (json{{"id", 0}, {"name", "pick"}, {"instruction", "pick up the cube"}}));
   const json& e = j["episodes"][1];
-  EXPECT_EQ(e, (json{{"id", 1}, {"task", 0}, {"seed", 1001}, {"success", false}, {"length", 7},
-                     {"onset_step", 3}, {"failure_type", "drop"}, {"video", ""},
-                     {"has_layers", false}, {"has_samples", false}, {"has_tokens", false},
+  EXPECT_EQ(e, (json{{"id", 1},
+                     {"task", 0},
+                     {"seed", 1001},
+                     {"success", false},
+                     {"length", 7},
+                     {"onset_step", 3},
+                     {"failure_type", "drop"},
+                     {"video", ""},
+                     {"has_layers", false},
+                     {"has_samples", false},
+                     {"has_tokens", false},
                      {"dir", "ep_000001"}}));
   EXPECT_TRUE(j["episodes"][0]["onset_step"].is_null());
   EXPECT_EQ(MetaToJson(OpenDataset(tmp.path()).metas[1]), e);
@@ -271,8 +280,7 @@ TEST(Dataset, WriterRejectsBadEpisodes) {
   EXPECT_THAT(ErrorOf([&] { w.Write(e); }), HasSubstr("layers"));
 
   // nothing partial was left behind and the manifest still lists only episode 0
-  EXPECT_EQ(Entries(tmp.path()),
-            (std::vector<std::string>{".lock", "dataset.json", "ep_000000"}));
+  EXPECT_EQ(Entries(tmp.path()), (std::vector<std::string>{".lock", "dataset.json", "ep_000000"}));
   EXPECT_EQ(OpenDataset(tmp.path()).metas.size(), 1u);
 }
 
@@ -303,7 +311,8 @@ TEST(Dataset, OneWriterPerFolder) {
 TEST(RolloutFormatDoc, NumpySnippetLoadsADataset) {
   const std::string py = testing::PythonWithNumpy();
   if (py.empty()) GTEST_SKIP() << "python3 with numpy not found; the docs snippet is not tested";
-  const std::string doc = testing::ReadBytes(std::string(FDB_SOURCE_DIR) + "/docs/rollout-format.md");
+  const std::string doc =
+      testing::ReadBytes(std::string(FDB_SOURCE_DIR) + "/docs/rollout-format.md");
   const std::string open = "```python\n";
   const size_t begin = doc.find(open);
   ASSERT_NE(begin, std::string::npos) << "no python snippet in docs/rollout-format.md";
@@ -480,14 +489,16 @@ TEST_F(Validation, MissingFields) {
                           "provenance", "episodes", "schema_version"}) {
     Reset();
     Edit([&](json& j) { j.erase(key); });
-    EXPECT_THAT(OpenError(), AllOf(HasSubstr("dataset.json"), HasSubstr(std::string(key) + ": missing field")));
+    EXPECT_THAT(OpenError(),
+                AllOf(HasSubstr("dataset.json"), HasSubstr(std::string(key) + ": missing field")));
   }
   for (const char* key : {"id", "task", "seed", "success", "length", "onset_step", "failure_type",
                           "video", "has_layers", "has_samples", "has_tokens", "dir"}) {
     Reset();
     Edit([&](json& j) { j["episodes"][2].erase(key); });
-    EXPECT_THAT(OpenError(), AllOf(HasSubstr("dataset.json"),
-                                   HasSubstr("episodes[2]." + std::string(key) + ": missing field")));
+    EXPECT_THAT(OpenError(),
+                AllOf(HasSubstr("dataset.json"),
+                      HasSubstr("episodes[2]." + std::string(key) + ": missing field")));
   }
   Reset();
   Edit([&](json& j) { j["tasks"][1].erase("instruction"); });
@@ -525,15 +536,16 @@ TEST_F(Validation, WronglyTypedFields) {
   for (const auto& c : cases) {
     Reset();
     Edit([&](json& j) { j[json::json_pointer(c.pointer)] = c.value; });
-    EXPECT_THAT(OpenError(), AllOf(HasSubstr("dataset.json"), HasSubstr(c.field + ":"),
-                                   HasSubstr(c.what)))
+    EXPECT_THAT(OpenError(),
+                AllOf(HasSubstr("dataset.json"), HasSubstr(c.field + ":"), HasSubstr(c.what)))
         << c.pointer << " = " << c.value.dump();
   }
 }
 
 TEST_F(Validation, UnknownKeys) {
   Edit([](json& j) { j["episodes"][1]["sucess"] = true; });
-  EXPECT_THAT(OpenError(), AllOf(HasSubstr("dataset.json"), HasSubstr("episodes[1].sucess: unknown key")));
+  EXPECT_THAT(OpenError(),
+              AllOf(HasSubstr("dataset.json"), HasSubstr("episodes[1].sucess: unknown key")));
   Reset();
   Edit([](json& j) { j["embedding_dim"] = 4; });
   EXPECT_THAT(OpenError(), HasSubstr("embedding_dim: unknown key"));
@@ -599,10 +611,12 @@ TEST_F(Validation, BadNpyHeader) {
 TEST_F(Validation, WrongDtype) {
   const std::vector<int32_t> ints(7 * kA, 1);
   WriteNpyI32(file(1, "actions.npy"), {7, kA}, ints.data());
-  EXPECT_THAT(LoadError(1), AllOf(HasSubstr("actions.npy"), HasSubstr("dtype"), HasSubstr("float32")));
+  EXPECT_THAT(LoadError(1),
+              AllOf(HasSubstr("actions.npy"), HasSubstr("dtype"), HasSubstr("float32")));
   const std::vector<float> floats(3, 1.0f);
   WriteNpyF32(file(0, "inference_steps.npy"), {3}, floats.data());
-  EXPECT_THAT(LoadError(0), AllOf(HasSubstr("inference_steps.npy"), HasSubstr("dtype"), HasSubstr("int32")));
+  EXPECT_THAT(LoadError(0),
+              AllOf(HasSubstr("inference_steps.npy"), HasSubstr("dtype"), HasSubstr("int32")));
 }
 
 TEST_F(Validation, ShapeDisagreesWithManifest) {
@@ -639,7 +653,8 @@ TEST_F(Validation, ShapeDisagreesWithManifest) {
   // inference_steps must have M entries
   const std::vector<int32_t> steps = {0, 1};
   WriteNpyI32(file(0, "inference_steps.npy"), {2}, steps.data());
-  EXPECT_THAT(LoadError(0), AllOf(HasSubstr("inference_steps.npy"), HasSubstr("shape"), HasSubstr("M")));
+  EXPECT_THAT(LoadError(0),
+              AllOf(HasSubstr("inference_steps.npy"), HasSubstr("shape"), HasSubstr("M")));
   // the manifest's length is what the arrays are checked against
   Reset();
   Edit([](json& j) { j["episodes"][1]["length"] = 9; });
@@ -649,8 +664,9 @@ TEST_F(Validation, ShapeDisagreesWithManifest) {
 TEST_F(Validation, InferenceStepsOutsideEpisode) {
   const std::vector<int32_t> steps = {0, 6, 2};  // T = 6
   WriteNpyI32(file(0, "inference_steps.npy"), {3}, steps.data());
-  EXPECT_THAT(LoadError(0), AllOf(HasSubstr("inference_steps.npy"), HasSubstr("inference_steps[1] = 6"),
-                                  HasSubstr("outside [0, T)")));
+  EXPECT_THAT(LoadError(0),
+              AllOf(HasSubstr("inference_steps.npy"), HasSubstr("inference_steps[1] = 6"),
+                    HasSubstr("outside [0, T)")));
   const std::vector<int32_t> neg = {0, -1, 2};
   WriteNpyI32(file(0, "inference_steps.npy"), {3}, neg.data());
   EXPECT_THAT(LoadError(0), HasSubstr("inference_steps[1] = -1"));

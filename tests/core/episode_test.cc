@@ -39,9 +39,12 @@ TEST(TensorFDeathTest, OutOfBoundsAndWrongRankAbort) {
 
 TEST(FailureType, NamesRoundTrip) {
   const std::vector<std::pair<FailureType, std::string>> all = {
-      {FailureType::kNone, "none"},           {FailureType::kDrop, "drop"},
-      {FailureType::kWrongObject, "wrong-object"}, {FailureType::kCollision, "collision"},
-      {FailureType::kStuck, "stuck"},         {FailureType::kGoalViolation, "goal-violation"},
+      {FailureType::kNone, "none"},
+      {FailureType::kDrop, "drop"},
+      {FailureType::kWrongObject, "wrong-object"},
+      {FailureType::kCollision, "collision"},
+      {FailureType::kStuck, "stuck"},
+      {FailureType::kGoalViolation, "goal-violation"},
       {FailureType::kOther, "other"}};
   for (const auto& [type, name] : all) {
     EXPECT_EQ(FailureTypeName(type), name);

@@ -47,10 +47,9 @@ std::string ErrorOf(const std::function<void()>& fn) {
 TEST(Npy, EncodesFloat32MatrixExactlyAsNumpy) {
   std::vector<float> data(12);
   std::iota(data.begin(), data.end(), 0.0f);
-  const std::string expected = kPrefix +
-                               "{'descr': '<f4', 'fortran_order': False, 'shape': (3, 4), }" +
-                               std::string(58, ' ') + "\n" +
-                               F32Bytes({0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11});
+  const std::string expected =
+      kPrefix + "{'descr': '<f4', 'fortran_order': False, 'shape': (3, 4), }" +
+      std::string(58, ' ') + "\n" + F32Bytes({0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11});
   const std::string bytes = EncodeNpy(NpyDtype::kFloat32, {3, 4}, data.data());
   EXPECT_EQ(bytes, expected);
   EXPECT_EQ((bytes.size() - 48) % 64, 0u);  // data starts at 128
@@ -76,9 +75,9 @@ TEST(Npy, EncodesRankZeroExactly) {
 
 TEST(Npy, EncodesInt32VectorExactly) {
   const std::vector<int32_t> v = {0, 1, 2, 3, -4};
-  const std::string expected = kPrefix + "{'descr': '<i4', 'fortran_order': False, 'shape': (5,), }" +
-                               std::string(60, ' ') + "\n" + Le32(0) + Le32(1) + Le32(2) + Le32(3) +
-                               Le32(static_cast<uint32_t>(-4));
+  const std::string expected =
+      kPrefix + "{'descr': '<i4', 'fortran_order': False, 'shape': (5,), }" + std::string(60, ' ') +
+      "\n" + Le32(0) + Le32(1) + Le32(2) + Le32(3) + Le32(static_cast<uint32_t>(-4));
   const std::string bytes = EncodeNpy(NpyDtype::kInt32, {5}, v.data());
   EXPECT_EQ(bytes, expected);
   const NpyArray a = DecodeNpy(bytes, "v.npy");
@@ -173,8 +172,8 @@ TEST(NpyErrors, MalformedHeader) {
        {"{'descr': '<f4', 'fortran_order': False}",                     // no shape
         "{'descr': '<f4', 'fortran_order': False, 'shape': (2, x), }",  // bad number
         "{'descr': '<f4', 'fortran_order': Maybe, 'shape': (2,), }",
-        "{'descr': '<f4', 'fortran_order': False, 'shape': (2,), 'extra': 1}",
-        "['descr', '<f4']", "{'descr: '<f4'"}) {
+        "{'descr': '<f4', 'fortran_order': False, 'shape': (2,), 'extra': 1}", "['descr', '<f4']",
+        "{'descr: '<f4'"}) {
     const std::string msg = ErrorOf([&] { DecodeNpy(WithDict(dict) + F32Bytes({1, 2}), "h.npy"); });
     EXPECT_THAT(msg, HasSubstr("h.npy")) << dict;
     EXPECT_THAT(msg, HasSubstr("malformed npy header")) << dict;
@@ -269,7 +268,8 @@ TEST(NpyNumpy, NumpyLoadsOurFilesAndWeLoadNumpys) {
            "assert z.shape == (0, 5) and z.dtype == np.float32\n"
            "np.save(d + '/theirs.npy', np.arange(6, dtype=np.float32).reshape(3, 2) / 4)\n"
            "np.save(d + '/theirs_i.npy', np.array([[1, -2], [3, 4]], dtype=np.int32))\n"
-           "np.save(d + '/same.npy', (0.5 * np.arange(24, dtype=np.float32) - 3).reshape(2, 3, 4))\n";
+           "np.save(d + '/same.npy', (0.5 * np.arange(24, dtype=np.float32) - 3).reshape(2, 3, "
+           "4))\n";
   }
   const std::string cmd = py + " " + script + " " + tmp.path();
   ASSERT_EQ(std::system(cmd.c_str()), 0) << "numpy rejected our files: " << cmd;

@@ -67,6 +67,16 @@ TEST(ThreadPool, SingleThreadRunsInlineInOrderOnWorkerZero) {
   EXPECT_EQ(order, (std::vector<size_t>{0, 1, 2, 3, 4}));
 }
 
+TEST(ThreadPoolDeathTest, NestedParallelForAborts) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_DEATH(
+      {
+        ThreadPool pool(2);
+        pool.ParallelFor(4, [&](size_t, int) { pool.ParallelFor(2, [](size_t, int) {}); });
+      },
+      "not reentrant");
+}
+
 TEST(ThreadPool, HardwareThreadsIsPositive) { EXPECT_GE(HardwareThreads(), 1); }
 
 }  // namespace
