@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/StdVector>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -17,6 +18,9 @@ using MapMat = Eigen::Map<Mat>;
 using CMapMat = Eigen::Map<const Mat>;
 using MapVec = Eigen::Map<Vec>;
 using CMapVec = Eigen::Map<const Vec>;
+// 64-byte aligned storage for flat parameter vectors: Eigen kernels then see the same
+// alignment on every run, which keeps results bitwise reproducible.
+using FloatVector = std::vector<float, Eigen::aligned_allocator<float>>;
 
 // One named block of the flat vector: a rows x cols column-major matrix at `offset`.
 struct Slot {
@@ -26,7 +30,8 @@ struct Slot {
   int64_t size() const { return int64_t(rows) * cols; }
 };
 
-// Records the blocks of a network in registration order.
+// Records the blocks of a network in registration order; each block starts on a multiple of
+// 16 floats (64 bytes), the gaps hold zeros.
 class ParamLayout {
  public:
   Slot Add(const std::string& name, int rows, int cols);

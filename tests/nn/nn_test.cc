@@ -192,11 +192,11 @@ TEST(ParamLayout, BlocksAreContiguousInOrder) {
   ParamLayout l;
   const Slot a = l.Add("a", 2, 3), b = l.Add("b", 4, 1);
   EXPECT_EQ(a.offset, 0);
-  EXPECT_EQ(b.offset, 6);
-  EXPECT_EQ(l.size(), 10);
-  std::vector<float> v(10);
+  EXPECT_EQ(b.offset, 16);  // blocks start on 64-byte boundaries
+  EXPECT_EQ(l.size(), 20);
+  std::vector<float> v(20);
   View(v.data(), b)(2, 0) = 5.f;
-  EXPECT_EQ(v[8], 5.f);
+  EXPECT_EQ(v[18], 5.f);
 }
 
 TEST(AdamW, FirstStepsMatchHandComputation) {

@@ -1,0 +1,9 @@
+add_executable(detector_test
+  conformal_test.cc
+  hide_and_seek_test.cc
+  metrics_test.cc
+  monitor_test.cc
+  synthetic_validation_test.cc
+)
+target_link_libraries(detector_test PRIVATE fdb::detector GTest::gtest_main)
+gtest_discover_tests(detector_test DISCOVERY_TIMEOUT 60)
