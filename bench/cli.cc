@@ -35,7 +35,7 @@ Args::Args(const std::string& command, const std::vector<OptionSpec>& specs, int
       if (i + 1 >= argc) throw Error("option --" + name + " needs a value");
       value = argv[++i];
     }
-    if (!spec->takes_value) value = "1";
+    if (!spec->takes_value) value.assign(1, '1');  // not = "1": GCC 12 -Wrestrict false positive
     values_[name] = value;
   }
 }

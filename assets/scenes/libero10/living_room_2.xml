@@ -23,7 +23,7 @@
 
   <default>
     <default class="object">
-      <geom contype="1" conaffinity="1" density="100" friction="0.95 0.3 0.1" group="3"/>
+      <geom contype="1" conaffinity="1" density="100" friction="0.95 0.3 0.1" group="0"/>
       <default class="object_visual">
         <geom contype="0" conaffinity="0" density="0" group="1"/>
       </default>
@@ -33,8 +33,8 @@
   <asset>
     <texture name="floor_tex" type="2d" builtin="checker" rgb1="0.55 0.5 0.45" rgb2="0.5 0.45 0.4" width="256" height="256"/>
     <material name="floor_mat" texture="floor_tex" texrepeat="6 6"/>
-    <material name="wood" rgba="0.62 0.45 0.3 1"/>
-    <material name="wicker" rgba="0.75 0.6 0.35 1"/>
+    <material name="wood" rgba="0.78 0.66 0.5 1"/>
+    <material name="wicker" rgba="0.35 0.22 0.12 1"/>
   </asset>
 
   <worldbody>
@@ -49,29 +49,33 @@
       <geom type="box" size="0.02 0.02 0.193" pos="-0.32 -0.77 -0.205" material="wood" contype="0" conaffinity="0"/>
     </body>
     <geom name="robot_mount" type="box" size="0.11 0.11 0.21" pos="-0.51 0 0.21" rgba="0.3 0.3 0.32 1" contype="0" conaffinity="0"/>
-    <camera name="agentview" pos="0.6066 0 0.96" quat="0.618 0.343 0.343 0.618" fovy="45"/>
+    <!-- agentview: from in front of the table looking back at the robot, +y image-right as in
+         LIBERO. LIBERO's own pose sees only the near half of our table, so this one stands
+         further back and higher, aimed at the workspace centre. -->
+    <camera name="agentview" pos="1.0 0 1.35" xyaxes="0 1 0 -0.651 0 0.759" fovy="45"/>
 
-    <!-- the basket: origin at the centre of its floor's underside, 0.170 x 0.157 x 0.141 -->
+    <!-- the basket: origin at the centre of its floor's underside, 0.170 x 0.157 x 0.141; the
+         walls stand on the floor plate so that only the plate touches the table -->
     <body name="basket" pos="0 0.26 0.42">
       <freejoint name="basket_joint"/>
       <geom class="object" type="box" size="0.085 0.0785 0.005" pos="0 0 0.005" material="wicker"/>
-      <geom class="object" type="box" size="0.005 0.0785 0.0705" pos="0.08 0 0.0705" material="wicker"/>
-      <geom class="object" type="box" size="0.005 0.0785 0.0705" pos="-0.08 0 0.0705" material="wicker"/>
-      <geom class="object" type="box" size="0.085 0.005 0.0705" pos="0 0.0735 0.0705" material="wicker"/>
-      <geom class="object" type="box" size="0.085 0.005 0.0705" pos="0 -0.0735 0.0705" material="wicker"/>
+      <geom class="object" type="box" size="0.005 0.0785 0.0655" pos="0.08 0 0.0755" material="wicker"/>
+      <geom class="object" type="box" size="0.005 0.0785 0.0655" pos="-0.08 0 0.0755" material="wicker"/>
+      <geom class="object" type="box" size="0.075 0.005 0.0655" pos="0 0.0735 0.0755" material="wicker"/>
+      <geom class="object" type="box" size="0.075 0.005 0.0655" pos="0 -0.0735 0.0755" material="wicker"/>
       <site name="basket_contain" pos="0 0 0.07185" size="0.061 0.061 0.069" type="box" rgba="0 1 0 0.1" group="4"/>
     </body>
 
     <!-- cans: 0.062 diameter, 0.076 tall; origin at the centre -->
     <body name="alphabet_soup" pos="-0.1 -0.15 0.45">
       <freejoint name="alphabet_soup_joint"/>
-      <geom class="object" type="box" size="0.027 0.027 0.038"/>
+      <geom class="object" type="box" size="0.027 0.027 0.038" group="3"/>
       <geom class="object_visual" type="cylinder" size="0.031 0.038" rgba="0.85 0.2 0.15 1"/>
       <geom class="object_visual" type="cylinder" size="0.0312 0.014" rgba="0.95 0.9 0.8 1"/>
     </body>
     <body name="tomato_sauce" pos="-0.1 0.05 0.45">
       <freejoint name="tomato_sauce_joint"/>
-      <geom class="object" type="box" size="0.027 0.027 0.038"/>
+      <geom class="object" type="box" size="0.027 0.027 0.038" group="3"/>
       <geom class="object_visual" type="cylinder" size="0.031 0.038" rgba="0.7 0.05 0.05 1"/>
       <geom class="object_visual" type="cylinder" size="0.0312 0.01" pos="0 0 0.015" rgba="0.2 0.55 0.2 1"/>
     </body>

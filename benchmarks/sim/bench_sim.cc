@@ -1,0 +1,104 @@
+// Simulation speed (issue 2): the raw mj_step rate of the LIBERO-10 task 0 scene, the rate of
+// the whole collection loop (policy, control and recording, no video), and the off-screen
+// renderer's frames per second.
+//
+// Raw physics replays, with nothing but mj_step, the exact ctrl sequence that one scripted
+// episode applied, from the same initial state, so both numbers cover the same trajectory
+// and contacts. Overhead of the loop = CollectLoop time / RawPhysics time - 1.
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <memory>
+
+#include "bench/collect.h"
+#include "bench/rollout.h"
+#include "policies/scripted.h"
+#include "sim/registry.h"
+#include "sim/render.h"
+
+namespace {
+
+using namespace fdb;
+
+struct Fixture {
+  std::unique_ptr<sim::Task> task;
+  std::unique_ptr<sim::Scene> scene;
+  uint64_t seed = bench::EpisodeSeed(0, "libero10", "put_soup_and_sauce_in_basket", 0);
+  std::vector<double> ctrl;   // every substep's ctrl of one scripted episode
+  sim::DataPtr initial;       // the state the episode's first control step starts from
+  int steps = 0;
+
+  Fixture() {
+    setenv("FDB_ASSETS", FDB_SOURCE_ASSETS_DIR, 0);
+    task = std::move(sim::SuiteTasks("libero10")[0]);
+    scene = std::make_unique<sim::Scene>(*task);
+    sim::Env env(*scene);
+    policies::ScriptedPolicy policy({});
+    env.Reset(seed);
+    initial = sim::MakeData(scene->model());
+    mj_copyData(initial.get(), scene->model(), env.data());
+    bench::RolloutOptions options;
+    options.ctrl_log = &ctrl;
+    steps = bench::RunEpisode(env, policy, 0, seed, options).length;
+  }
+};
+
+Fixture& Get() {
+  static Fixture f;
+  return f;
+}
+
+void BM_RawPhysicsEpisode(benchmark::State& state) {
+  Fixture& f = Get();
+  const mjModel* m = f.scene->model();
+  sim::DataPtr d = sim::MakeData(m);
+  const int substeps = static_cast<int>(f.ctrl.size()) / m->nu;
+  for (auto _ : state) {
+    mj_copyData(d.get(), m, f.initial.get());
+    for (int i = 0; i < substeps; ++i) {
+      mju_copy(d->ctrl, f.ctrl.data() + static_cast<size_t>(i) * m->nu, m->nu);
+      mj_step(m, d.get());
+    }
+    benchmark::DoNotOptimize(d->qpos[0]);
+  }
+  state.counters["control_steps"] = f.steps;
+  // items = mj_step calls: items_per_second is the raw stepping rate
+  state.SetItemsProcessed(state.iterations() * substeps);
+}
+BENCHMARK(BM_RawPhysicsEpisode)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+void BM_CollectLoopEpisode(benchmark::State& state) {
+  Fixture& f = Get();
+  sim::Env env(*f.scene);
+  policies::ScriptedPolicy policy({});
+  int steps = 0;
+  for (auto _ : state) {
+    core::Episode e = bench::RunEpisode(env, policy, 0, f.seed);
+    steps = e.length;
+    benchmark::DoNotOptimize(e.embeddings.data());
+  }
+  state.counters["control_steps"] = steps;
+  state.SetItemsProcessed(state.iterations() * steps);
+}
+BENCHMARK(BM_CollectLoopEpisode)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+void BM_RenderAgentview(benchmark::State& state) {
+  Fixture& f = Get();
+  const int size = static_cast<int>(state.range(0));
+  sim::Env env(*f.scene);
+  env.Reset(f.seed);
+  auto renderer = sim::MakeOsMesaRenderer(f.scene->model(), size, size);
+  sim::Image img;
+  for (auto _ : state) {
+    renderer->Render(env.model(), env.data(), "agentview", &img);
+    benchmark::DoNotOptimize(img.rgb.data());
+  }
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()),
+                                             benchmark::Counter::kIsRate);
+}
+// Mesa's software rasteriser runs its own threads: measure wall-clock time
+BENCHMARK(BM_RenderAgentview)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

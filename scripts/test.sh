@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# The README's test command: install the dependencies, build everything (Release, tests and
+# benchmarks) and run the whole test suite through ctest. FDB_SANITIZE=1 builds with
+# AddressSanitizer + UndefinedBehaviorSanitizer in build-asan/ instead.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh
+if [ "${FDB_SANITIZE:-0}" = "1" ]; then
+  dir=build-asan
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFDB_SANITIZE=ON -DFDB_BUILD_BENCHMARKS=OFF
+else
+  dir=build
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DFDB_BUILD_TESTS=ON -DFDB_BUILD_BENCHMARKS=ON
+fi
+cmake --build "$dir" -j"$(nproc)"
+ctest --test-dir "$dir" --output-on-failure -j"$(nproc)"
+# an outside project builds against the installed package (issue 4), when that part exists
+if [ -x scripts/ci-example.sh ] && [ "$dir" = build ]; then
+  bash scripts/ci-example.sh "$dir"
+fi
