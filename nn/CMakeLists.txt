@@ -20,3 +20,8 @@ find_package(OpenMP COMPONENTS CXX)
 if(OpenMP_CXX_FOUND)
   target_link_libraries(fdb_nn PUBLIC OpenMP::OpenMP_CXX)
 endif()
+# Eigen's alignment (and so the layout of its types) depends on the ISA flags: code that links
+# these libraries must be compiled with the same ones, so they travel with the target.
+if(FDB_NATIVE AND NOT FDB_SANITIZE)
+  target_compile_options(fdb_nn INTERFACE -march=native)
+endif()

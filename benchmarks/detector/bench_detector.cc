@@ -1,0 +1,82 @@
+// Monitor latency per window update (one core, hidden 256, context "all") at d = 256 and 4096,
+// and the paper-scale training run (210 episodes, d = 256, 130 windows, hidden 256, 300 epochs).
+#include <benchmark/benchmark.h>
+
+#include "detector/monitor.h"
+#include "detector/synthetic.h"
+#include "nn/threads.h"
+
+namespace fdb::detector {
+namespace {
+
+std::vector<const core::Episode*> Ptrs(const std::vector<core::Episode>& eps) {
+  std::vector<const core::Episode*> out;
+  for (const auto& e : eps) out.push_back(&e);
+  return out;
+}
+
+void BM_MonitorStep(benchmark::State& state) {
+  const int d = int(state.range(0));
+  nn::SetThreads(1);
+  SyntheticOptions o;
+  o.episodes = 4;
+  o.dim = d;
+  o.min_steps = o.max_steps = 8;
+  auto data = MakeSyntheticEpisodes(o);
+  data[0].success = true;
+  data[1].success = false;
+  HnsConfig c;
+  c.context = 0;
+  c.hidden = 256;
+  c.window = 1;  // every step completes a window: each Step is one window update
+  c.epochs = 0;  // initialised weights: the latency does not depend on their values
+  HideAndSeek det(c);
+  FitOptions fo;
+  fo.window = 1;
+  det.Fit(Ptrs(data), fo);
+  MonitorOptions mo;
+  mo.max_windows = 1 << 20;
+  Monitor mon(det, FixedBand(2.f), mo);
+  core::MatrixF x = core::MatrixF::Random(64, d);
+  int t = 0;
+  for (auto _ : state) {
+    auto out = mon.Step({x.row(t & 63).data(), size_t(d)});
+    benchmark::DoNotOptimize(out);
+    if (++t == (1 << 20)) mon.Reset(), t = 0;
+  }
+}
+BENCHMARK(BM_MonitorStep)->Arg(256)->Arg(4096)->Unit(benchmark::kMicrosecond);
+
+void BM_PaperScaleTraining(benchmark::State& state) {
+  SyntheticOptions o;
+  o.episodes = 210;
+  o.dim = 256;
+  o.min_steps = o.max_steps = 130;
+  o.failure_rate = 0.4;
+  auto data = MakeSyntheticEpisodes(o);
+  HnsConfig c;
+  c.context = 0;
+  c.hidden = 256;
+  c.window = 1;  // 130 steps -> 130 windows
+  c.epochs = int(state.range(1));
+  FitOptions fo;
+  fo.window = 1;
+  fo.threads = int(state.range(0));
+  double seconds = 0, flops = 0;
+  for (auto _ : state) {
+    HideAndSeek det(c);
+    det.Fit(Ptrs(data), fo);
+    seconds = det.stats().seconds;
+    flops = det.stats().flops;
+  }
+  state.counters["train_s"] = seconds;
+  state.counters["GFLOP/s"] = flops / seconds / 1e9;
+  state.counters["epochs"] = c.epochs;
+}
+// {threads, epochs}: the full run, and a 10-epoch slice for quick checks
+BENCHMARK(BM_PaperScaleTraining)->Args({2, 300})->Args({2, 10})->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+
+}  // namespace
+}  // namespace fdb::detector
+
+BENCHMARK_MAIN();

@@ -1,0 +1,2 @@
+add_executable(bench_nn bench_nn.cc)
+target_link_libraries(bench_nn PRIVATE fdb::nn benchmark::benchmark)
