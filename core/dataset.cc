@@ -317,14 +317,18 @@ NpyArray ReadArray(const fs::path& folder, const std::string& name, NpyDtype dty
   return a;
 }
 
-// wants[i] < 0 means "any size >= 1"
+// want[i] < 0 means "any size >= 1"
+bool ShapeMatches(const std::vector<int64_t>& shape, const std::vector<int64_t>& want) {
+  if (shape.size() != want.size()) return false;
+  for (size_t i = 0; i < want.size(); ++i) {
+    if (want[i] < 0 ? shape[i] < 1 : shape[i] != want[i]) return false;
+  }
+  return true;
+}
+
 void ExpectShape(const fs::path& folder, const std::string& name, const NpyArray& a,
                  const std::vector<int64_t>& want, const std::string& meaning) {
-  bool ok = a.shape.size() == want.size();
-  for (size_t i = 0; ok && i < want.size(); ++i) {
-    ok = want[i] < 0 ? a.shape[i] >= 1 : a.shape[i] == want[i];
-  }
-  if (!ok) {
+  if (!ShapeMatches(a.shape, want)) {
     std::string w = "[";
     for (size_t i = 0; i < want.size(); ++i) {
       w += (i ? ", " : "") + (want[i] < 0 ? std::string(">=1") : std::to_string(want[i]));
@@ -372,16 +376,26 @@ std::string EpisodeDirName(int episode_id) {
   return buf;
 }
 
+namespace {
+
+// the fields an Episode and its EpisodeMeta share, copied either way
+template <class From, class To>
+void CopyLabels(const From& from, To& to) {
+  to.id = from.id;
+  to.task = from.task;
+  to.seed = from.seed;
+  to.success = from.success;
+  to.length = from.length;
+  to.onset_step = from.onset_step;
+  to.failure_type = from.failure_type;
+  to.video = from.video;
+}
+
+}  // namespace
+
 EpisodeMeta MetaOf(const Episode& e) {
   EpisodeMeta m;
-  m.id = e.id;
-  m.task = e.task;
-  m.seed = e.seed;
-  m.success = e.success;
-  m.length = e.length;
-  m.onset_step = e.onset_step;
-  m.failure_type = e.failure_type;
-  m.video = e.video;
+  CopyLabels(e, m);
   m.has_layers = e.layers.has_value();
   m.has_samples = e.samples.has_value();
   m.has_tokens = e.token_prob.has_value() && e.token_entropy.has_value();
@@ -448,11 +462,8 @@ void ValidateEpisode(const DatasetInfo& info, const Episode& e) {
   matrix("embeddings", e.embeddings, T, d);
   matrix("actions", e.actions, T, A);
   auto tensor = [&](const char* name, const TensorF& t, const std::vector<int64_t>& want) {
-    bool ok = t.shape.size() == want.size();
-    for (size_t i = 0; ok && i < want.size(); ++i) {
-      ok = want[i] < 0 ? t.shape[i] >= 1 : t.shape[i] == want[i];
-    }
-    if (!ok) fail(name, "shape " + ShapeStr(t.shape) + " disagrees with the dataset's dims");
+    if (!ShapeMatches(t.shape, want))
+      fail(name, "shape " + ShapeStr(t.shape) + " disagrees with the dataset's dims");
     if (static_cast<int64_t>(t.data.size()) != t.size()) {
       fail(name, "data has " + std::to_string(t.data.size()) + " values but shape " +
                      ShapeStr(t.shape) + " needs " + std::to_string(t.size()));
@@ -514,14 +525,7 @@ Episode LoadEpisode(const Dataset& ds, const EpisodeMeta& meta) {
   const int64_t T = meta.length, d = ds.info.embed_dim, A = ds.info.action_dim;
   const std::string lenstr = "T = length " + std::to_string(T);
   Episode e;
-  e.id = meta.id;
-  e.task = meta.task;
-  e.seed = meta.seed;
-  e.success = meta.success;
-  e.length = meta.length;
-  e.onset_step = meta.onset_step;
-  e.failure_type = meta.failure_type;
-  e.video = meta.video;
+  CopyLabels(meta, e);
 
   NpyArray emb = ReadArray(folder, "embeddings", NpyDtype::kFloat32, 2, "required");
   ExpectShape(folder, "embeddings", emb, {T, d}, lenstr + ", d = embed_dim " + std::to_string(d));

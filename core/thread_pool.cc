@@ -40,24 +40,7 @@ void ThreadPool::ParallelFor(size_t n, const std::function<void(size_t i, int wo
   cv_.notify_all();
 
   // the caller works too, as worker 0
-  while (next_ < total_) {
-    const size_t i = next_++;
-    lock.unlock();
-    std::exception_ptr err;
-    try {
-      fn(i, 0);
-    } catch (...) {
-      err = std::current_exception();
-    }
-    lock.lock();
-    ++finished_;
-    if (err && !error_) {
-      error_ = err;
-      // hand out no more indices; count them as finished
-      finished_ += total_ - next_;
-      next_ = total_;
-    }
-  }
+  DrainLocked(lock, 0);
   done_cv_.wait(lock, [this] { return finished_ == total_; });
   fn_ = nullptr;
   std::exception_ptr err = error_;
@@ -73,26 +56,31 @@ void ThreadPool::WorkerLoop(int worker) {
     cv_.wait(lock, [&] { return stop_ || (generation_ != seen && next_ < total_); });
     if (stop_) return;
     seen = generation_;
-    // indices are handed out one at a time, so slow items do not hold up the others
-    while (next_ < total_) {
-      const size_t i = next_++;
-      const auto* fn = fn_;
-      lock.unlock();
-      std::exception_ptr err;
-      try {
-        (*fn)(i, worker);
-      } catch (...) {
-        err = std::current_exception();
-      }
-      lock.lock();
-      ++finished_;
-      if (err && !error_) {
-        error_ = err;
-        finished_ += total_ - next_;
-        next_ = total_;
-      }
-      if (finished_ == total_) done_cv_.notify_all();
+    DrainLocked(lock, worker);
+  }
+}
+
+// Runs indices until none are left. Indices are handed out one at a time, so slow items do
+// not hold up the others; the first exception stops the hand-out and is kept for the caller.
+void ThreadPool::DrainLocked(std::unique_lock<std::mutex>& lock, int worker) {
+  while (next_ < total_) {
+    const size_t i = next_++;
+    const auto* fn = fn_;
+    lock.unlock();
+    std::exception_ptr err;
+    try {
+      (*fn)(i, worker);
+    } catch (...) {
+      err = std::current_exception();
     }
+    lock.lock();
+    ++finished_;
+    if (err && !error_) {
+      error_ = err;
+      finished_ += total_ - next_;  // the indices never handed out count as finished
+      next_ = total_;
+    }
+    if (finished_ == total_) done_cv_.notify_all();
   }
 }
 

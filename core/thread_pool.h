@@ -28,6 +28,7 @@ class ThreadPool {
 
  private:
   void WorkerLoop(int worker);
+  void DrainLocked(std::unique_lock<std::mutex>& lock, int worker);  // mu_ held on entry/exit
   int threads_;
   std::vector<std::thread> workers_;
   std::mutex mu_;

@@ -19,6 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using ::testing::AllOf;
+using testing::ErrorOf;
 using ::testing::HasSubstr;
 using testing::TempDir;
 
@@ -108,16 +109,6 @@ void ExpectSameEpisode(const Episode& a, const Episode& b) {
     EXPECT_EQ(*a.token_prob, *b.token_prob);
     EXPECT_EQ(*a.token_entropy, *b.token_entropy);
   }
-}
-
-std::string ErrorOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected fdb::Error";
-  return "";
 }
 
 std::vector<std::string> Entries(const std::string& dir) {

@@ -12,6 +12,7 @@
 namespace fdb::core {
 namespace {
 
+using testing::ErrorOf;
 using ::testing::HasSubstr;
 using testing::TempDir;
 
@@ -32,16 +33,6 @@ std::string F32Bytes(std::initializer_list<float> values) {
     s += Le32(u);
   }
   return s;
-}
-
-std::string ErrorOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected fdb::Error";
-  return "";
 }
 
 TEST(Npy, EncodesFloat32MatrixExactlyAsNumpy) {

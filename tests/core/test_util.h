@@ -6,8 +6,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
+#include <vector>
+
+#include "core/error.h"
 
 namespace fdb::core::testing {
 
@@ -30,6 +34,17 @@ class TempDir {
  private:
   std::string path_;
 };
+
+// the message of the fdb::Error that fn throws; a test failure when it throws none
+inline std::string ErrorOf(const std::function<void()>& fn) {
+  try {
+    fn();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected fdb::Error";
+  return "";
+}
 
 inline std::string ReadBytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
