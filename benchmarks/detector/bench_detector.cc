@@ -74,7 +74,7 @@ void BM_PaperScaleTraining(benchmark::State& state) {
   state.counters["epochs"] = c.epochs;
 }
 // {threads, epochs}: the full run, and a 10-epoch slice for quick checks
-BENCHMARK(BM_PaperScaleTraining)->Args({2, 300})->Args({2, 10})->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(BM_PaperScaleTraining)->Args({2, 300})->Args({2, 10})->Args({1, 10})->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 }  // namespace
 }  // namespace fdb::detector
