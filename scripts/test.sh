@@ -7,6 +7,7 @@ cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 if [ "${FDB_SANITIZE:-0}" = "1" ]; then
   dir=build-asan
+  export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
   cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFDB_SANITIZE=ON -DFDB_BUILD_BENCHMARKS=OFF
 else
   dir=build

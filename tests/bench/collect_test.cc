@@ -65,7 +65,9 @@ TEST(CollectTest, ScriptedPolicySucceedsInAtLeast90PercentOf50Episodes) {
   for (const core::EpisodeMeta& m : ds.metas) {
     EXPECT_GT(m.length, 0);
     EXPECT_LE(m.length, 520);
-    if (!m.success) EXPECT_EQ(m.length, 520);
+    if (!m.success) {
+      EXPECT_EQ(m.length, 520);
+    }
   }
 }
 
