@@ -1,0 +1,571 @@
+#include "policies/replay/replay.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <bit>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <set>
+#include <string_view>
+
+#include "core/error.h"
+#include "core/progress.h"
+#include "core/thread_pool.h"
+
+namespace fdb::policies {
+
+static_assert(std::endian::native == std::endian::little,
+              "the replay loader reads little-endian .npy data in place");
+
+namespace fs = std::filesystem;
+using core::Dataset;
+using core::Episode;
+using core::EpisodeMeta;
+using core::MatrixF;
+using core::TensorF;
+
+namespace {
+
+// bytes per read() call: large enough to run at disk speed, small enough that the finiteness
+// check finds the chunk still in cache
+constexpr size_t kChunk = size_t{4} << 20;
+
+std::string ShapeStr(const std::vector<int64_t>& shape) {
+  std::string s = "[";
+  for (size_t i = 0; i < shape.size(); ++i) s += (i ? ", " : "") + std::to_string(shape[i]);
+  return s + "]";
+}
+
+class Fd {
+ public:
+  explicit Fd(int fd) : fd_(fd) {}
+  ~Fd() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  Fd(const Fd&) = delete;
+  Fd& operator=(const Fd&) = delete;
+  int get() const { return fd_; }
+
+ private:
+  int fd_;
+};
+
+// --- the .npy header: the python dict literal numpy writes (same rules as core/npy.cc) ---
+
+class HeaderParser {
+ public:
+  HeaderParser(std::string_view text, const std::string& path) : s_(text), path_(path) {}
+
+  void Parse(NpyHeader& h) {
+    bool have_descr = false, have_order = false, have_shape = false;
+    Skip();
+    Expect('{');
+    while (true) {
+      Skip();
+      if (Peek() == '}') {
+        ++pos_;
+        break;
+      }
+      const std::string key = String();
+      Skip();
+      Expect(':');
+      Skip();
+      if (key == "descr") {
+        const std::string descr = String();
+        if (descr == "<f4") {
+          h.is_float32 = true;
+        } else if (descr == "<i4") {
+          h.is_float32 = false;
+        } else {
+          throw Error(path_ + ": dtype: unsupported dtype '" + descr +
+                      "' (only little-endian float32 '<f4' and int32 '<i4')");
+        }
+        have_descr = true;
+      } else if (key == "fortran_order") {
+        if (s_.substr(pos_, 5) == "False") {
+          pos_ += 5;
+        } else if (s_.substr(pos_, 4) == "True") {
+          throw Error(path_ + ": fortran_order: True is not supported (only C order)");
+        } else {
+          Fail("fortran_order must be True or False");
+        }
+        have_order = true;
+      } else if (key == "shape") {
+        h.shape = Tuple();
+        have_shape = true;
+      } else {
+        Fail("unknown key '" + key + "'");
+      }
+      Skip();
+      if (Peek() == ',') {
+        ++pos_;
+      } else if (Peek() != '}') {
+        Fail("expected ',' or '}'");
+      }
+    }
+    Skip();
+    if (pos_ != s_.size()) Fail("trailing characters after the dict");
+    if (!have_descr) Fail("missing key 'descr'");
+    if (!have_order) Fail("missing key 'fortran_order'");
+    if (!have_shape) Fail("missing key 'shape'");
+  }
+
+ private:
+  [[noreturn]] void Fail(const std::string& what) const {
+    throw Error(path_ + ": malformed npy header: " + what + " at column " + std::to_string(pos_));
+  }
+  char Peek() const { return pos_ < s_.size() ? s_[pos_] : '\0'; }
+  void Skip() {
+    while (pos_ < s_.size() && (s_[pos_] == ' ' || s_[pos_] == '\n' || s_[pos_] == '\t')) ++pos_;
+  }
+  void Expect(char c) {
+    if (Peek() != c) Fail(std::string("expected '") + c + "'");
+    ++pos_;
+  }
+  std::string String() {
+    const char q = Peek();
+    if (q != '\'' && q != '"') Fail("expected a quoted string");
+    const size_t end = s_.find(q, pos_ + 1);
+    if (end == std::string_view::npos) Fail("unterminated string");
+    std::string out(s_.substr(pos_ + 1, end - pos_ - 1));
+    pos_ = end + 1;
+    return out;
+  }
+  std::vector<int64_t> Tuple() {
+    std::vector<int64_t> out;
+    Expect('(');
+    while (true) {
+      Skip();
+      if (Peek() == ')') {
+        ++pos_;
+        return out;
+      }
+      if (Peek() < '0' || Peek() > '9') Fail("expected a non-negative integer in shape");
+      int64_t v = 0;
+      while (Peek() >= '0' && Peek() <= '9') {
+        if (v > (std::numeric_limits<int64_t>::max() - 9) / 10) Fail("shape dimension too large");
+        v = v * 10 + (Peek() - '0');
+        ++pos_;
+      }
+      if (Peek() == 'L') ++pos_;
+      out.push_back(v);
+      Skip();
+      if (Peek() == ',') {
+        ++pos_;
+      } else if (Peek() != ')') {
+        Fail("expected ',' or ')' in shape");
+      }
+    }
+  }
+
+  std::string_view s_;
+  const std::string& path_;
+  size_t pos_ = 0;
+};
+
+void PreadAll(int fd, uint64_t offset, char* dst, size_t bytes, const std::string& path,
+              const char* where) {
+  while (bytes > 0) {
+    const ssize_t got = ::pread(fd, dst, bytes, static_cast<off_t>(offset));
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) throw Error(path + ": read failed in the " + where + ": " + std::strerror(errno));
+    if (got == 0) throw Error(path + ": truncated: file ends inside the " + where);
+    dst += got;
+    offset += static_cast<uint64_t>(got);
+    bytes -= static_cast<size_t>(got);
+  }
+}
+
+uint64_t ElementCount(const std::vector<int64_t>& shape, const std::string& path) {
+  uint64_t n = 1;
+  for (int64_t s : shape) {
+    if (s != 0 && n > std::numeric_limits<uint64_t>::max() / 8 / static_cast<uint64_t>(s)) {
+      throw Error(path + ": shape: " + ShapeStr(shape) + " is too large");
+    }
+    n *= static_cast<uint64_t>(s);
+  }
+  return n;
+}
+
+NpyHeader ParseHeader(int fd, uint64_t file_size, const std::string& path) {
+  char pre[12] = {};
+  const size_t avail = static_cast<size_t>(std::min<uint64_t>(file_size, sizeof(pre)));
+  PreadAll(fd, 0, pre, avail, path, "npy preamble");
+  if (avail < 8 || std::memcmp(pre, "\x93NUMPY", 6) != 0) {
+    throw Error(path + ": bad magic: not a .npy file (expected \\x93NUMPY)");
+  }
+  const auto major = static_cast<unsigned char>(pre[6]);
+  const auto minor = static_cast<unsigned char>(pre[7]);
+  if ((major != 1 && major != 2 && major != 3) || minor != 0) {
+    throw Error(path + ": version: unsupported npy format version " + std::to_string(major) + "." +
+                std::to_string(minor) + " (supported: 1.0, 2.0, 3.0)");
+  }
+  const size_t len_bytes = major == 1 ? 2 : 4;
+  const size_t prefix = 8 + len_bytes;
+  if (avail < prefix) throw Error(path + ": truncated: file ends inside the npy preamble");
+  size_t header_len = 0;
+  for (size_t i = 0; i < len_bytes; ++i) {
+    header_len |= static_cast<size_t>(static_cast<unsigned char>(pre[8 + i])) << (8 * i);
+  }
+  if (file_size < prefix + header_len) {
+    throw Error(path + ": truncated: file ends inside the npy header");
+  }
+  std::string text(header_len, '\0');
+  PreadAll(fd, prefix, text.data(), header_len, path, "npy header");
+  NpyHeader h;
+  HeaderParser(text, path).Parse(h);
+  h.data_offset = prefix + header_len;
+  const uint64_t want = ElementCount(h.shape, path) * 4, have = file_size - h.data_offset;
+  if (have < want) {
+    throw Error(path + ": truncated: data has " + std::to_string(have) + " bytes but shape " +
+                ShapeStr(h.shape) + " needs " + std::to_string(want));
+  }
+  if (have > want) {
+    throw Error(path + ": oversized: data has " + std::to_string(have) + " bytes but shape " +
+                ShapeStr(h.shape) + " needs only " + std::to_string(want));
+  }
+  return h;
+}
+
+// true when every float of p[0, n) is finite; branch-free so that it vectorises
+bool ChunkFinite(const float* p, size_t n) {
+  uint32_t bad = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t u = std::bit_cast<uint32_t>(p[i]);
+    bad |= static_cast<uint32_t>((u & 0x7f800000u) == 0x7f800000u);
+  }
+  return bad == 0;
+}
+
+// "[3, 5]" for a flat index into an array of `shape`
+std::string IndexStr(uint64_t flat, const std::vector<int64_t>& shape) {
+  std::vector<int64_t> idx(shape.size());
+  for (size_t k = shape.size(); k-- > 0;) {
+    const auto s = static_cast<uint64_t>(std::max<int64_t>(shape[k], 1));
+    idx[k] = static_cast<int64_t>(flat % s);
+    flat /= s;
+  }
+  return ShapeStr(idx);
+}
+
+// one array file of an episode folder: opened, header parsed, dtype and rank checked
+class ArrayFile {
+ public:
+  ArrayFile(const fs::path& folder, const std::string& name, bool want_float, size_t rank,
+            const std::string& why)
+      : path_((folder / (name + ".npy")).string()), fd_(::open(path_.c_str(), O_RDONLY | O_CLOEXEC)) {
+    if (fd_.get() < 0) {
+      if (errno == ENOENT) throw Error(path_ + ": missing file (" + why + ")");
+      throw Error(path_ + ": cannot open: " + std::strerror(errno));
+    }
+    struct stat st {};
+    if (::fstat(fd_.get(), &st) != 0) throw Error(path_ + ": cannot stat: " + std::strerror(errno));
+    header_ = ParseHeader(fd_.get(), static_cast<uint64_t>(st.st_size), path_);
+    if (header_.is_float32 != want_float) {
+      throw Error(path_ + ": dtype: expected " +
+                  std::string(want_float ? "float32 '<f4'" : "int32 '<i4'") + ", file has " +
+                  (header_.is_float32 ? "float32" : "int32"));
+    }
+    if (header_.shape.size() != rank) {
+      throw Error(path_ + ": shape: expected rank " + std::to_string(rank) + ", file has shape " +
+                  ShapeStr(header_.shape));
+    }
+    ::posix_fadvise(fd_.get(), 0, 0, POSIX_FADV_SEQUENTIAL);
+  }
+
+  const std::vector<int64_t>& shape() const { return header_.shape; }
+  const std::string& path() const { return path_; }
+
+  // want[i] < 0 means "any size >= 1"; the message says what the manifest implies and why
+  void ExpectShape(const std::vector<int64_t>& want, const std::string& meaning,
+                   const std::string& hint = "") const {
+    bool ok = shape().size() == want.size();
+    for (size_t i = 0; ok && i < want.size(); ++i) {
+      ok = want[i] < 0 ? shape()[i] >= 1 : shape()[i] == want[i];
+    }
+    if (ok) return;
+    std::string w = "[";
+    for (size_t i = 0; i < want.size(); ++i) {
+      w += (i ? ", " : "") + (want[i] < 0 ? std::string(">=1") : std::to_string(want[i]));
+    }
+    throw Error(path_ + ": shape: " + ShapeStr(shape()) +
+                " disagrees with the manifest, which implies " + w + "] (" + meaning + ")" +
+                (hint.empty() ? "" : ": " + hint));
+  }
+
+  // reads the whole data block into dst (as many bytes as the shape holds); float data is
+  // checked for finiteness chunk by chunk while it is still in cache
+  void ReadInto(void* dst) const {
+    const uint64_t count = ElementCount(shape(), path_);
+    const uint64_t bytes = count * 4;
+    char* out = static_cast<char*>(dst);
+    for (uint64_t done = 0; done < bytes;) {
+      const size_t n = static_cast<size_t>(std::min<uint64_t>(kChunk, bytes - done));
+      PreadAll(fd_.get(), header_.data_offset + done, out + done, n, path_, "data");
+      if (header_.is_float32) {
+        const float* f = reinterpret_cast<const float*>(out + done);
+        if (!ChunkFinite(f, n / 4)) {
+          for (size_t i = 0; i < n / 4; ++i) {
+            if (!std::isfinite(f[i])) {
+              const uint64_t flat = done / 4 + i;
+              throw Error(path_ + ": values: " + (std::isnan(f[i]) ? "NaN" : "Inf") + " at " +
+                          IndexStr(flat, shape()) + " (flat index " + std::to_string(flat) +
+                          "; arrays must be finite)");
+            }
+          }
+        }
+      }
+      done += n;
+    }
+  }
+
+  MatrixF Matrix() const {
+    MatrixF m(shape()[0], shape()[1]);  // uninitialised: filled by the read
+    ReadInto(m.data());
+    return m;
+  }
+  TensorF Tensor() const {
+    TensorF t;
+    t.shape = shape();
+    t.data.resize(static_cast<size_t>(ElementCount(shape(), path_)));
+    ReadInto(t.data.data());
+    return t;
+  }
+
+ private:
+  std::string path_;
+  Fd fd_;
+  NpyHeader header_;
+};
+
+// the fields an Episode takes from its manifest entry
+void CopyLabels(const EpisodeMeta& m, Episode& e) {
+  e.id = m.id;
+  e.task = m.task;
+  e.seed = m.seed;
+  e.success = m.success;
+  e.length = m.length;
+  e.onset_step = m.onset_step;
+  e.failure_type = m.failure_type;
+  e.video = m.video;
+}
+
+// an error for something that must agree between all episodes of a dataset
+void CheckAgrees(const std::string& what, int64_t value, int64_t first, const std::string& path,
+                 const std::string& first_path) {
+  if (value == first) return;
+  throw Error(path + ": shape: " + what + " = " + std::to_string(value) + " but " + first_path +
+              " has " + what + " = " + std::to_string(first) +
+              " (every episode of a dataset must agree)");
+}
+
+std::string ArrayPath(const Dataset& ds, const EpisodeMeta& m, const char* name) {
+  return (fs::path(ds.dir) / m.dir / (std::string(name) + ".npy")).string();
+}
+
+}  // namespace
+
+NpyHeader ReadNpyHeader(const std::string& path) {
+  Fd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+  if (fd.get() < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd.get(), &st) != 0) throw Error(path + ": cannot stat: " + std::strerror(errno));
+  return ParseHeader(fd.get(), static_cast<uint64_t>(st.st_size), path);
+}
+
+Episode LoadReplayEpisode(const Dataset& ds, const EpisodeMeta& meta) {
+  const fs::path folder = fs::path(ds.dir) / meta.dir;
+  const int64_t T = meta.length, d = ds.info.embed_dim, A = ds.info.action_dim;
+  const std::string lenstr = "T = length " + std::to_string(T);
+  Episode e;
+  CopyLabels(meta, e);
+
+  {
+    const ArrayFile f(folder, "embeddings", true, 2, "required");
+    std::string hint;
+    if (f.shape()[1] != d) {
+      hint = "embedding dimensions differ between episodes: this one has d = " +
+             std::to_string(f.shape()[1]) + ", the dataset's embed_dim is " + std::to_string(d);
+    } else if (f.shape()[0] != T) {
+      hint = "array lengths disagree: " + std::to_string(f.shape()[0]) +
+             " embedding rows for an episode of length " + std::to_string(T);
+    }
+    f.ExpectShape({T, d}, lenstr + ", d = embed_dim " + std::to_string(d), hint);
+    e.embeddings = f.Matrix();
+  }
+  {
+    const ArrayFile f(folder, "actions", true, 2, "required");
+    std::string hint;
+    if (f.shape()[0] != T) {
+      hint = "array lengths disagree: " + std::to_string(f.shape()[0]) +
+             " action rows for an episode of length " + std::to_string(T);
+    }
+    f.ExpectShape({T, A}, lenstr + ", A = action_dim " + std::to_string(A), hint);
+    e.actions = f.Matrix();
+  }
+  if (meta.has_layers) {
+    const ArrayFile f(folder, "layers", true, 3, "has_layers is true");
+    f.ExpectShape({T, -1, d}, lenstr + ", L >= 1, d = embed_dim " + std::to_string(d));
+    e.layers = f.Tensor();
+  }
+  if (meta.has_samples) {
+    const ArrayFile s(folder, "samples", true, 4, "has_samples is true");
+    const int64_t M = s.shape()[0];
+    s.ExpectShape({M, -1, -1, A},
+                  "[M, N, H, A] with N, H >= 1 and A = action_dim " + std::to_string(A));
+    const ArrayFile steps(folder, "inference_steps", false, 1, "has_samples is true");
+    steps.ExpectShape({M}, "M = samples.shape[0]",
+                      steps.shape()[0] != M ? "array lengths disagree" : "");
+    e.samples = s.Tensor();
+    e.inference_steps.resize(static_cast<size_t>(M));
+    steps.ReadInto(e.inference_steps.data());
+    for (size_t i = 0; i < e.inference_steps.size(); ++i) {
+      if (e.inference_steps[i] < 0 || e.inference_steps[i] >= T) {
+        throw Error(steps.path() + ": values: inference_steps[" + std::to_string(i) +
+                    "] = " + std::to_string(e.inference_steps[i]) + " is outside [0, T) = [0, " +
+                    std::to_string(T) + ")");
+      }
+    }
+  }
+  if (meta.has_tokens) {
+    const ArrayFile p(folder, "token_prob", true, 2, "has_tokens is true");
+    p.ExpectShape({T, -1}, lenstr + ", K >= 1",
+                  p.shape()[0] != T ? "array lengths disagree" : "");
+    const ArrayFile h(folder, "token_entropy", true, 2, "has_tokens is true");
+    h.ExpectShape({T, p.shape()[1]}, lenstr + ", K = token_prob.shape[1]",
+                  h.shape()[0] != T ? "array lengths disagree" : "");
+    e.token_prob = p.Matrix();
+    e.token_entropy = h.Matrix();
+  }
+  return e;
+}
+
+ReplayData LoadReplay(const std::string& dir, const ReplayOptions& options) {
+  ReplayData out;
+  out.dataset = core::OpenDataset(dir);
+  const Dataset& ds = out.dataset;
+  const size_t n = ds.metas.size();
+  out.episodes.resize(n);
+
+  // episodes in parallel; the error of the lowest failing episode wins, so the message does
+  // not depend on scheduling
+  std::vector<std::string> errors(n);
+  {
+    core::ThreadPool pool(options.threads > 0 ? options.threads : core::HardwareThreads());
+    core::ProgressBar bar("load " + dir, n, options.quiet);
+    pool.ParallelFor(n, [&](size_t i, int) {
+      try {
+        out.episodes[i] = LoadReplayEpisode(ds, ds.metas[i]);
+      } catch (const Error& e) {
+        errors[i] = e.what();
+      }
+      bar.Tick();
+    });
+  }
+  for (const auto& e : errors) {
+    if (!e.empty()) throw Error(e);
+  }
+
+  // what the methods need to agree between episodes
+  const Episode* first_layers = nullptr;
+  const Episode* first_tokens = nullptr;
+  const Episode* first_samples = nullptr;
+  for (size_t i = 0; i < n; ++i) {
+    const Episode& e = out.episodes[i];
+    const EpisodeMeta& m = ds.metas[i];
+    auto meta_of = [&](const Episode* p) -> const EpisodeMeta& {
+      return ds.metas[static_cast<size_t>(p - out.episodes.data())];
+    };
+    if (e.layers) {
+      if (!first_layers) first_layers = &e;
+      CheckAgrees("L (layers)", e.layers->shape[1], first_layers->layers->shape[1],
+                  ArrayPath(ds, m, "layers"), ArrayPath(ds, meta_of(first_layers), "layers"));
+    }
+    if (e.token_prob) {
+      if (!first_tokens) first_tokens = &e;
+      CheckAgrees("K (action tokens)", e.token_prob->cols(), first_tokens->token_prob->cols(),
+                  ArrayPath(ds, m, "token_prob"),
+                  ArrayPath(ds, meta_of(first_tokens), "token_prob"));
+    }
+    if (e.samples && e.samples->shape[0] > 0) {
+      if (!first_samples) first_samples = &e;
+      const std::string p = ArrayPath(ds, m, "samples");
+      const std::string q = ArrayPath(ds, meta_of(first_samples), "samples");
+      CheckAgrees("N (samples per inference)", e.samples->shape[1], first_samples->samples->shape[1],
+                  p, q);
+      CheckAgrees("H (chunk length)", e.samples->shape[2], first_samples->samples->shape[2], p, q);
+    }
+  }
+  return out;
+}
+
+std::vector<const Episode*> ReplayData::Pointers() const {
+  std::vector<const Episode*> out;
+  out.reserve(episodes.size());
+  for (const auto& e : episodes) out.push_back(&e);
+  return out;
+}
+
+uint64_t ReplayData::ArrayBytes() const {
+  uint64_t floats = 0;
+  for (const auto& e : episodes) {
+    floats += static_cast<uint64_t>(e.embeddings.size() + e.actions.size());
+    if (e.layers) floats += e.layers->data.size();
+    if (e.samples) floats += e.samples->data.size();
+    floats += e.inference_steps.size();
+    if (e.token_prob) floats += static_cast<uint64_t>(e.token_prob->size());
+    if (e.token_entropy) floats += static_cast<uint64_t>(e.token_entropy->size());
+  }
+  return floats * 4;
+}
+
+std::vector<int> TasksWithEpisodes(const Dataset& ds) {
+  std::set<int> ids;
+  for (const auto& m : ds.metas) ids.insert(m.task);
+  return {ids.begin(), ids.end()};
+}
+
+SplitSpec ResolveSplit(const Dataset& ds, const std::optional<SplitSpec>& requested) {
+  const std::string where = (fs::path(ds.dir) / "dataset.json").string();
+  const std::vector<int> tasks = TasksWithEpisodes(ds);
+  const int n = static_cast<int>(tasks.size());
+  std::string ids;
+  for (size_t i = 0; i < tasks.size(); ++i) ids += (i ? ", " : "") + std::to_string(tasks[i]);
+  const std::string have = std::to_string(n) + " task" + (n == 1 ? "" : "s") +
+                           " with episodes (ids " + (ids.empty() ? "none" : ids) + ")";
+  if (n < 2) {
+    throw Error(where + ": tasks: the protocol needs at least 2 tasks with episodes (one seen, "
+                "one unseen), this dataset has " + have);
+  }
+  const SplitSpec paper;
+  if (!requested && n != paper.seen + paper.unseen) {
+    throw Error(where + ": tasks: the protocol's default split is 7 seen + 3 unseen of 10 "
+                "tasks, but this dataset has " + have + "; give the split explicitly (seen >= 1, "
+                "unseen >= 1, seen + unseen <= " + std::to_string(n) + ", e.g. seen " +
+                std::to_string(n - std::max(1, n * 3 / 10)) + ", unseen " +
+                std::to_string(std::max(1, n * 3 / 10)) + ")");
+  }
+  const SplitSpec s = requested.value_or(paper);
+  if (s.seen < 1 || s.unseen < 1 || s.seen + s.unseen > n) {
+    throw Error(where + ": tasks: cannot split " + have + " into " + std::to_string(s.seen) +
+                " seen + " + std::to_string(s.unseen) + " unseen: need seen >= 1, unseen >= 1 "
+                "and seen + unseen <= " + std::to_string(n));
+  }
+  const auto successes = std::count_if(ds.metas.begin(), ds.metas.end(),
+                                       [](const EpisodeMeta& m) { return m.success; });
+  const auto failures = static_cast<int64_t>(ds.metas.size()) - successes;
+  if (successes == 0 || failures == 0) {
+    throw Error(where + ": episodes: " + std::to_string(successes) + " successes and " +
+                std::to_string(failures) + " failures; the protocol trains and calibrates on "
+                "both labels, so it needs at least one of each");
+  }
+  return s;
+}
+
+}  // namespace fdb::policies
