@@ -1,0 +1,9 @@
+add_executable(baselines_test
+  embedding_distance_test.cc
+  registry_test.cc
+  safe_test.cc
+  sampling_test.cc
+  token_test.cc
+)
+target_link_libraries(baselines_test PRIVATE fdb::baselines GTest::gtest_main)
+gtest_discover_tests(baselines_test DISCOVERY_TIMEOUT 60)
