@@ -5,11 +5,13 @@ find_library(MUJOCO_LIBRARY mujoco REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
 find_library(OSMESA_LIBRARY OSMesa REQUIRED)
 
+# one source file per task (STYLE.md 1): a new task's file is picked up by the glob, and
+# one line in its suite's registry.cc lists it
+file(GLOB FDB_TASK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tasks/*/*.cc)
 add_library(fdb_sim STATIC
   world.cc controller.cc scene.cc task.cc predicates.cc env.cc registry.cc
   render.cc video.cc
-  tasks/libero10/registry.cc
-  tasks/libero10/put_soup_and_sauce_in_basket.cc)
+  ${FDB_TASK_SOURCES})
 add_library(fdb::sim ALIAS fdb_sim)
 target_include_directories(fdb_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_compile_definitions(fdb_sim PRIVATE FDB_SOURCE_ASSETS="${FDB_SOURCE_ASSETS}")

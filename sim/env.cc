@@ -1,5 +1,7 @@
 #include "sim/env.h"
 
+#include <cmath>
+
 #include "core/error.h"
 #include "sim/predicates.h"
 
@@ -13,11 +15,36 @@ const ObjectState& Observation::object(const std::string& name) const {
   return objects.front();
 }
 
+const ObjectState& Observation::site(const std::string& name) const {
+  for (const ObjectState& o : sites) {
+    if (o.name == name) return o;
+  }
+  for (const ObjectState& o : targets) {
+    if (o.name == name) return o;
+  }
+  FDB_CHECK_MSG(false, "observation has no site " + name);
+  return sites.front();
+}
+
+double Observation::joint(const std::string& name) const {
+  for (const auto& [n, q] : joints) {
+    if (n == name) return q;
+  }
+  FDB_CHECK_MSG(false, "observation has no joint " + name);
+  return 0;
+}
+
 Env::Env(const Scene& scene, EnvConfig config)
     : scene_(scene),
       config_(config),
+      substeps_(config.substeps > 0
+                    ? config.substeps
+                    : static_cast<int>(std::lround(
+                          1.0 / (scene.task().ControlHz() * scene.model()->opt.timestep)))),
       data_(MakeData(scene.model())),
-      controller_(scene.model(), scene.panda(), config.osc) {}
+      controller_(scene.model(), scene.panda(), config.osc) {
+  controller_.SetPosture(scene.task().HomeJoints());
+}
 
 void Env::Reset(uint64_t seed) {
   core::Rng rng(seed, "init/" + scene_.task().Suite() + "/" + scene_.task().Name());
@@ -32,7 +59,7 @@ void Env::PhysicsStep(const Action& action, std::vector<double>* ctrl_log) {
   const mjModel* m = scene_.model();
   mjData* d = data_.get();
   controller_.SetAction(d, action);
-  for (int i = 0; i < config_.substeps; ++i) {
+  for (int i = 0; i < substeps_; ++i) {
     controller_.Apply(m, d);
     if (ctrl_log) ctrl_log->insert(ctrl_log->end(), d->ctrl, d->ctrl + m->nu);
     mj_step(m, d);
@@ -86,16 +113,21 @@ Observation Env::Observe() const {
     o.half_extent = box_of(b);
     obs.objects.push_back(std::move(o));
   }
-  for (const Subgoal& g : scene_.task().Plan()) {
-    const int s = scene_.site(g.target);
+  auto site_state = [&](const std::string& name) {
+    const int s = scene_.site(name);
     ObjectState t;
-    t.name = g.target;
+    t.name = name;
     t.pos = {d->site_xpos[3 * s], d->site_xpos[3 * s + 1], d->site_xpos[3 * s + 2]};
     double q[4];
     mju_mat2Quat(q, d->site_xmat + 9 * s);
     t.quat = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
     t.half_extent = {m->site_size[3 * s], m->site_size[3 * s + 1], m->site_size[3 * s + 2]};
-    obs.targets.push_back(std::move(t));
+    return t;
+  };
+  for (const Subgoal& g : scene_.task().Plan()) obs.targets.push_back(site_state(g.target));
+  for (const std::string& name : scene_.task().ObservedSites()) obs.sites.push_back(site_state(name));
+  for (const std::string& name : scene_.task().ObservedJoints()) {
+    obs.joints.emplace_back(name, d->qpos[m->jnt_qposadr[scene_.joint(name)]]);
   }
   obs.table_top = scene_.table_top();
   return obs;

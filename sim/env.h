@@ -13,7 +13,7 @@
 namespace fdb::sim {
 
 struct EnvConfig {
-  int substeps = 25;        // physics steps per control step (20 Hz over 2 ms)
+  int substeps = 0;         // physics steps per control step; 0: 1 / (ControlHz * timestep)
   int settle_steps = 10;    // LIBERO's no-op steps after reset, not counted as episode steps
   OscConfig osc;
 };
@@ -43,6 +43,7 @@ class Env {
   void PhysicsStep(const Action& action, std::vector<double>* ctrl_log = nullptr);
   const Scene& scene_;
   EnvConfig config_;
+  int substeps_;
   DataPtr data_;
   OscController controller_;
   int step_ = 0;

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fdb::sim {
@@ -25,10 +26,15 @@ struct Observation {
   std::vector<ObjectState> objects;  // Task::Objects() order, as the simulator has them
   // targets named by the task's plan (region sites), same order as Task::Plan()
   std::vector<ObjectState> targets;
+  // Task::ObservedSites() (half_extent = site size) and Task::ObservedJoints()
+  std::vector<ObjectState> sites;
+  std::vector<std::pair<std::string, double>> joints;
   double table_top = 0.0;
   const std::string* instruction = nullptr;
 
   const ObjectState& object(const std::string& name) const;  // FDB_CHECKs that it exists
+  const ObjectState& site(const std::string& name) const;    // sites, then targets
+  double joint(const std::string& name) const;
 };
 
 }  // namespace fdb::sim

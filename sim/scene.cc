@@ -58,6 +58,13 @@ Scene::Scene(const Task& task) : task_(task), model_(LoadModel(AssetPath(task.Sc
     }
   }
   for (const std::string& o : task.Objects()) body(o);
+  for (const Subgoal& g : task.Plan()) {
+    site(g.target);
+    if (!g.object.empty()) body(g.object);
+    if (!g.joint.empty()) joint(g.joint);
+  }
+  for (const std::string& s : task.ObservedSites()) site(s);
+  for (const std::string& j : task.ObservedJoints()) joint(j);
 }
 
 int Scene::body(const std::string& name) const { return Lookup(bodies_, name, "body", task_); }

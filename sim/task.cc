@@ -34,10 +34,16 @@ Footprint FootprintOf(const mjModel* m, int body) {
 
 }  // namespace
 
+const char* SkillName(Skill s) {
+  static const char* kNames[kNumSkills] = {"pick-place", "open",   "close",    "turn-on", "press",
+                                           "pour",       "insert", "take-out", "pick-up"};
+  return kNames[static_cast<int>(s)];
+}
+
 void SampleInitialState(const Scene& scene, mjData* d, core::Rng& rng) {
   const mjModel* m = scene.model();
   mj_resetData(m, d);
-  SetArmJoints(m, d, scene.panda(), kLiberoHome, 0.04);
+  SetArmJoints(m, d, scene.panda(), scene.task().HomeJoints(), 0.04);
 
   struct Placed {
     double x, y, hx, hy;
@@ -59,6 +65,7 @@ void SampleInitialState(const Scene& scene, mjData* d, core::Rng& rng) {
     placed.push_back({x, y, f.hx, f.hy});
     SetFreeBodyPose(scene, d, p.body, {x, y, scene.table_top() + f.below + 0.001}, p.yaw);
   }
+  scene.task().InitFixtures(scene, d, rng);
   mj_forward(m, d);
 }
 

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <unistd.h>
 
 #include "bench/rollout.h"
@@ -175,17 +176,17 @@ TEST(CollectTest, ScriptedPolicyWalksThroughEveryPhaseOfThePlan) {
   policies::ScriptedPolicy policy({});
   env.Reset(1);
   policy.Reset(*tasks[0], 1);
-  std::vector<bool> seen(policies::kNumPhases, false);
+  std::set<std::string> seen;
   int max_subgoal = 0;
   for (int t = 0; t < 520 && !env.Success(); ++t) {
     env.Step(policy.Act(env.Observe()).action);
-    seen[static_cast<int>(policy.phase())] = true;
+    seen.insert(policy.phase());
     max_subgoal = std::max(max_subgoal, policy.subgoal());
   }
   EXPECT_TRUE(env.Success());
   EXPECT_EQ(max_subgoal, 1);
-  for (int p = 0; p < policies::kNumPhases - 1; ++p) {
-    EXPECT_TRUE(seen[p]) << policies::PhaseName(static_cast<policies::Phase>(p));
+  for (const char* p : {"approach", "descend", "grasp", "lift", "carry", "lower", "release"}) {
+    EXPECT_TRUE(seen.count(p)) << p;
   }
 }
 

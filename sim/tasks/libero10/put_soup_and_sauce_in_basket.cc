@@ -35,8 +35,8 @@ class PutSoupAndSauceInBasket final : public Task {
     return In(q, "alphabet_soup", "basket_contain") && In(q, "tomato_sauce", "basket_contain");
   }
   std::vector<Subgoal> Plan() const override {
-    return {{Skill::kPickPlace, "alphabet_soup", "basket_contain"},
-            {Skill::kPickPlace, "tomato_sauce", "basket_contain"}};
+    return {{Skill::kPickPlace, "alphabet_soup", "basket_contain", ""},
+            {Skill::kPickPlace, "tomato_sauce", "basket_contain", ""}};
   }
 };
 

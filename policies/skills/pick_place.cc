@@ -1,0 +1,87 @@
+#include "policies/skills/pick_place.h"
+
+#include <cmath>
+
+namespace fdb::policies {
+
+namespace {
+constexpr double kCarryHeight = 0.25;     // above the table top
+constexpr double kApproachHeight = 0.10;  // above the grasp point
+constexpr double kReleaseClearance = 0.02;
+}  // namespace
+
+const char* PickPlaceSkill::PhaseName() const {
+  static const char* kNames[] = {"approach", "descend", "grasp",   "lift", "carry",
+                                 "lower",    "release", "retreat", "done"};
+  return kNames[phase_];
+}
+
+void PickPlaceSkill::Start(const sim::Subgoal& goal, const SkillContext& context) {
+  goal_ = goal;
+  ctx_ = context;
+  Advance(kApproach);
+}
+
+sim::Action PickPlaceSkill::Act(const sim::Observation& obs) {
+  const sim::ObjectState& obj = obs.object(goal_.object);
+  const sim::ObjectState& target = obs.site(goal_.target);
+  const Eigen::Matrix3d& rot = ctx_.home_rot;
+  // successive objects go to different spots along x so the open fingers (which spread
+  // along y) clear what is already placed
+  const Eigen::Vector3d offset((ctx_.subgoal_index % 2 == 0 ? -1.0 : 1.0) * 0.035, 0, 0);
+  const double carry_z = obs.table_top + kCarryHeight;
+  const Eigen::Vector3d grasp = obj.pos;
+  const Eigen::Vector3d above_obj(grasp.x(), grasp.y(), grasp.z() + kApproachHeight);
+  const Eigen::Vector3d place = target.pos + offset;
+  // lower until the object's bottom clears the region's floor by kReleaseClearance
+  const double floor_z = target.pos.z() - target.half_extent.z();
+  const Eigen::Vector3d release(place.x(), place.y(),
+                                floor_z + obj.half_extent.z() + kReleaseClearance);
+  ++steps_;
+  sim::Action a = {0, 0, 0, 0, 0, 0, -1};
+  switch (phase_) {
+    case kApproach:
+      a = MoveToward(obs, above_obj, rot, -1);
+      if ((above_obj - obs.ee_pos).norm() < 0.01 || steps_ > 80) Advance(kDescend);
+      break;
+    case kDescend:
+      a = MoveToward(obs, grasp, rot, -1);
+      if ((grasp - obs.ee_pos).norm() < 0.006 || steps_ > 40) Advance(kGrasp);
+      break;
+    case kGrasp:
+      a = MoveToward(obs, grasp, rot, 1);
+      if (steps_ >= 8) Advance(kLift);
+      break;
+    case kLift: {
+      const Eigen::Vector3d up(obs.ee_pos.x(), obs.ee_pos.y(), carry_z);
+      a = MoveToward(obs, up, rot, 1);
+      if (std::abs(obs.ee_pos.z() - carry_z) < 0.02 || steps_ > 60) Advance(kCarry);
+      break;
+    }
+    case kCarry: {
+      const Eigen::Vector3d over(place.x(), place.y(), carry_z);
+      a = MoveToward(obs, over, rot, 1);
+      if ((over - obs.ee_pos).head<2>().norm() < 0.01 || steps_ > 100) Advance(kLower);
+      break;
+    }
+    case kLower:
+      a = MoveToward(obs, release, rot, 1);
+      if (obs.ee_pos.z() < release.z() + 0.01 || steps_ > 60) Advance(kRelease);
+      break;
+    case kRelease:
+      a = MoveToward(obs, obs.ee_pos, rot, -1);
+      if (steps_ >= 6) Advance(kRetreat);
+      break;
+    case kRetreat: {
+      const Eigen::Vector3d up(obs.ee_pos.x(), obs.ee_pos.y(), carry_z);
+      a = MoveToward(obs, up, rot, -1);
+      if (obs.ee_pos.z() > carry_z - 0.03 || steps_ > 40) Advance(kDone);
+      break;
+    }
+    case kDone:
+      break;
+  }
+  return a;
+}
+
+}  // namespace fdb::policies

@@ -1,0 +1,34 @@
+#include <algorithm>
+
+#include "core/error.h"
+#include "policies/skills/pick_place.h"
+#include "policies/skills/skill.h"
+
+namespace fdb::policies {
+
+sim::Action MoveToward(const sim::Observation& obs, const Eigen::Vector3d& target,
+                       const Eigen::Matrix3d& rot, double gripper, double gain) {
+  const Eigen::Vector3d dp = gain * (target - obs.ee_pos) / 0.05;
+  const Eigen::AngleAxisd dr(rot * obs.ee_rot.transpose());
+  const Eigen::Vector3d rv = dr.axis() * dr.angle() / 0.5;
+  sim::Action a;
+  const double scale = std::max(1.0, dp.cwiseAbs().maxCoeff());
+  for (int i = 0; i < 3; ++i) {
+    a[i] = dp[i] / scale;
+    a[3 + i] = std::clamp(rv[i], -1.0, 1.0);
+  }
+  a[6] = std::clamp(gripper, -1.0, 1.0);
+  return a;
+}
+
+std::unique_ptr<SkillController> MakeSkill(sim::Skill skill) {
+  switch (skill) {
+    case sim::Skill::kPickPlace:
+      return std::make_unique<PickPlaceSkill>();
+    default:
+      throw Error(std::string("the scripted expert has no controller for skill '") +
+                  sim::SkillName(skill) + "'");
+  }
+}
+
+}  // namespace fdb::policies
