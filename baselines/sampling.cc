@@ -78,10 +78,10 @@ double EigenScore(const MatrixD& x, double eps) {
   Eigen::VectorXd ev;
   double rest = 0;
   if (d <= n) {
-    ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>((xc.transpose() * xc) / denom,
+    ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(xc.transpose().lazyProduct(xc) / denom,
                                                          Eigen::EigenvaluesOnly).eigenvalues();
   } else {
-    ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>((xc * xc.transpose()) / denom,
+    ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(xc.lazyProduct(xc.transpose()) / denom,
                                                          Eigen::EigenvaluesOnly).eigenvalues();
     rest = double(d - n) * std::log(eps);
   }
@@ -91,8 +91,10 @@ double EigenScore(const MatrixD& x, double eps) {
 }
 
 namespace {
+// N is small (10 samples): lazy products keep these off the threaded GEMM path, whose
+// start-up cost dominates at this size
 Eigen::MatrixXd SquaredDist(const MatrixD& a, const MatrixD& b) {
-  Eigen::MatrixXd d = -2.0 * (a * b.transpose());
+  Eigen::MatrixXd d = -2.0 * a.lazyProduct(b.transpose());
   d.colwise() += a.rowwise().squaredNorm();
   d.rowwise() += b.rowwise().squaredNorm().transpose();
   return d.cwiseMax(0.0);
