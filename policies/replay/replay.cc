@@ -1,6 +1,7 @@
 #include "policies/replay/replay.h"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -34,7 +35,17 @@ namespace {
 
 // bytes per read() call: large enough to run at disk speed, small enough that the finiteness
 // check finds the chunk still in cache
-constexpr size_t kChunk = size_t{4} << 20;
+constexpr size_t kChunk = size_t{256} << 10;
+
+// asks for transparent huge pages on a fresh, untouched buffer: the first touch of a multi-
+// megabyte matrix then takes a few page faults instead of one per 4 KiB page
+void AdviseHugePages(void* p, size_t bytes) {
+  constexpr uintptr_t kHuge = uintptr_t{2} << 20;
+  if (bytes < 2 * kHuge) return;
+  const uintptr_t begin = (reinterpret_cast<uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
+  const uintptr_t end = (reinterpret_cast<uintptr_t>(p) + bytes) & ~(kHuge - 1);
+  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+}
 
 std::string ShapeStr(const std::vector<int64_t>& shape) {
   std::string s = "[";
@@ -305,6 +316,7 @@ class ArrayFile {
     const uint64_t count = ElementCount(shape(), path_);
     const uint64_t bytes = count * 4;
     char* out = static_cast<char*>(dst);
+    AdviseHugePages(dst, static_cast<size_t>(bytes));
     for (uint64_t done = 0; done < bytes;) {
       const size_t n = static_cast<size_t>(std::min<uint64_t>(kChunk, bytes - done));
       PreadAll(fd_.get(), header_.data_offset + done, out + done, n, path_, "data");
