@@ -33,11 +33,22 @@ struct Subgoal {
   std::string object;  // body to move or press
   std::string target;  // site: the region, handle or opening the skill aims at
   std::string joint;   // articulated fixture's joint (open / close / turn), else empty
+  // where in the target to put the object, relative to the target site (metres, world
+  // axes): objects sharing one container go to different spots
+  std::array<double, 3> place_offset{0.0, 0.0, 0.0};
 };
 
 // An axis-aligned initial region (xmin, ymin, xmax, ymax), relative to the workspace origin.
 struct Region {
   double xmin, ymin, xmax, ymax;
+};
+
+// What one episode of a task carries across control steps, owned by sim::Env (tasks are
+// shared read-only across threads): the variant drawn from the seed and task-defined
+// counters (e.g. how many consecutive steps a button has been held down).
+struct EpisodeState {
+  int variant = 0;
+  std::array<int, 4> counters{};
 };
 
 // A movable object and where its initial position is sampled.
@@ -74,7 +85,67 @@ class Task {
   virtual void InitFixtures(const Scene& scene, mjData* d, core::Rng& rng) const {
     (void)scene, (void)d, (void)rng;
   }
+
+  // Per-episode variants (VLABench draws the target object and its instruction per episode):
+  // Env::Reset draws variant = Rng(seed, "variant/<suite>/<name>") % NumVariants(). The
+  // variant overloads default to the variant-free members.
+  virtual int NumVariants() const { return 1; }
+  virtual std::string Instruction(int variant) const {
+    (void)variant;
+    return Instruction();
+  }
+  virtual std::vector<Subgoal> Plan(int variant) const {
+    (void)variant;
+    return Plan();
+  }
+  // called by Env after every control step, before Success, to advance `state`'s counters
+  virtual void Update(const SceneQuery& q, EpisodeState* state) const { (void)q, (void)state; }
+  virtual bool Success(const SceneQuery& q, const EpisodeState& state) const {
+    (void)state;
+    return Success(q);
+  }
 };
+
+// A task seen through one episode's variant: Instruction(), Plan() and Success(q) answer for
+// `variant`, everything else forwards. Policies are Reset with it, so a scripted expert
+// follows the episode's plan. `task` must outlive it.
+class VariantTask final : public Task {
+ public:
+  VariantTask(const Task& task, int variant) : task_(task), variant_(variant) {}
+  using Task::Instruction;
+  using Task::Plan;
+  using Task::Success;
+  std::string Suite() const override { return task_.Suite(); }
+  int Id() const override { return task_.Id(); }
+  std::string Name() const override { return task_.Name(); }
+  std::string Instruction() const override { return task_.Instruction(variant_); }
+  std::string SceneFile() const override { return task_.SceneFile(); }
+  int MaxSteps() const override { return task_.MaxSteps(); }
+  int ControlHz() const override { return task_.ControlHz(); }
+  std::array<double, 7> HomeJoints() const override { return task_.HomeJoints(); }
+  std::vector<std::string> Objects() const override { return task_.Objects(); }
+  std::vector<Placement> Placements() const override { return task_.Placements(); }
+  bool Success(const SceneQuery& q) const override {
+    EpisodeState s;
+    s.variant = variant_;
+    return task_.Success(q, s);
+  }
+  std::vector<Subgoal> Plan() const override { return task_.Plan(variant_); }
+  std::vector<std::string> ObservedSites() const override { return task_.ObservedSites(); }
+  std::vector<std::string> ObservedJoints() const override { return task_.ObservedJoints(); }
+  void InitFixtures(const Scene& scene, mjData* d, core::Rng& rng) const override {
+    task_.InitFixtures(scene, d, rng);
+  }
+  int NumVariants() const override { return 1; }
+  int variant() const { return variant_; }
+
+ private:
+  const Task& task_;
+  int variant_;
+};
+
+// The variant an episode of `task` with this seed runs (0 for single-variant tasks).
+int EpisodeVariant(const Task& task, uint64_t seed);
 
 // Samples every placement of the task uniformly in its region (rejecting overlaps of the
 // objects' footprints) and resets the robot to LIBERO's home pose. Deterministic in rng.

@@ -1,5 +1,6 @@
 #include "policies/skills/pick_place.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace fdb::policies {
@@ -8,6 +9,7 @@ namespace {
 constexpr double kCarryHeight = 0.25;     // above the table top
 constexpr double kApproachHeight = 0.10;  // above the grasp point
 constexpr double kReleaseClearance = 0.02;
+constexpr double kMinGraspHeight = 0.015;  // fingertips reach 11 mm below the grasp point
 }  // namespace
 
 const char* PickPlaceSkill::PhaseName() const {
@@ -26,11 +28,12 @@ sim::Action PickPlaceSkill::Act(const sim::Observation& obs) {
   const sim::ObjectState& obj = obs.object(goal_.object);
   const sim::ObjectState& target = obs.site(goal_.target);
   const Eigen::Matrix3d& rot = ctx_.home_rot;
-  // successive objects go to different spots along x so the open fingers (which spread
-  // along y) clear what is already placed
-  const Eigen::Vector3d offset((ctx_.subgoal_index % 2 == 0 ? -1.0 : 1.0) * 0.035, 0, 0);
+  const Eigen::Vector3d offset(goal_.place_offset[0], goal_.place_offset[1],
+                               goal_.place_offset[2]);
   const double carry_z = obs.table_top + kCarryHeight;
-  const Eigen::Vector3d grasp = obj.pos;
+  // flat objects are grasped high enough that the fingertips clear the table
+  Eigen::Vector3d grasp = obj.pos;
+  grasp.z() = std::max(grasp.z(), obs.table_top + kMinGraspHeight);
   const Eigen::Vector3d above_obj(grasp.x(), grasp.y(), grasp.z() + kApproachHeight);
   const Eigen::Vector3d place = target.pos + offset;
   // lower until the object's bottom clears the region's floor by kReleaseClearance

@@ -35,8 +35,9 @@ class PutSoupAndSauceInBasket final : public Task {
     return In(q, "alphabet_soup", "basket_contain") && In(q, "tomato_sauce", "basket_contain");
   }
   std::vector<Subgoal> Plan() const override {
-    return {{Skill::kPickPlace, "alphabet_soup", "basket_contain", ""},
-            {Skill::kPickPlace, "tomato_sauce", "basket_contain", ""}};
+    // side by side along x, so the open fingers (which spread along y) clear the first can
+    return {{Skill::kPickPlace, "alphabet_soup", "basket_contain", "", {-0.035, 0, 0}},
+            {Skill::kPickPlace, "tomato_sauce", "basket_contain", "", {0.035, 0, 0}}};
   }
 };
 
