@@ -10,7 +10,9 @@ core::Episode RunEpisode(sim::Env& env, policies::Policy& policy, int episode_id
                          uint64_t seed, const RolloutOptions& options) {
   const sim::Task& task = env.scene().task();
   env.Reset(seed);
-  policy.Reset(task, seed);
+  // the policy sees the episode's variant: its instruction and plan
+  const sim::VariantTask episode_task(task, env.variant());
+  policy.Reset(episode_task, seed);
   const int max_steps = task.MaxSteps();
   const int d = policy.EmbedDim(), a_dim = policy.ActionDim();
   core::MatrixF embeddings(max_steps, d), actions(max_steps, a_dim);

@@ -50,6 +50,9 @@ void Env::Reset(uint64_t seed) {
   core::Rng rng(seed, "init/" + scene_.task().Suite() + "/" + scene_.task().Name());
   SampleInitialState(scene_, data_.get(), rng);
   step_ = 0;
+  state_ = EpisodeState();
+  state_.variant = EpisodeVariant(scene_.task(), seed);
+  instruction_ = scene_.task().Instruction(state_.variant);
   // settle: hold the home pose with the gripper open
   const Action noop = {0, 0, 0, 0, 0, 0, -1};
   for (int i = 0; i < config_.settle_steps; ++i) PhysicsStep(noop);
@@ -66,17 +69,17 @@ void Env::PhysicsStep(const Action& action, std::vector<double>* ctrl_log) {
   }
 }
 
-void Env::Step(const Action& action) {
-  PhysicsStep(action);
-  ++step_;
-}
+void Env::Step(const Action& action) { Step(action, nullptr); }
 
 void Env::Step(const Action& action, std::vector<double>* ctrl_log) {
   PhysicsStep(action, ctrl_log);
   ++step_;
+  scene_.task().Update(MjSceneQuery(scene_, data_.get()), &state_);
 }
 
-bool Env::Success() const { return scene_.task().Success(MjSceneQuery(scene_, data_.get())); }
+bool Env::Success() const {
+  return scene_.task().Success(MjSceneQuery(scene_, data_.get()), state_);
+}
 
 Observation Env::Observe() const {
   const mjModel* m = scene_.model();
@@ -84,6 +87,8 @@ Observation Env::Observe() const {
   const PandaIndex& idx = scene_.panda();
   Observation obs;
   obs.step = step_;
+  obs.variant = state_.variant;
+  obs.instruction = &instruction_;
   const double* p = d->site_xpos + 3 * idx.grip_site;
   const double* r = d->site_xmat + 9 * idx.grip_site;
   obs.ee_pos = {p[0], p[1], p[2]};
@@ -124,7 +129,7 @@ Observation Env::Observe() const {
     t.half_extent = {m->site_size[3 * s], m->site_size[3 * s + 1], m->site_size[3 * s + 2]};
     return t;
   };
-  for (const Subgoal& g : scene_.task().Plan()) obs.targets.push_back(site_state(g.target));
+  for (const Subgoal& g : scene_.task().Plan(state_.variant)) obs.targets.push_back(site_state(g.target));
   for (const std::string& name : scene_.task().ObservedSites()) obs.sites.push_back(site_state(name));
   for (const std::string& name : scene_.task().ObservedJoints()) {
     obs.joints.emplace_back(name, d->qpos[m->jnt_qposadr[scene_.joint(name)]]);

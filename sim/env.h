@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "sim/controller.h"
@@ -22,14 +23,19 @@ class Env {
  public:
   explicit Env(const Scene& scene, EnvConfig config = {});
 
-  // Samples the initial state from (seed, task) and lets the objects settle.
+  // Draws the episode's variant (EpisodeVariant), samples the initial state from (seed, task)
+  // and lets the objects settle.
   void Reset(uint64_t seed);
   // One control step: the action sets the pose goal, then `substeps` physics steps.
   void Step(const Action& action);
   // The same, appending every substep's ctrl vector to ctrl_log (benchmarks replay it).
   void Step(const Action& action, std::vector<double>* ctrl_log);
   Observation Observe() const;
+  // the task's goal for this episode's variant and state; Step advances the state first
   bool Success() const;
+  int variant() const { return state_.variant; }
+  const EpisodeState& episode_state() const { return state_; }
+  const std::string& instruction() const { return instruction_; }  // the episode's
   int step() const { return step_; }
   bool Done() const { return step_ >= scene_.task().MaxSteps(); }
 
@@ -47,6 +53,8 @@ class Env {
   DataPtr data_;
   OscController controller_;
   int step_ = 0;
+  EpisodeState state_;
+  std::string instruction_;
 };
 
 }  // namespace fdb::sim

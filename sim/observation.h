@@ -24,13 +24,14 @@ struct Observation {
   double gripper_opening = 0.0;    // distance between the finger pads, metres
   std::array<double, 7> joint_pos{}, joint_vel{};
   std::vector<ObjectState> objects;  // Task::Objects() order, as the simulator has them
-  // targets named by the task's plan (region sites), same order as Task::Plan()
+  // targets named by the task's plan (region sites), same order as Task::Plan(variant)
   std::vector<ObjectState> targets;
   // Task::ObservedSites() (half_extent = site size) and Task::ObservedJoints()
   std::vector<ObjectState> sites;
   std::vector<std::pair<std::string, double>> joints;
   double table_top = 0.0;
-  const std::string* instruction = nullptr;
+  int variant = 0;                 // the episode's task variant (sim::Task::NumVariants)
+  const std::string* instruction = nullptr;  // the episode's, owned by the Env
 
   const ObjectState& object(const std::string& name) const;  // FDB_CHECKs that it exists
   const ObjectState& site(const std::string& name) const;    // sites, then targets

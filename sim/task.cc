@@ -40,6 +40,13 @@ const char* SkillName(Skill s) {
   return kNames[static_cast<int>(s)];
 }
 
+int EpisodeVariant(const Task& task, uint64_t seed) {
+  const int n = task.NumVariants();
+  if (n <= 1) return 0;
+  core::Rng rng(seed, "variant/" + task.Suite() + "/" + task.Name());
+  return static_cast<int>(rng.NextU64() % static_cast<uint64_t>(n));
+}
+
 void SampleInitialState(const Scene& scene, mjData* d, core::Rng& rng) {
   const mjModel* m = scene.model();
   mj_resetData(m, d);
