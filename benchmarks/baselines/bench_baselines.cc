@@ -128,7 +128,9 @@ void RegisterAll() {
         v.d = d;
         if (m.name != "knn" && m.name != "pca-kmeans") v.train_rows = m.family == "classifier" || m.name == "rnd" || m.name == "logpzo" ? 1040 : 8320;
         if (m.name == "pca-kmeans" && d == 4096) v.train_rows = 8320;
-        variants.push_back({"d" + std::to_string(d), v});
+        std::string label = "d";  // (not "d" + to_string: GCC 12 -Wrestrict false positive)
+        label += std::to_string(d);
+        variants.push_back({label, v});
       }
     } else if (m.input == Input::kSamples) {
       Variant single, chunk;
