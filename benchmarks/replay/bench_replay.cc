@@ -7,6 +7,7 @@
 // own:
 //   BM_RawRead      a `cat`-style sequential read of every .npy file into a 4 MiB buffer
 //   BM_LoadReplay   policies::LoadReplay (validating, into the episodes' own matrices)
+//   BM_MapReplay    policies::MapReplay (validating, the arrays memory-mapped in place)
 //   BM_CoreLoadAll  core::LoadAllEpisodes, for reference
 // with the page cache warm (the files were just read) and cold (each file's pages dropped with
 // fdatasync + posix_fadvise(DONTNEED), which needs no root).
@@ -126,7 +127,7 @@ void RawRead(const Fixture& fx) {
   benchmark::DoNotOptimize(total);
 }
 
-enum Method { kRaw, kReplay, kCore };
+enum Method { kRaw, kReplay, kMapped, kCore };
 
 struct ChildResult {
   double seconds = 0;
@@ -150,6 +151,12 @@ ChildResult RunInChild(Method method, int threads, uint64_t* peak_rss) {
     } else if (method == kReplay) {
       ReplayData data = LoadReplay(g_fixture->dir, {.threads = threads});
       r.loaded_bytes = data.ArrayBytes();
+    } else if (method == kMapped) {
+      const MappedReplay data = MapReplay(g_fixture->dir, {.threads = threads});
+      for (const auto& e : data.episodes) {
+        r.loaded_bytes += 4 * static_cast<uint64_t>(e.embeddings.Matrix().size() +
+                                                    e.actions.Matrix().size());
+      }
     } else {
       const core::Dataset ds = core::OpenDataset(g_fixture->dir);
       const std::vector<core::Episode> eps = core::LoadAllEpisodes(ds);
@@ -208,6 +215,7 @@ void Args(benchmark::internal::Benchmark* b, bool threaded) {
 
 BENCHMARK_CAPTURE(BM_Load, RawRead, kRaw)->Apply([](auto* b) { Args(b, false); });
 BENCHMARK_CAPTURE(BM_Load, LoadReplay, kReplay)->Apply([](auto* b) { Args(b, true); });
+BENCHMARK_CAPTURE(BM_Load, MapReplay, kMapped)->Apply([](auto* b) { Args(b, true); });
 BENCHMARK_CAPTURE(BM_Load, CoreLoadAll, kCore)->Apply([](auto* b) { Args(b, false); });
 
 }  // namespace

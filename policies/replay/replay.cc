@@ -14,6 +14,7 @@
 #include <limits>
 #include <set>
 #include <string_view>
+#include <utility>
 
 #include "core/error.h"
 #include "core/progress.h"
@@ -293,6 +294,20 @@ class ArrayFile {
   const std::vector<int64_t>& shape() const { return header_.shape; }
   const std::string& path() const { return path_; }
 
+  // the float data in base[done, done + n) is finite, else an error naming the first bad index
+  void CheckFinite(const char* base, uint64_t done, size_t n) const {
+    const float* f = reinterpret_cast<const float*>(base + done);
+    if (ChunkFinite(f, n / 4)) return;
+    for (size_t i = 0; i < n / 4; ++i) {
+      if (!std::isfinite(f[i])) {
+        const uint64_t flat = done / 4 + i;
+        throw Error(path_ + ": values: " + (std::isnan(f[i]) ? "NaN" : "Inf") + " at " +
+                    IndexStr(flat, shape()) + " (flat index " + std::to_string(flat) +
+                    "; arrays must be finite)");
+      }
+    }
+  }
+
   // want[i] < 0 means "any size >= 1"; the message says what the manifest implies and why
   void ExpectShape(const std::vector<int64_t>& want, const std::string& meaning,
                    const std::string& hint = "") const {
@@ -320,22 +335,14 @@ class ArrayFile {
     for (uint64_t done = 0; done < bytes;) {
       const size_t n = static_cast<size_t>(std::min<uint64_t>(kChunk, bytes - done));
       PreadAll(fd_.get(), header_.data_offset + done, out + done, n, path_, "data");
-      if (header_.is_float32) {
-        const float* f = reinterpret_cast<const float*>(out + done);
-        if (!ChunkFinite(f, n / 4)) {
-          for (size_t i = 0; i < n / 4; ++i) {
-            if (!std::isfinite(f[i])) {
-              const uint64_t flat = done / 4 + i;
-              throw Error(path_ + ": values: " + (std::isnan(f[i]) ? "NaN" : "Inf") + " at " +
-                          IndexStr(flat, shape()) + " (flat index " + std::to_string(flat) +
-                          "; arrays must be finite)");
-            }
-          }
-        }
-      }
+      if (header_.is_float32) CheckFinite(out, done, n);
       done += n;
     }
   }
+
+  // maps the file read-only (MAP_POPULATE: one call instead of a fault per page) and checks
+  // the data's finiteness through the map
+  MappedArray Map() const;
 
   MatrixF Matrix() const {
     MatrixF m(shape()[0], shape()[1]);  // uninitialised: filled by the read
@@ -355,6 +362,39 @@ class ArrayFile {
   Fd fd_;
   NpyHeader header_;
 };
+
+}  // namespace
+
+// the friend that fills a MappedArray
+class MappedArrayAccess {
+ public:
+  static MappedArray Make(void* base, size_t length, const void* data, std::vector<int64_t> shape) {
+    MappedArray m;
+    m.base_ = base;
+    m.length_ = length;
+    m.data_ = data;
+    m.shape_ = std::move(shape);
+    return m;
+  }
+};
+
+namespace {
+
+MappedArray ArrayFile::Map() const {
+  const uint64_t bytes = ElementCount(shape(), path_) * 4;
+  const size_t length = static_cast<size_t>(header_.data_offset + bytes);
+  void* base = ::mmap(nullptr, length, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd_.get(), 0);
+  if (base == MAP_FAILED) throw Error(path_ + ": cannot map: " + std::strerror(errno));
+  MappedArray m = MappedArrayAccess::Make(
+      base, length, static_cast<const char*>(base) + header_.data_offset, shape());
+  if (header_.is_float32) {
+    const char* data = static_cast<const char*>(base) + header_.data_offset;
+    for (uint64_t done = 0; done < bytes; done += kChunk) {
+      CheckFinite(data, done, static_cast<size_t>(std::min<uint64_t>(kChunk, bytes - done)));
+    }
+  }
+  return m;
+}
 
 // the fields an Episode takes from its manifest entry
 void CopyLabels(const EpisodeMeta& m, Episode& e) {
@@ -391,13 +431,15 @@ NpyHeader ReadNpyHeader(const std::string& path) {
   return ParseHeader(fd.get(), static_cast<uint64_t>(st.st_size), path);
 }
 
-Episode LoadReplayEpisode(const Dataset& ds, const EpisodeMeta& meta) {
+namespace {
+
+// Opens and checks every array of one episode against its manifest entry, then hands each
+// checked ArrayFile to `take(name, file)`; LoadReplayEpisode reads them, MapReplay maps them.
+template <class Take>
+void VisitEpisodeArrays(const Dataset& ds, const EpisodeMeta& meta, Take&& take) {
   const fs::path folder = fs::path(ds.dir) / meta.dir;
   const int64_t T = meta.length, d = ds.info.embed_dim, A = ds.info.action_dim;
   const std::string lenstr = "T = length " + std::to_string(T);
-  Episode e;
-  CopyLabels(meta, e);
-
   {
     const ArrayFile f(folder, "embeddings", true, 2, "required");
     std::string hint;
@@ -409,7 +451,7 @@ Episode LoadReplayEpisode(const Dataset& ds, const EpisodeMeta& meta) {
              " embedding rows for an episode of length " + std::to_string(T);
     }
     f.ExpectShape({T, d}, lenstr + ", d = embed_dim " + std::to_string(d), hint);
-    e.embeddings = f.Matrix();
+    take("embeddings", f);
   }
   {
     const ArrayFile f(folder, "actions", true, 2, "required");
@@ -419,12 +461,12 @@ Episode LoadReplayEpisode(const Dataset& ds, const EpisodeMeta& meta) {
              " action rows for an episode of length " + std::to_string(T);
     }
     f.ExpectShape({T, A}, lenstr + ", A = action_dim " + std::to_string(A), hint);
-    e.actions = f.Matrix();
+    take("actions", f);
   }
   if (meta.has_layers) {
     const ArrayFile f(folder, "layers", true, 3, "has_layers is true");
     f.ExpectShape({T, -1, d}, lenstr + ", L >= 1, d = embed_dim " + std::to_string(d));
-    e.layers = f.Tensor();
+    take("layers", f);
   }
   if (meta.has_samples) {
     const ArrayFile s(folder, "samples", true, 4, "has_samples is true");
@@ -434,16 +476,8 @@ Episode LoadReplayEpisode(const Dataset& ds, const EpisodeMeta& meta) {
     const ArrayFile steps(folder, "inference_steps", false, 1, "has_samples is true");
     steps.ExpectShape({M}, "M = samples.shape[0]",
                       steps.shape()[0] != M ? "array lengths disagree" : "");
-    e.samples = s.Tensor();
-    e.inference_steps.resize(static_cast<size_t>(M));
-    steps.ReadInto(e.inference_steps.data());
-    for (size_t i = 0; i < e.inference_steps.size(); ++i) {
-      if (e.inference_steps[i] < 0 || e.inference_steps[i] >= T) {
-        throw Error(steps.path() + ": values: inference_steps[" + std::to_string(i) +
-                    "] = " + std::to_string(e.inference_steps[i]) + " is outside [0, T) = [0, " +
-                    std::to_string(T) + ")");
-      }
-    }
+    take("samples", s);
+    take("inference_steps", steps);
   }
   if (meta.has_tokens) {
     const ArrayFile p(folder, "token_prob", true, 2, "has_tokens is true");
@@ -452,28 +486,33 @@ Episode LoadReplayEpisode(const Dataset& ds, const EpisodeMeta& meta) {
     const ArrayFile h(folder, "token_entropy", true, 2, "has_tokens is true");
     h.ExpectShape({T, p.shape()[1]}, lenstr + ", K = token_prob.shape[1]",
                   h.shape()[0] != T ? "array lengths disagree" : "");
-    e.token_prob = p.Matrix();
-    e.token_entropy = h.Matrix();
+    take("token_prob", p);
+    take("token_entropy", h);
   }
-  return e;
 }
 
-ReplayData LoadReplay(const std::string& dir, const ReplayOptions& options) {
-  ReplayData out;
-  out.dataset = core::OpenDataset(dir);
-  const Dataset& ds = out.dataset;
-  const size_t n = ds.metas.size();
-  out.episodes.resize(n);
+void CheckInferenceSteps(const int32_t* steps, size_t m, int64_t T, const std::string& path) {
+  for (size_t i = 0; i < m; ++i) {
+    if (steps[i] < 0 || steps[i] >= T) {
+      throw Error(path + ": values: inference_steps[" + std::to_string(i) + "] = " +
+                  std::to_string(steps[i]) + " is outside [0, T) = [0, " + std::to_string(T) +
+                  ")");
+    }
+  }
+}
 
-  // episodes in parallel; the error of the lowest failing episode wins, so the message does
-  // not depend on scheduling
+// loads or maps every episode in parallel; the error of the lowest failing episode wins, so
+// the message does not depend on scheduling
+template <class Fn>
+void ForEachEpisode(const Dataset& ds, const ReplayOptions& options, Fn&& fn) {
+  const size_t n = ds.metas.size();
   std::vector<std::string> errors(n);
   {
     core::ThreadPool pool(options.threads > 0 ? options.threads : core::HardwareThreads());
-    core::ProgressBar bar("load " + dir, n, options.quiet);
+    core::ProgressBar bar("load " + ds.dir, n, options.quiet);
     pool.ParallelFor(n, [&](size_t i, int) {
       try {
-        out.episodes[i] = LoadReplayEpisode(ds, ds.metas[i]);
+        fn(i);
       } catch (const Error& e) {
         errors[i] = e.what();
       }
@@ -483,36 +522,151 @@ ReplayData LoadReplay(const std::string& dir, const ReplayOptions& options) {
   for (const auto& e : errors) {
     if (!e.empty()) throw Error(e);
   }
+}
 
-  // what the methods need to agree between episodes
-  const Episode* first_layers = nullptr;
-  const Episode* first_tokens = nullptr;
-  const Episode* first_samples = nullptr;
-  for (size_t i = 0; i < n; ++i) {
+// what the methods need to agree between episodes: layer count, token count, sample shape;
+// shape_of(i, name) is the shape of episode i's array, or nullptr when it has none
+template <class ShapeOf>
+void CheckEpisodesAgree(const Dataset& ds, ShapeOf&& shape_of) {
+  struct First {
+    const std::vector<int64_t>* shape = nullptr;
+    size_t episode = 0;
+  };
+  First layers, tokens, samples;
+  auto check = [&](First& first, size_t i, const char* name, size_t axis, const std::string& what) {
+    const std::vector<int64_t>* s = shape_of(i, name);
+    if (!s) return;
+    if (!first.shape) first = {s, i};
+    CheckAgrees(what, (*s)[axis], (*first.shape)[axis], ArrayPath(ds, ds.metas[i], name),
+                ArrayPath(ds, ds.metas[first.episode], name));
+  };
+  for (size_t i = 0; i < ds.metas.size(); ++i) {
+    check(layers, i, "layers", 1, "L (layers)");
+    check(tokens, i, "token_prob", 1, "K (action tokens)");
+    const std::vector<int64_t>* s = shape_of(i, "samples");
+    if (s && (*s)[0] > 0) {
+      check(samples, i, "samples", 1, "N (samples per inference)");
+      check(samples, i, "samples", 2, "H (chunk length)");
+    }
+  }
+}
+
+}  // namespace
+
+Episode LoadReplayEpisode(const Dataset& ds, const EpisodeMeta& meta) {
+  Episode e;
+  CopyLabels(meta, e);
+  VisitEpisodeArrays(ds, meta, [&](const std::string& name, const ArrayFile& f) {
+    if (name == "embeddings") {
+      e.embeddings = f.Matrix();
+    } else if (name == "actions") {
+      e.actions = f.Matrix();
+    } else if (name == "layers") {
+      e.layers = f.Tensor();
+    } else if (name == "samples") {
+      e.samples = f.Tensor();
+    } else if (name == "inference_steps") {
+      e.inference_steps.resize(static_cast<size_t>(f.shape()[0]));
+      f.ReadInto(e.inference_steps.data());
+      CheckInferenceSteps(e.inference_steps.data(), e.inference_steps.size(), meta.length,
+                          f.path());
+    } else if (name == "token_prob") {
+      e.token_prob = f.Matrix();
+    } else {
+      e.token_entropy = f.Matrix();
+    }
+  });
+  return e;
+}
+
+MappedReplay MapReplay(const std::string& dir, const ReplayOptions& options) {
+  MappedReplay out;
+  out.dataset = core::OpenDataset(dir);
+  const Dataset& ds = out.dataset;
+  out.episodes.resize(ds.metas.size());
+  ForEachEpisode(ds, options, [&](size_t i) {
+    MappedEpisode& e = out.episodes[i];
+    e.meta = ds.metas[i];
+    VisitEpisodeArrays(ds, e.meta, [&](const std::string& name, const ArrayFile& f) {
+      MappedArray m = f.Map();
+      if (name == "embeddings") {
+        e.embeddings = std::move(m);
+      } else if (name == "actions") {
+        e.actions = std::move(m);
+      } else if (name == "layers") {
+        e.layers = std::move(m);
+      } else if (name == "samples") {
+        e.samples = std::move(m);
+      } else if (name == "inference_steps") {
+        CheckInferenceSteps(m.i32(), static_cast<size_t>(m.shape()[0]), e.meta.length, f.path());
+        e.inference_steps = std::move(m);
+      } else if (name == "token_prob") {
+        e.token_prob = std::move(m);
+      } else {
+        e.token_entropy = std::move(m);
+      }
+    });
+  });
+  CheckEpisodesAgree(ds, [&](size_t i, const std::string& name) -> const std::vector<int64_t>* {
+    const MappedEpisode& e = out.episodes[i];
+    const std::optional<MappedArray>* a = name == "layers"     ? &e.layers
+                                          : name == "samples"  ? &e.samples
+                                                               : &e.token_prob;
+    return a->has_value() ? &(*a)->shape() : nullptr;
+  });
+  return out;
+}
+
+MappedArray::~MappedArray() {
+  if (base_) ::munmap(base_, length_);
+}
+
+MappedArray::MappedArray(MappedArray&& o) noexcept
+    : base_(o.base_), length_(o.length_), data_(o.data_), shape_(std::move(o.shape_)) {
+  o.base_ = nullptr;
+  o.data_ = nullptr;
+  o.length_ = 0;
+}
+
+MappedArray& MappedArray::operator=(MappedArray&& o) noexcept {
+  if (this != &o) {
+    if (base_) ::munmap(base_, length_);
+    base_ = std::exchange(o.base_, nullptr);
+    length_ = std::exchange(o.length_, 0);
+    data_ = std::exchange(o.data_, nullptr);
+    shape_ = std::move(o.shape_);
+  }
+  return *this;
+}
+
+Eigen::Map<const MatrixF> MappedArray::Matrix() const {
+  FDB_CHECK_MSG(shape_.size() == 2, "MappedArray::Matrix needs a rank-2 array");
+  return {f32(), shape_[0], shape_[1]};
+}
+
+ReplayData LoadReplay(const std::string& dir, const ReplayOptions& options) {
+  ReplayData out;
+  out.dataset = core::OpenDataset(dir);
+  const Dataset& ds = out.dataset;
+  out.episodes.resize(ds.metas.size());
+  ForEachEpisode(ds, options,
+                 [&](size_t i) { out.episodes[i] = LoadReplayEpisode(ds, ds.metas[i]); });
+  CheckEpisodesAgree(ds, [&](size_t i, const std::string& name) -> const std::vector<int64_t>* {
     const Episode& e = out.episodes[i];
-    const EpisodeMeta& m = ds.metas[i];
-    auto meta_of = [&](const Episode* p) -> const EpisodeMeta& {
-      return ds.metas[static_cast<size_t>(p - out.episodes.data())];
-    };
-    if (e.layers) {
-      if (!first_layers) first_layers = &e;
-      CheckAgrees("L (layers)", e.layers->shape[1], first_layers->layers->shape[1],
-                  ArrayPath(ds, m, "layers"), ArrayPath(ds, meta_of(first_layers), "layers"));
-    }
-    if (e.token_prob) {
-      if (!first_tokens) first_tokens = &e;
-      CheckAgrees("K (action tokens)", e.token_prob->cols(), first_tokens->token_prob->cols(),
-                  ArrayPath(ds, m, "token_prob"),
-                  ArrayPath(ds, meta_of(first_tokens), "token_prob"));
-    }
-    if (e.samples && e.samples->shape[0] > 0) {
-      if (!first_samples) first_samples = &e;
-      const std::string p = ArrayPath(ds, m, "samples");
-      const std::string q = ArrayPath(ds, meta_of(first_samples), "samples");
-      CheckAgrees("N (samples per inference)", e.samples->shape[1], first_samples->samples->shape[1],
-                  p, q);
-      CheckAgrees("H (chunk length)", e.samples->shape[2], first_samples->samples->shape[2], p, q);
-    }
+    if (name == "layers") return e.layers ? &e.layers->shape : nullptr;
+    if (name == "samples") return e.samples ? &e.samples->shape : nullptr;
+    return nullptr;  // tokens: below
+  });
+  // token counts: matrices carry no shape vector
+  const Episode* first = nullptr;
+  for (size_t i = 0; i < out.episodes.size(); ++i) {
+    const Episode& e = out.episodes[i];
+    if (!e.token_prob) continue;
+    if (!first) first = &e;
+    CheckAgrees("K (action tokens)", e.token_prob->cols(), first->token_prob->cols(),
+                ArrayPath(ds, ds.metas[i], "token_prob"),
+                ArrayPath(ds, ds.metas[static_cast<size_t>(first - out.episodes.data())],
+                          "token_prob"));
   }
   return out;
 }

@@ -49,6 +49,49 @@ struct NpyHeader {
 };
 NpyHeader ReadNpyHeader(const std::string& path);
 
+// A read-only memory map of one validated .npy file: the data stays in the page cache, so
+// opening costs no copy and no fresh memory (the path for streaming consumers; the protocol
+// takes core::Episode from LoadReplay).
+class MappedArray {
+ public:
+  MappedArray() = default;
+  ~MappedArray();
+  MappedArray(MappedArray&& other) noexcept;
+  MappedArray& operator=(MappedArray&& other) noexcept;
+  MappedArray(const MappedArray&) = delete;
+  MappedArray& operator=(const MappedArray&) = delete;
+
+  const std::vector<int64_t>& shape() const { return shape_; }
+  const float* f32() const { return static_cast<const float*>(data_); }
+  const int32_t* i32() const { return static_cast<const int32_t*>(data_); }
+  // a rank-2 float array as a row-major matrix view
+  Eigen::Map<const core::MatrixF> Matrix() const;
+
+ private:
+  friend class MappedArrayAccess;
+  void* base_ = nullptr;
+  size_t length_ = 0;
+  const void* data_ = nullptr;
+  std::vector<int64_t> shape_;
+};
+
+// One episode's arrays, mapped and validated exactly as LoadReplayEpisode validates them.
+struct MappedEpisode {
+  core::EpisodeMeta meta;
+  MappedArray embeddings, actions;                       // [T, d], [T, A]
+  std::optional<MappedArray> layers, samples, inference_steps, token_prob, token_entropy;
+};
+
+struct MappedReplay {
+  core::Dataset dataset;
+  std::vector<MappedEpisode> episodes;  // manifest order
+};
+
+// Opens DIR like LoadReplay but maps every array instead of reading it into new memory; the
+// validation (shapes, finiteness, inference steps, agreement between episodes) is the same and
+// touches every value once. Throws fdb::Error naming the file and the field.
+MappedReplay MapReplay(const std::string& dir, const ReplayOptions& options = {});
+
 // How the protocol splits the tasks: `seen` tasks provide train / calibration / eval-seen
 // episodes, `unseen` tasks are held out. The paper's split is 7 + 3 of 10 tasks.
 struct SplitSpec {

@@ -473,8 +473,11 @@ class ReplayValidationTest : public ::testing::Test {
   }
   std::string dir() const { return tmp_ / "ds"; }
   std::string file(const std::string& rel) const { return dir() + "/" + rel; }
+  // the reading and the mapping loader fail alike
   std::string Load() {
-    return ErrorOf([&] { LoadReplay(dir()); });
+    const std::string read = ErrorOf([&] { LoadReplay(dir()); });
+    EXPECT_EQ(ErrorOf([&] { MapReplay(dir()); }), read);
+    return read;
   }
   void EditManifest(const std::function<void(json&)>& edit) {
     json j = json::parse(ReadText(file("dataset.json")));
@@ -505,6 +508,28 @@ TEST_F(ReplayValidationTest, LoadsAndAgreesWithCore) {
     }
   }
   EXPECT_EQ(data.ArrayBytes(), bytes);
+
+  // the mapped view holds the same values
+  MappedReplay mapped = MapReplay(dir(), {.threads = 2});
+  ASSERT_EQ(mapped.episodes.size(), 4u);
+  for (size_t i = 0; i < 4; ++i) {
+    const Episode& e = data.episodes[i];
+    const MappedEpisode& m = mapped.episodes[i];
+    EXPECT_EQ(m.meta.id, e.id);
+    EXPECT_TRUE(m.embeddings.Matrix() == e.embeddings);
+    EXPECT_TRUE(m.actions.Matrix() == e.actions);
+    ASSERT_EQ(m.layers.has_value(), e.layers.has_value());
+    if (e.layers) {
+      EXPECT_EQ(m.layers->shape(), e.layers->shape);
+      EXPECT_TRUE(std::equal(e.layers->data.begin(), e.layers->data.end(), m.layers->f32()));
+      EXPECT_TRUE(std::equal(e.inference_steps.begin(), e.inference_steps.end(),
+                             m.inference_steps->i32()));
+    }
+    ASSERT_TRUE(m.token_entropy);
+    EXPECT_TRUE(m.token_entropy->Matrix() == *e.token_entropy);
+  }
+  MappedReplay moved = std::move(mapped);
+  EXPECT_TRUE(moved.episodes[3].embeddings.Matrix() == data.episodes[3].embeddings);
 }
 
 TEST_F(ReplayValidationTest, EmbeddingDimensionsThatDiffer) {
@@ -567,6 +592,13 @@ TEST_F(ReplayValidationTest, BrokenFiles) {
   std::vector<int32_t> ints(6 * 6, 1);
   core::WriteNpyI32(p, {6, 6}, ints.data());
   EXPECT_THAT(Load(), HasSubstr(p + ": dtype: expected float32"));
+}
+
+TEST_F(ReplayValidationTest, InferenceStepsOutOfRange) {
+  std::vector<int32_t> steps = {0, 99};
+  core::WriteNpyI32(file("ep_000002/inference_steps.npy"), {2}, steps.data());
+  EXPECT_THAT(Load(), HasSubstr(file("ep_000002/inference_steps.npy") +
+                                ": values: inference_steps[1] = 99 is outside [0, T) = [0, 7)"));
 }
 
 TEST_F(ReplayValidationTest, ErrorOfTheLowestEpisodeWins) {
