@@ -55,11 +55,14 @@ CollectSummary Collect(const CollectConfig& config) {
     for (const auto& t : all) tasks.push_back(t.get());
   } else {
     for (int id : config.tasks) {
-      if (id < 0 || id >= static_cast<int>(all.size())) {
+      auto it = std::find_if(all.begin(), all.end(), [&](const auto& t) { return t->Id() == id; });
+      if (it == all.end()) {
+        std::string ids;
+        for (const auto& t : all) ids += (ids.empty() ? "" : ",") + std::to_string(t->Id());
         throw Error("collect: suite " + config.suite + " has no task " + std::to_string(id) +
-                    " (it has " + std::to_string(all.size()) + ")");
+                    " (its tasks: " + ids + ")");
       }
-      tasks.push_back(all[id].get());
+      tasks.push_back(it->get());
     }
   }
   policies::PolicyConfig pconfig;

@@ -36,6 +36,8 @@ struct Subgoal {
   // where in the target to put the object, relative to the target site (metres, world
   // axes): objects sharing one container go to different spots
   std::array<double, 3> place_offset{0.0, 0.0, 0.0};
+  // where to grasp, relative to the object's origin (world axes): a mug by its rim
+  std::array<double, 3> grasp_offset{0.0, 0.0, 0.0};
 };
 
 // An axis-aligned initial region (xmin, ymin, xmax, ymax), relative to the workspace origin.

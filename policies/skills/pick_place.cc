@@ -32,14 +32,18 @@ sim::Action PickPlaceSkill::Act(const sim::Observation& obs) {
                                goal_.place_offset[2]);
   const double carry_z = obs.table_top + kCarryHeight;
   // flat objects are grasped high enough that the fingertips clear the table
-  Eigen::Vector3d grasp = obj.pos;
+  const Eigen::Vector3d grip(goal_.grasp_offset[0], goal_.grasp_offset[1],
+                             goal_.grasp_offset[2]);
+  Eigen::Vector3d grasp = obj.pos + grip;
   grasp.z() = std::max(grasp.z(), obs.table_top + kMinGraspHeight);
   const Eigen::Vector3d above_obj(grasp.x(), grasp.y(), grasp.z() + kApproachHeight);
-  const Eigen::Vector3d place = target.pos + offset;
+  // the tool-centre point carries the object's origin at `grip` from itself
+  const Eigen::Vector3d place = target.pos + offset + grip;
   // lower until the object's bottom clears the region's floor by kReleaseClearance
   const double floor_z = target.pos.z() - target.half_extent.z();
   const Eigen::Vector3d release(place.x(), place.y(),
-                                floor_z + obj.half_extent.z() + kReleaseClearance);
+                                floor_z + obj.half_extent.z() + kReleaseClearance + grip.z() +
+                                    offset.z());
   ++steps_;
   sim::Action a = {0, 0, 0, 0, 0, 0, -1};
   switch (phase_) {

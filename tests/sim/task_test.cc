@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "sim/predicates.h"
 #include "sim/registry.h"
 #include "tests/sim/fixture.h"
@@ -71,7 +73,12 @@ TEST_F(TaskTest, RegistryListsTaskZeroFirstWithItsInstruction) {
   EXPECT_EQ(tasks[0]->Id(), 0);
   EXPECT_EQ(tasks[0]->Instruction(), "put both the alphabet soup and the tomato sauce in the basket");
   EXPECT_EQ(tasks[0]->MaxSteps(), 520);
-  for (size_t i = 0; i < tasks.size(); ++i) EXPECT_EQ(tasks[i]->Id(), static_cast<int>(i));
+  // suite order: ids strictly increasing, names unique
+  std::set<std::string> names;
+  for (size_t i = 0; i < tasks.size(); ++i) {
+    if (i > 0) EXPECT_GT(tasks[i]->Id(), tasks[i - 1]->Id());
+    EXPECT_TRUE(names.insert(tasks[i]->Name()).second) << tasks[i]->Name();
+  }
 }
 
 }  // namespace

@@ -5,6 +5,10 @@ namespace fdb::sim::libero10 {
 std::vector<std::unique_ptr<Task>> Tasks() {
   std::vector<std::unique_ptr<Task>> tasks;
   tasks.push_back(MakePutSoupAndSauceInBasket());
+  tasks.push_back(MakePutCheeseAndButterInBasket());
+  tasks.push_back(MakePutMugsOnPlates());
+  tasks.push_back(MakePutMugOnPlateAndPuddingRight());
+  tasks.push_back(MakePutSoupAndCheeseInBasket());
   return tasks;
 }
 

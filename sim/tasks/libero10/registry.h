@@ -8,7 +8,14 @@
 
 namespace fdb::sim::libero10 {
 
-std::unique_ptr<Task> MakePutSoupAndSauceInBasket();  // task 0
+std::unique_ptr<Task> MakePutSoupAndSauceInBasket();          // task 0
+std::unique_ptr<Task> MakePutCheeseAndButterInBasket();       // task 1
+std::unique_ptr<Task> MakePutMugsOnPlates();                  // task 4
+std::unique_ptr<Task> MakePutMugOnPlateAndPuddingRight();     // task 6
+std::unique_ptr<Task> MakePutSoupAndCheeseInBasket();         // task 7
+
+// initial regions of living room 2, shared by tasks 0 and 1
+std::vector<Placement> LivingRoom2Placements();
 
 std::vector<std::unique_ptr<Task>> Tasks();
 
