@@ -82,7 +82,8 @@ void WriteDataset(Fixture& fx, const Shape& shape) {
     e.length = shape.steps;
     e.embeddings.resize(shape.steps, shape.dims);
     float* p = e.embeddings.data();
-    for (int64_t k = 0; k < e.embeddings.size(); ++k) p[k] = static_cast<float>((k + i) % 977) * 1e-3f;
+    for (int64_t k = 0; k < e.embeddings.size(); ++k)
+      p[k] = static_cast<float>((k + i) % 977) * 1e-3f;
     e.actions = core::MatrixF::Constant(shape.steps, kActionDim, 0.25f);
     writer.Write(e);
   });
@@ -91,7 +92,8 @@ void WriteDataset(Fixture& fx, const Shape& shape) {
       fx.files.push_back((fs::path(fx.dir) / m.dir / name).string());
     }
   }
-  fx.data_bytes = static_cast<uint64_t>(shape.episodes) * shape.steps * (shape.dims + kActionDim) * 4;
+  fx.data_bytes =
+      static_cast<uint64_t>(shape.episodes) * shape.steps * (shape.dims + kActionDim) * 4;
 }
 
 // drops the files' pages from the page cache (flushed first: dirty pages cannot be dropped)
@@ -154,8 +156,8 @@ ChildResult RunInChild(Method method, int threads, uint64_t* peak_rss) {
     } else if (method == kMapped) {
       const MappedReplay data = MapReplay(g_fixture->dir, {.threads = threads});
       for (const auto& e : data.episodes) {
-        r.loaded_bytes += 4 * static_cast<uint64_t>(e.embeddings.Matrix().size() +
-                                                    e.actions.Matrix().size());
+        r.loaded_bytes +=
+            4 * static_cast<uint64_t>(e.embeddings.Matrix().size() + e.actions.Matrix().size());
       }
     } else {
       const core::Dataset ds = core::OpenDataset(g_fixture->dir);

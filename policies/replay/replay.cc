@@ -271,7 +271,8 @@ class ArrayFile {
  public:
   ArrayFile(const fs::path& folder, const std::string& name, bool want_float, size_t rank,
             const std::string& why)
-      : path_((folder / (name + ".npy")).string()), fd_(::open(path_.c_str(), O_RDONLY | O_CLOEXEC)) {
+      : path_((folder / (name + ".npy")).string()),
+        fd_(::open(path_.c_str(), O_RDONLY | O_CLOEXEC)) {
     if (fd_.get() < 0) {
       if (errno == ENOENT) throw Error(path_ + ": missing file (" + why + ")");
       throw Error(path_ + ": cannot open: " + std::strerror(errno));
@@ -481,8 +482,7 @@ void VisitEpisodeArrays(const Dataset& ds, const EpisodeMeta& meta, Take&& take)
   }
   if (meta.has_tokens) {
     const ArrayFile p(folder, "token_prob", true, 2, "has_tokens is true");
-    p.ExpectShape({T, -1}, lenstr + ", K >= 1",
-                  p.shape()[0] != T ? "array lengths disagree" : "");
+    p.ExpectShape({T, -1}, lenstr + ", K >= 1", p.shape()[0] != T ? "array lengths disagree" : "");
     const ArrayFile h(folder, "token_entropy", true, 2, "has_tokens is true");
     h.ExpectShape({T, p.shape()[1]}, lenstr + ", K = token_prob.shape[1]",
                   h.shape()[0] != T ? "array lengths disagree" : "");
@@ -495,8 +495,7 @@ void CheckInferenceSteps(const int32_t* steps, size_t m, int64_t T, const std::s
   for (size_t i = 0; i < m; ++i) {
     if (steps[i] < 0 || steps[i] >= T) {
       throw Error(path + ": values: inference_steps[" + std::to_string(i) + "] = " +
-                  std::to_string(steps[i]) + " is outside [0, T) = [0, " + std::to_string(T) +
-                  ")");
+                  std::to_string(steps[i]) + " is outside [0, T) = [0, " + std::to_string(T) + ")");
     }
   }
 }
@@ -609,9 +608,9 @@ MappedReplay MapReplay(const std::string& dir, const ReplayOptions& options) {
   });
   CheckEpisodesAgree(ds, [&](size_t i, const std::string& name) -> const std::vector<int64_t>* {
     const MappedEpisode& e = out.episodes[i];
-    const std::optional<MappedArray>* a = name == "layers"     ? &e.layers
-                                          : name == "samples"  ? &e.samples
-                                                               : &e.token_prob;
+    const std::optional<MappedArray>* a = name == "layers"    ? &e.layers
+                                          : name == "samples" ? &e.samples
+                                                              : &e.token_prob;
     return a->has_value() ? &(*a)->shape() : nullptr;
   });
   return out;
@@ -663,10 +662,10 @@ ReplayData LoadReplay(const std::string& dir, const ReplayOptions& options) {
     const Episode& e = out.episodes[i];
     if (!e.token_prob) continue;
     if (!first) first = &e;
-    CheckAgrees("K (action tokens)", e.token_prob->cols(), first->token_prob->cols(),
-                ArrayPath(ds, ds.metas[i], "token_prob"),
-                ArrayPath(ds, ds.metas[static_cast<size_t>(first - out.episodes.data())],
-                          "token_prob"));
+    CheckAgrees(
+        "K (action tokens)", e.token_prob->cols(), first->token_prob->cols(),
+        ArrayPath(ds, ds.metas[i], "token_prob"),
+        ArrayPath(ds, ds.metas[static_cast<size_t>(first - out.episodes.data())], "token_prob"));
   }
   return out;
 }
@@ -706,29 +705,37 @@ SplitSpec ResolveSplit(const Dataset& ds, const std::optional<SplitSpec>& reques
   const std::string have = std::to_string(n) + " task" + (n == 1 ? "" : "s") +
                            " with episodes (ids " + (ids.empty() ? "none" : ids) + ")";
   if (n < 2) {
-    throw Error(where + ": tasks: the protocol needs at least 2 tasks with episodes (one seen, "
-                "one unseen), this dataset has " + have);
+    throw Error(where +
+                ": tasks: the protocol needs at least 2 tasks with episodes (one seen, "
+                "one unseen), this dataset has " +
+                have);
   }
   const SplitSpec paper;
   if (!requested && n != paper.seen + paper.unseen) {
-    throw Error(where + ": tasks: the protocol's default split is 7 seen + 3 unseen of 10 "
-                "tasks, but this dataset has " + have + "; give the split explicitly (seen >= 1, "
-                "unseen >= 1, seen + unseen <= " + std::to_string(n) + ", e.g. seen " +
-                std::to_string(n - std::max(1, n * 3 / 10)) + ", unseen " +
-                std::to_string(std::max(1, n * 3 / 10)) + ")");
+    throw Error(where +
+                ": tasks: the protocol's default split is 7 seen + 3 unseen of 10 "
+                "tasks, but this dataset has " +
+                have +
+                "; give the split explicitly (seen >= 1, "
+                "unseen >= 1, seen + unseen <= " +
+                std::to_string(n) + ", e.g. seen " + std::to_string(n - std::max(1, n * 3 / 10)) +
+                ", unseen " + std::to_string(std::max(1, n * 3 / 10)) + ")");
   }
   const SplitSpec s = requested.value_or(paper);
   if (s.seen < 1 || s.unseen < 1 || s.seen + s.unseen > n) {
     throw Error(where + ": tasks: cannot split " + have + " into " + std::to_string(s.seen) +
-                " seen + " + std::to_string(s.unseen) + " unseen: need seen >= 1, unseen >= 1 "
-                "and seen + unseen <= " + std::to_string(n));
+                " seen + " + std::to_string(s.unseen) +
+                " unseen: need seen >= 1, unseen >= 1 "
+                "and seen + unseen <= " +
+                std::to_string(n));
   }
   const auto successes = std::count_if(ds.metas.begin(), ds.metas.end(),
                                        [](const EpisodeMeta& m) { return m.success; });
   const auto failures = static_cast<int64_t>(ds.metas.size()) - successes;
   if (successes == 0 || failures == 0) {
     throw Error(where + ": episodes: " + std::to_string(successes) + " successes and " +
-                std::to_string(failures) + " failures; the protocol trains and calibrates on "
+                std::to_string(failures) +
+                " failures; the protocol trains and calibrates on "
                 "both labels, so it needs at least one of each");
   }
   return s;

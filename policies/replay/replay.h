@@ -16,8 +16,8 @@
 namespace fdb::policies {
 
 struct ReplayOptions {
-  int threads = 0;     // episodes loaded in parallel; 0: core::HardwareThreads()
-  bool quiet = true;   // progress bar off
+  int threads = 0;    // episodes loaded in parallel; 0: core::HardwareThreads()
+  bool quiet = true;  // progress bar off
 };
 
 // A dataset and all its episodes, in manifest order (sorted by id).
@@ -78,7 +78,7 @@ class MappedArray {
 // One episode's arrays, mapped and validated exactly as LoadReplayEpisode validates them.
 struct MappedEpisode {
   core::EpisodeMeta meta;
-  MappedArray embeddings, actions;                       // [T, d], [T, A]
+  MappedArray embeddings, actions;  // [T, d], [T, A]
   std::optional<MappedArray> layers, samples, inference_steps, token_prob, token_entropy;
 };
 

@@ -100,7 +100,8 @@ RunResult Convert(const TempDir& tmp, const std::string& args) {
   const std::string cmd = Python() +
                           " -c \"import sys, runpy; sys.modules['torch'] = None; "
                           "sys.argv = ['convert_safe.py'] + sys.argv[1:]; "
-                          "runpy.run_path('" + kConverter + "', run_name='__main__')\" " + args;
+                          "runpy.run_path('" +
+                          kConverter + "', run_name='__main__')\" " + args;
   return Sh(cmd, tmp / "convert.err");
 }
 
@@ -263,7 +264,8 @@ TEST(ConverterTest, OpenVlaPoolOptions) {
         ASSERT_EQ(ep.layers->shape, (std::vector<int64_t>{ep.length, kOvK, kOvD}));
         for (int t = 0; t < ep.length; ++t) {
           for (int k = 0; k < kOvK; ++k) {
-            for (int j = 0; j < kOvD; ++j) ASSERT_EQ(ep.layers->at({t, k, j}), OvHidden(e, t, k, j));
+            for (int j = 0; j < kOvD; ++j)
+              ASSERT_EQ(ep.layers->at({t, k, j}), OvHidden(e, t, k, j));
           }
         }
       }
@@ -275,9 +277,9 @@ TEST(ConverterTest, OpenVlaPoolOptions) {
 struct ErrorCase {
   const char* layout;
   const char* variant;
-  const char* file;     // the input named in the message
-  const char* field;    // the field named in the message
-  const char* what;     // what is wrong
+  const char* file;   // the input named in the message
+  const char* field;  // the field named in the message
+  const char* what;   // what is wrong
 };
 
 class ConverterErrorTest : public ::testing::TestWithParam<ErrorCase> {};
@@ -304,8 +306,7 @@ INSTANTIATE_TEST_SUITE_P(
                   "missing success label"},
         ErrorCase{"openvla", "csv_rows", "task1--ep0--succ0.csv", "rows",
                   "array lengths disagree: 7 CSV rows but hidden_states"},
-        ErrorCase{"openvla", "nan", "task0--ep1--succ0.pkl", "hidden_states",
-                  "NaN at [2, 3, 4]"},
+        ErrorCase{"openvla", "nan", "task0--ep1--succ0.pkl", "hidden_states", "NaN at [2, 3, 4]"},
         ErrorCase{"openvla", "duplicate", "task0--ep1--succ1.pkl", "file name",
                   "duplicate episode id: task 0 episode 1"},
         ErrorCase{"openvla", "torch", "task0--ep0--succ1.pkl", "pickle",
@@ -325,9 +326,11 @@ TEST(ConverterTest, CsvOnlyCanBeAnError) {
   REQUIRE_PYTHON();
   TempDir tmp;
   MakeInputs(tmp, "openvla", tmp / "in");
-  const RunResult r = ConvertLayout(tmp, "openvla", tmp / "in" + " " + tmp / "out --csv-only error");
+  const RunResult r =
+      ConvertLayout(tmp, "openvla", tmp / "in" + " " + tmp / "out --csv-only error");
   EXPECT_EQ(r.rc, 1);
-  EXPECT_THAT(r.err, HasSubstr(tmp / "in/task3--ep0--succ1.csv: hidden_states: CSV without a pickle"));
+  EXPECT_THAT(r.err,
+              HasSubstr(tmp / "in/task3--ep0--succ1.csv: hidden_states: CSV without a pickle"));
   EXPECT_FALSE(fs::exists(tmp / "out"));
 }
 
@@ -380,7 +383,8 @@ TEST(ConverterTest, Pi0AlignsPerExecutedStep) {
       for (int i = 0; i < M; ++i) {
         EXPECT_EQ(ep.inference_steps[static_cast<size_t>(i)], kReplan * i);
         for (int h = 0; h < kPiH; ++h) {
-          for (int a = 0; a < kPiA; ++a) ASSERT_EQ(ep.samples->at({i, 0, h, a}), PiChunk(e, i, h, a));
+          for (int a = 0; a < kPiA; ++a)
+            ASSERT_EQ(ep.samples->at({i, 0, h, a}), PiChunk(e, i, h, a));
         }
       }
     }
@@ -522,8 +526,8 @@ TEST_F(ReplayValidationTest, LoadsAndAgreesWithCore) {
     if (e.layers) {
       EXPECT_EQ(m.layers->shape(), e.layers->shape);
       EXPECT_TRUE(std::equal(e.layers->data.begin(), e.layers->data.end(), m.layers->f32()));
-      EXPECT_TRUE(std::equal(e.inference_steps.begin(), e.inference_steps.end(),
-                             m.inference_steps->i32()));
+      EXPECT_TRUE(
+          std::equal(e.inference_steps.begin(), e.inference_steps.end(), m.inference_steps->i32()));
     }
     ASSERT_TRUE(m.token_entropy);
     EXPECT_TRUE(m.token_entropy->Matrix() == *e.token_entropy);
@@ -647,12 +651,18 @@ TEST(SplitTest, FewerTasksNeedExplicitCounts) {
 }
 
 TEST(SplitTest, CountsThatDoNotFit) {
-  EXPECT_THAT(ErrorOf([] { ResolveSplit(TaskDataset(4), SplitSpec{4, 1}); }),
+  EXPECT_THAT(ErrorOf([] {
+                ResolveSplit(TaskDataset(4), SplitSpec{4, 1});
+              }),
               HasSubstr("cannot split 4 tasks with episodes (ids 0, 1, 2, 3) into 4 seen + 1 "
                         "unseen: need seen >= 1, unseen >= 1 and seen + unseen <= 4"));
-  EXPECT_THAT(ErrorOf([] { ResolveSplit(TaskDataset(4), SplitSpec{3, 0}); }),
+  EXPECT_THAT(ErrorOf([] {
+                ResolveSplit(TaskDataset(4), SplitSpec{3, 0});
+              }),
               HasSubstr("need seen >= 1, unseen >= 1"));
-  EXPECT_THAT(ErrorOf([] { ResolveSplit(TaskDataset(1), SplitSpec{1, 1}); }),
+  EXPECT_THAT(ErrorOf([] {
+                ResolveSplit(TaskDataset(1), SplitSpec{1, 1});
+              }),
               HasSubstr("needs at least 2 tasks"));
 }
 
