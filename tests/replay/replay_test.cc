@@ -13,6 +13,7 @@
 
 #include "core/error.h"
 #include "core/npy.h"
+#include "tests/core/test_util.h"
 
 namespace fdb::policies {
 namespace {
@@ -31,41 +32,10 @@ const std::string kSource = FDB_SOURCE_DIR;
 const std::string kConverter = kSource + "/scripts/convert_safe.py";
 const std::string kMakeInputs = kSource + "/tests/replay/make_inputs.py";
 
-// A fresh folder under the system temp dir, removed with everything in it at scope exit.
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "fdb_replay_test_XXXXXX").string();
-    EXPECT_NE(mkdtemp(tmpl.data()), nullptr);
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string operator/(const std::string& name) const { return path_ + "/" + name; }
-  const std::string& path() const { return path_; }
+using core::testing::ErrorOf;
+using core::testing::TempDir;
 
- private:
-  std::string path_;
-};
-
-std::string ErrorOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected fdb::Error";
-  return "";
-}
-
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string ReadText(const std::string& path) { return core::testing::ReadBytes(path); }
 
 // $FDB_PYTHON, else /usr/bin/python3; "" when it cannot import numpy
 const std::string& Python() {
