@@ -131,7 +131,10 @@ def load_pickle(path):
                     import torch  # noqa: PLC0415 (only for files that need it)
                 except ImportError:
                     fail(path, "pickle", "is a torch.save archive but torch is not installed")
-                return torch.load(path, map_location="cpu", weights_only=False)
+                try:
+                    return torch.load(path, map_location="cpu", weights_only=False)
+                except TypeError:  # torch < 1.13 has no weights_only
+                    return torch.load(path, map_location="cpu")
             return pickle.load(f)
         except ModuleNotFoundError as e:
             if (e.name or "").split(".")[0] == "torch":
