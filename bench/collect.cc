@@ -58,7 +58,10 @@ CollectSummary Collect(const CollectConfig& config) {
       auto it = std::find_if(all.begin(), all.end(), [&](const auto& t) { return t->Id() == id; });
       if (it == all.end()) {
         std::string ids;
-        for (const auto& t : all) ids += (ids.empty() ? "" : ",") + std::to_string(t->Id());
+        for (const auto& t : all) {
+          if (!ids.empty()) ids.push_back(',');
+          ids.append(std::to_string(t->Id()));
+        }
         throw Error("collect: suite " + config.suite + " has no task " + std::to_string(id) +
                     " (its tasks: " + ids + ")");
       }

@@ -19,3 +19,6 @@ target_link_libraries(fdb_sim PUBLIC fdb::core ${MUJOCO_LIBRARY} Eigen3::Eigen
   PRIVATE ${OpenCV_LIBS} ${OSMESA_LIBRARY})
 target_include_directories(fdb_sim PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_include_directories(fdb_sim SYSTEM PUBLIC ${MUJOCO_INCLUDE_DIR})
+# task specs are written with designated initializers that leave defaulted fields out on
+# purpose; GCC 12 would flag every omitted field
+target_compile_options(fdb_sim PRIVATE -Wno-missing-field-initializers)

@@ -50,6 +50,10 @@ Scene::Scene(const Task& task) : task_(task), model_(LoadModel(AssetPath(task.Sc
     throw Error("scene " + task.SceneFile() + " lacks <numeric name=\"table_top\">");
   }
   table_top_ = m->numeric_data[m->numeric_adr[top]];
+  if (int o = mj_name2id(m, mjOBJ_NUMERIC, "workspace_origin"); o >= 0) {
+    if (m->numeric_size[o] != 2) throw Error("scene " + task.SceneFile() + ": workspace_origin needs 2 values");
+    origin_ = {m->numeric_data[m->numeric_adr[o]], m->numeric_data[m->numeric_adr[o] + 1]};
+  }
   // every placement and perceived object must exist
   for (const Placement& p : task.Placements()) {
     int id = body(p.body);
@@ -57,7 +61,19 @@ Scene::Scene(const Task& task) : task_(task), model_(LoadModel(AssetPath(task.Sc
       throw Error("body '" + p.body + "' of " + task.SceneFile() + " is not a free body");
     }
   }
-  for (const std::string& o : task.Objects()) body(o);
+  for (const FixturePlacement& f : task.Fixtures()) {
+    const int id = body(f.body);
+    if (m->body_parentid[id] != 0 || m->body_jntnum[id] != 0) {  // its parts may move, not it
+      throw Error("fixture '" + f.body + "' of " + task.SceneFile() + " must be a fixed top-level body");
+    }
+    double* pos = m->body_pos + 3 * id;
+    pos[0] = origin_.x() + 0.5 * (f.region.xmin + f.region.xmax);
+    pos[1] = origin_.y() + 0.5 * (f.region.ymin + f.region.ymax);
+    pos[2] = table_top_;
+    double axis[3] = {0, 0, 1};
+    mju_axisAngle2Quat(m->body_quat + 4 * id, axis, f.yaw);
+  }
+    for (const std::string& o : task.Objects()) body(o);
   for (const Subgoal& g : task.Plan()) {
     site(g.target);
     if (!g.object.empty()) body(g.object);

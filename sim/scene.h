@@ -38,6 +38,9 @@ class Scene {
   const Task& task() const { return task_; }
   const PandaIndex& panda() const { return panda_; }
   double table_top() const { return table_top_; }
+  // the point the task's regions are relative to (x, y); the table centre unless the room
+  // says otherwise (<numeric name="workspace_origin">)
+  const Eigen::Vector2d& workspace_origin() const { return origin_; }
   int body(const std::string& name) const;  // throws fdb::Error for unknown names
   int site(const std::string& name) const;
   int joint(const std::string& name) const;
@@ -47,6 +50,7 @@ class Scene {
   ModelPtr model_;
   PandaIndex panda_;
   double table_top_ = 0;
+  Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
   std::unordered_map<std::string, int> bodies_, sites_, joints_;
 };
 

@@ -62,8 +62,8 @@ void SampleInitialState(const Scene& scene, mjData* d, core::Rng& rng) {
     double x = 0, y = 0;
     // rejection sampling against the footprints placed so far (LIBERO's regions rarely clash)
     for (int attempt = 0; attempt < 200 && !ok; ++attempt) {
-      x = rng.Uniform(p.region.xmin, p.region.xmax);
-      y = rng.Uniform(p.region.ymin, p.region.ymax);
+      x = scene.workspace_origin().x() + rng.Uniform(p.region.xmin, p.region.xmax);
+      y = scene.workspace_origin().y() + rng.Uniform(p.region.ymin, p.region.ymax);
       ok = std::none_of(placed.begin(), placed.end(), [&](const Placed& o) {
         return std::abs(o.x - x) < o.hx + f.hx + 0.003 && std::abs(o.y - y) < o.hy + f.hy + 0.003;
       });

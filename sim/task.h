@@ -33,11 +33,14 @@ struct Subgoal {
   std::string object;  // body to move or press
   std::string target;  // site: the region, handle or opening the skill aims at
   std::string joint;   // articulated fixture's joint (open / close / turn), else empty
-  // where in the target to put the object, relative to the target site (metres, world
-  // axes): objects sharing one container go to different spots
+  // pick-place: where in the target to put the object, relative to the target site (metres,
+  // world axes), so objects sharing one container go to different spots. Push skills (turn
+  // on, close): the displacement to push the target point by.
   std::array<double, 3> place_offset{0.0, 0.0, 0.0};
   // where to grasp, relative to the object's origin (world axes): a mug by its rim
   std::array<double, 3> grasp_offset{0.0, 0.0, 0.0};
+  double yaw = 0.0;  // gripper rotation about world z for this skill (pi/2: fingers close along x)
+  double joint_goal = 0.0;  // push skills: done once `joint` has passed this value
 };
 
 // An axis-aligned initial region (xmin, ymin, xmax, ymax), relative to the workspace origin.
@@ -51,6 +54,14 @@ struct Region {
 struct EpisodeState {
   int variant = 0;
   std::array<int, 4> counters{};
+};
+
+// A fixture (a body without a free joint) and where the scene puts it: the centre of its
+// region on the table top, turned by yaw; fixed for every episode of the task.
+struct FixturePlacement {
+  std::string body;
+  Region region;
+  double yaw = 0.0;
 };
 
 // A movable object and where its initial position is sampled.
@@ -77,6 +88,8 @@ class Task {
   virtual std::vector<std::string> Objects() const = 0;
   // every movable body of the scene and its initial region
   virtual std::vector<Placement> Placements() const = 0;
+  // the scene's fixtures and where they stand
+  virtual std::vector<FixturePlacement> Fixtures() const { return {}; }
   virtual bool Success(const SceneQuery& q) const = 0;
   virtual std::vector<Subgoal> Plan() const = 0;
   // sites and joints a policy perceives besides the objects (handles, fixture states);

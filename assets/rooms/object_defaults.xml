@@ -21,5 +21,6 @@
     <material name="steel" rgba="0.6 0.62 0.65 1" specular="0.6"/>
     <material name="black" rgba="0.08 0.08 0.09 1"/>
     <material name="cabinet_white" rgba="0.9 0.9 0.88 1"/>
+    <material name="wood_dark" rgba="0.4 0.26 0.15 1"/>
   </asset>
 </mujoco>

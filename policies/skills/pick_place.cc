@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 namespace fdb::policies {
 
 namespace {
@@ -27,10 +29,20 @@ void PickPlaceSkill::Start(const sim::Subgoal& goal, const SkillContext& context
 sim::Action PickPlaceSkill::Act(const sim::Observation& obs) {
   const sim::ObjectState& obj = obs.object(goal_.object);
   const sim::ObjectState& target = obs.site(goal_.target);
-  const Eigen::Matrix3d& rot = ctx_.home_rot;
+  const Eigen::Matrix3d rot =
+      Eigen::AngleAxisd(goal_.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * ctx_.home_rot;
   const Eigen::Vector3d offset(goal_.place_offset[0], goal_.place_offset[1],
                                goal_.place_offset[2]);
-  const double carry_z = obs.table_top + kCarryHeight;
+  // carry high enough that the object's bottom clears the target's top
+  const double target_top = target.pos.z() + target.half_extent.z();
+  // carried, the object reaches this far below the tool-centre point
+  const double below_tcp = obj.half_extent.z() + goal_.grasp_offset[2];
+  double carry_z = std::max(obs.table_top + kCarryHeight, target_top + below_tcp + 0.05);
+  // and over what already stands at the target (the first of two pots on a burner)
+  for (const sim::ObjectState& o : obs.objects) {
+    if (o.name == goal_.object || (o.pos - target.pos).head<2>().norm() > 0.2) continue;
+    carry_z = std::max(carry_z, o.pos.z() + o.half_extent.z() + below_tcp + 0.03);
+  }
   // flat objects are grasped high enough that the fingertips clear the table
   const Eigen::Vector3d grip(goal_.grasp_offset[0], goal_.grasp_offset[1],
                              goal_.grasp_offset[2]);
@@ -80,9 +92,11 @@ sim::Action PickPlaceSkill::Act(const sim::Observation& obs) {
       if (steps_ >= 6) Advance(kRetreat);
       break;
     case kRetreat: {
-      const Eigen::Vector3d up(obs.ee_pos.x(), obs.ee_pos.y(), carry_z);
+      // straight up until the open fingers clear the released object's top
+      const double clear_z = std::max(carry_z - 0.03, obj.pos.z() + obj.half_extent.z() + 0.04);
+      const Eigen::Vector3d up(obs.ee_pos.x(), obs.ee_pos.y(), clear_z + 0.03);
       a = MoveToward(obs, up, rot, -1);
-      if (obs.ee_pos.z() > carry_z - 0.03 || steps_ > 40) Advance(kDone);
+      if (obs.ee_pos.z() > clear_z || steps_ > 40) Advance(kDone);
       break;
     }
     case kDone:

@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "policies/skills/pick_place.h"
+#include "policies/skills/push.h"
 #include "policies/skills/skill.h"
 
 namespace fdb::policies {
@@ -25,6 +26,9 @@ std::unique_ptr<SkillController> MakeSkill(sim::Skill skill) {
   switch (skill) {
     case sim::Skill::kPickPlace:
       return std::make_unique<PickPlaceSkill>();
+    case sim::Skill::kTurnOn:
+    case sim::Skill::kClose:
+      return std::make_unique<PushSkill>();
     default:
       throw Error(std::string("the scripted expert has no controller for skill '") +
                   sim::SkillName(skill) + "'");
