@@ -1,9 +1,14 @@
 #include <algorithm>
 
 #include "core/error.h"
+#include "policies/skills/insert.h"
 #include "policies/skills/pick_place.h"
 #include "policies/skills/push.h"
+#include "policies/skills/pick_up.h"
+#include "policies/skills/pour.h"
+#include "policies/skills/press.h"
 #include "policies/skills/skill.h"
+#include "policies/skills/take_out.h"
 
 namespace fdb::policies {
 
@@ -29,6 +34,16 @@ std::unique_ptr<SkillController> MakeSkill(sim::Skill skill) {
     case sim::Skill::kTurnOn:
     case sim::Skill::kClose:
       return std::make_unique<PushSkill>();
+    case sim::Skill::kTakeOut:
+      return std::make_unique<TakeOutSkill>();
+    case sim::Skill::kPickUp:
+      return std::make_unique<PickUpSkill>();
+    case sim::Skill::kPress:
+      return std::make_unique<PressSkill>();
+    case sim::Skill::kPour:
+      return std::make_unique<PourSkill>();
+    case sim::Skill::kInsert:
+      return std::make_unique<InsertSkill>();
     default:
       throw Error(std::string("the scripted expert has no controller for skill '") +
                   sim::SkillName(skill) + "'");
