@@ -76,7 +76,9 @@ TEST_F(TaskTest, RegistryListsTaskZeroFirstWithItsInstruction) {
   // suite order: ids strictly increasing, names unique
   std::set<std::string> names;
   for (size_t i = 0; i < tasks.size(); ++i) {
-    if (i > 0) EXPECT_GT(tasks[i]->Id(), tasks[i - 1]->Id());
+    if (i > 0) {
+      EXPECT_GT(tasks[i]->Id(), tasks[i - 1]->Id());
+    }
     EXPECT_TRUE(names.insert(tasks[i]->Name()).second) << tasks[i]->Name();
   }
 }

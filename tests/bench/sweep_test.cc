@@ -1,0 +1,102 @@
+// Sweep over every registered task of every suite (STYLE.md 3): it loads without MuJoCo
+// warnings, its initial states lie in their regions with the goal false, and the scripted
+// expert reaches the goal, which still holds once the robot lets go and waits.
+#include <gtest/gtest.h>
+
+#include "bench/collect.h"
+#include "policies/scripted.h"
+#include "sim/env.h"
+#include "sim/registry.h"
+#include "sim/world.h"
+
+namespace fdb::bench {
+namespace {
+
+struct SweepCase {
+  std::string suite;
+  int id;
+};
+
+std::vector<SweepCase> AllTasks() {
+  std::vector<SweepCase> cases;
+  for (const std::string& suite : sim::Suites()) {
+    for (const auto& t : sim::SuiteTasks(suite)) cases.push_back({suite, t->Id()});
+  }
+  return cases;
+}
+
+class TaskSweep : public ::testing::TestWithParam<SweepCase> {
+ protected:
+  void SetUp() override {
+    sim::InstallWarningCounter();
+    warnings_ = sim::WarningCount();
+    for (auto& t : sim::SuiteTasks(GetParam().suite)) {
+      if (t->Id() == GetParam().id) task_ = std::move(t);
+    }
+    ASSERT_NE(task_, nullptr);
+    scene_ = std::make_unique<sim::Scene>(*task_);
+  }
+  void TearDown() override {
+    EXPECT_EQ(sim::WarningCount(), warnings_) << "MuJoCo warned: " << sim::LastWarning();
+  }
+  std::unique_ptr<sim::Task> task_;
+  std::unique_ptr<sim::Scene> scene_;
+  int warnings_ = 0;
+};
+
+TEST_P(TaskSweep, InitialStatesAreInTheirRegionsWithTheGoalFalse) {
+  sim::Env env(*scene_);
+  for (uint64_t k = 0; k < 10; ++k) {
+    const uint64_t seed = EpisodeSeed(0, task_->Suite(), task_->Name(), static_cast<int>(k));
+    env.Reset(seed);
+    EXPECT_FALSE(env.Success()) << task_->Name() << " episode " << k;
+    sim::MjSceneQuery q(*scene_, env.data());
+    for (const sim::Placement& p : task_->Placements()) {
+      const Eigen::Vector3d pos = q.BodyPos(p.body);
+      const Eigen::Vector2d o = scene_->workspace_origin();
+      EXPECT_GE(pos.x(), o.x() + p.region.xmin - 0.01) << p.body;
+      EXPECT_LE(pos.x(), o.x() + p.region.xmax + 0.01) << p.body;
+      EXPECT_GE(pos.y(), o.y() + p.region.ymin - 0.01) << p.body;
+      EXPECT_LE(pos.y(), o.y() + p.region.ymax + 0.01) << p.body;
+      EXPECT_LT(pos.z(), q.TableTop() + 0.2) << p.body << " is not resting on the table";
+    }
+    EXPECT_EQ(sim::FirstWarning(env.data()), "");
+  }
+}
+
+TEST_P(TaskSweep, ScriptedExpertReachesAGoalThatHolds) {
+  sim::Env env(*scene_);
+  policies::ScriptedPolicy policy({});
+  int successes = 0;
+  for (int k = 0; k < 3; ++k) {
+    const uint64_t seed = EpisodeSeed(0, task_->Suite(), task_->Name(), k);
+    env.Reset(seed);
+    const sim::VariantTask episode_task(*task_, env.variant());  // as RunEpisode does
+    policy.Reset(episode_task, seed);
+    bool success = false;
+    sim::Action last{};
+    while (!env.Done() && !success) {
+      last = policy.Act(env.Observe()).action;
+      env.Step(last);
+      success = env.Success();
+    }
+    if (!success) continue;
+    ++successes;
+    // LIBERO's goals are states, not moments: they survive the arm standing still for 0.5 s
+    // with the gripper as the expert left it (VLABench's select_painting is an event: a
+    // press held for 10 steps, which ends when the finger lets go)
+    if (task_->Suite() != "libero10") continue;
+    const sim::Action hold = {0, 0, 0, 0, 0, 0, last[6]};
+    for (int i = 0; i < task_->ControlHz() / 2; ++i) env.Step(hold);
+    EXPECT_TRUE(env.Success()) << task_->Name() << " episode " << k << " lost its goal";
+  }
+  EXPECT_GE(successes, 2) << task_->Name();
+}
+
+INSTANTIATE_TEST_SUITE_P(AllSuites, TaskSweep, ::testing::ValuesIn(AllTasks()),
+                         [](const ::testing::TestParamInfo<SweepCase>& info) {
+                           return info.param.suite + "_" + std::to_string(info.param.id);
+                         });
+
+}  // namespace
+}  // namespace fdb::bench
