@@ -1,5 +1,6 @@
 #include "core/npy.h"
 
+#include <algorithm>
 #include <bit>
 #include <cerrno>
 #include <cstdio>
@@ -7,6 +8,8 @@
 #include <limits>
 #include <memory>
 #include <string_view>
+
+#include <unistd.h>
 
 #include "core/error.h"
 
@@ -335,6 +338,38 @@ NpyArray ReadNpy(const std::string& path) {
     throw Error(path + ": truncated: read failed in the data");
   }
   return a;
+}
+
+namespace {
+
+void PreadAll(int fd, uint64_t offset, char* dst, size_t bytes, const std::string& name,
+              const char* where) {
+  while (bytes > 0) {
+    const ssize_t got = ::pread(fd, dst, bytes, static_cast<off_t>(offset));
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) throw Error(name + ": read failed in the " + where + ": " + std::strerror(errno));
+    if (got == 0) throw Error(name + ": truncated: file ends inside the " + where);
+    dst += got;
+    offset += static_cast<uint64_t>(got);
+    bytes -= static_cast<size_t>(got);
+  }
+}
+
+}  // namespace
+
+NpyHeader ReadNpyHeader(int fd, uint64_t file_size, const std::string& name) {
+  char pre[12] = {};
+  const size_t avail = static_cast<size_t>(std::min<uint64_t>(file_size, sizeof(pre)));
+  PreadAll(fd, 0, pre, avail, name, "npy preamble");
+  const Preamble p = ParsePreamble(std::string_view(pre, avail), name);
+  if (file_size < p.prefix + p.header_len) {
+    throw Error(name + ": truncated: file ends inside the npy header");
+  }
+  std::string text(p.header_len, '\0');
+  PreadAll(fd, p.prefix, text.data(), p.header_len, name, "npy header");
+  const ParsedHeader h = ParseHeaderText(text, p.prefix, name);
+  CheckDataSize(h, file_size - h.data_offset, name);
+  return {h.dtype, h.shape, h.data_offset};
 }
 
 }  // namespace fdb::core

@@ -27,4 +27,16 @@ void WriteNpyF32(const std::string& path, const std::vector<int64_t>& shape, con
 void WriteNpyI32(const std::string& path, const std::vector<int64_t>& shape, const int32_t* data);
 NpyArray ReadNpy(const std::string& path);  // throws fdb::Error naming `path`
 
+// The header of a .npy file: dtype, shape and where the data starts.
+struct NpyHeader {
+  NpyDtype dtype = NpyDtype::kFloat32;
+  std::vector<int64_t> shape;
+  uint64_t data_offset = 0;  // bytes before the data
+};
+// Reads and validates the header of the .npy file open as `fd`, of file_size bytes in all,
+// without reading its data (for memory-mapped readers). The same checks as DecodeNpy: bad
+// magic, version, header, dtype, fortran order, truncated or oversized data give an
+// fdb::Error naming `name`.
+NpyHeader ReadNpyHeader(int fd, uint64_t file_size, const std::string& name);
+
 }  // namespace fdb::core

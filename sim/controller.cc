@@ -119,7 +119,11 @@ void OscController::Apply(const mjModel* m, mjData* d) {
       lambda_inv(i, j) = s;
     }
   }
-  Mat6 lambda = lambda_inv.completeOrthogonalDecomposition().pseudoInverse();
+  // J M^-1 J^T is symmetric positive definite away from singularities; a small diagonal
+  // keeps its Cholesky factor well defined near them (cheaper than a pseudo-inverse every
+  // 2 ms substep)
+  lambda_inv.diagonal().array() += 1e-6;
+  const Mat6 lambda = lambda_inv.llt().solve(Mat6::Identity());
 
   // end-effector velocity and pose error
   Vec6 vel = Vec6::Zero();
@@ -147,12 +151,9 @@ void OscController::Apply(const mjModel* m, mjData* d) {
     vec_[idx_.dof[k]] = config_.kp_null * (posture_[k] - d->qpos[idx_.qpos[k]]) -
                         kd_null * d->qvel[idx_.dof[k]];
   }
+  // only the arm's rows of M (kp (q0 - q) - kd qdot) are read below: the posture task
+  // drives the arm joints alone
   mj_mulM(m, d, mvec_.data(), vec_.data());
-  for (int i = 0; i < nv; ++i) {
-    bool arm = false;
-    for (int k = 0; k < 7; ++k) arm |= (idx_.dof[k] == i);
-    if (!arm) mvec_[i] = 0;
-  }
   Vec6 xt;  // J M^-1 tau0 = X tau0
   for (int i = 0; i < 6; ++i) {
     double s = 0;

@@ -5,6 +5,12 @@
 // Raw physics replays, with nothing but mj_step, the exact ctrl sequence that one scripted
 // episode applied, from the same initial state, so both numbers cover the same trajectory
 // and contacts. Overhead of the loop = CollectLoop time / RawPhysics time - 1.
+//
+// Timings on a shared machine are noisy; instruction counts are not. Both numbers of the
+// README come from callgrind, one run per benchmark, collecting only inside it:
+//   valgrind --tool=callgrind --toggle-collect='*BM_RawPhysicsEpisode*'
+//     build/benchmarks/sim/bench_sim --benchmark_filter=RawPhysics --benchmark_min_time=0.01
+// and the same with CollectLoopEpisode.
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -65,7 +71,7 @@ void BM_RawPhysicsEpisode(benchmark::State& state) {
   // items = mj_step calls: items_per_second is the raw stepping rate
   state.SetItemsProcessed(state.iterations() * substeps);
 }
-BENCHMARK(BM_RawPhysicsEpisode)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_RawPhysicsEpisode)->Unit(benchmark::kMillisecond);
 
 void BM_CollectLoopEpisode(benchmark::State& state) {
   Fixture& f = Get();
@@ -80,7 +86,7 @@ void BM_CollectLoopEpisode(benchmark::State& state) {
   state.counters["control_steps"] = steps;
   state.SetItemsProcessed(state.iterations() * steps);
 }
-BENCHMARK(BM_CollectLoopEpisode)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_CollectLoopEpisode)->Unit(benchmark::kMillisecond);
 
 void BM_RenderAgentview(benchmark::State& state) {
   Fixture& f = Get();

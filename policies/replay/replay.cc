@@ -17,6 +17,7 @@
 #include <utility>
 
 #include "core/error.h"
+#include "core/npy.h"
 #include "core/progress.h"
 #include "core/thread_pool.h"
 
@@ -68,119 +69,6 @@ class Fd {
   int fd_;
 };
 
-// --- the .npy header: the python dict literal numpy writes (same rules as core/npy.cc) ---
-
-class HeaderParser {
- public:
-  HeaderParser(std::string_view text, const std::string& path) : s_(text), path_(path) {}
-
-  void Parse(NpyHeader& h) {
-    bool have_descr = false, have_order = false, have_shape = false;
-    Skip();
-    Expect('{');
-    while (true) {
-      Skip();
-      if (Peek() == '}') {
-        ++pos_;
-        break;
-      }
-      const std::string key = String();
-      Skip();
-      Expect(':');
-      Skip();
-      if (key == "descr") {
-        const std::string descr = String();
-        if (descr == "<f4") {
-          h.is_float32 = true;
-        } else if (descr == "<i4") {
-          h.is_float32 = false;
-        } else {
-          throw Error(path_ + ": dtype: unsupported dtype '" + descr +
-                      "' (only little-endian float32 '<f4' and int32 '<i4')");
-        }
-        have_descr = true;
-      } else if (key == "fortran_order") {
-        if (s_.substr(pos_, 5) == "False") {
-          pos_ += 5;
-        } else if (s_.substr(pos_, 4) == "True") {
-          throw Error(path_ + ": fortran_order: True is not supported (only C order)");
-        } else {
-          Fail("fortran_order must be True or False");
-        }
-        have_order = true;
-      } else if (key == "shape") {
-        h.shape = Tuple();
-        have_shape = true;
-      } else {
-        Fail("unknown key '" + key + "'");
-      }
-      Skip();
-      if (Peek() == ',') {
-        ++pos_;
-      } else if (Peek() != '}') {
-        Fail("expected ',' or '}'");
-      }
-    }
-    Skip();
-    if (pos_ != s_.size()) Fail("trailing characters after the dict");
-    if (!have_descr) Fail("missing key 'descr'");
-    if (!have_order) Fail("missing key 'fortran_order'");
-    if (!have_shape) Fail("missing key 'shape'");
-  }
-
- private:
-  [[noreturn]] void Fail(const std::string& what) const {
-    throw Error(path_ + ": malformed npy header: " + what + " at column " + std::to_string(pos_));
-  }
-  char Peek() const { return pos_ < s_.size() ? s_[pos_] : '\0'; }
-  void Skip() {
-    while (pos_ < s_.size() && (s_[pos_] == ' ' || s_[pos_] == '\n' || s_[pos_] == '\t')) ++pos_;
-  }
-  void Expect(char c) {
-    if (Peek() != c) Fail(std::string("expected '") + c + "'");
-    ++pos_;
-  }
-  std::string String() {
-    const char q = Peek();
-    if (q != '\'' && q != '"') Fail("expected a quoted string");
-    const size_t end = s_.find(q, pos_ + 1);
-    if (end == std::string_view::npos) Fail("unterminated string");
-    std::string out(s_.substr(pos_ + 1, end - pos_ - 1));
-    pos_ = end + 1;
-    return out;
-  }
-  std::vector<int64_t> Tuple() {
-    std::vector<int64_t> out;
-    Expect('(');
-    while (true) {
-      Skip();
-      if (Peek() == ')') {
-        ++pos_;
-        return out;
-      }
-      if (Peek() < '0' || Peek() > '9') Fail("expected a non-negative integer in shape");
-      int64_t v = 0;
-      while (Peek() >= '0' && Peek() <= '9') {
-        if (v > (std::numeric_limits<int64_t>::max() - 9) / 10) Fail("shape dimension too large");
-        v = v * 10 + (Peek() - '0');
-        ++pos_;
-      }
-      if (Peek() == 'L') ++pos_;
-      out.push_back(v);
-      Skip();
-      if (Peek() == ',') {
-        ++pos_;
-      } else if (Peek() != ')') {
-        Fail("expected ',' or ')' in shape");
-      }
-    }
-  }
-
-  std::string_view s_;
-  const std::string& path_;
-  size_t pos_ = 0;
-};
-
 void PreadAll(int fd, uint64_t offset, char* dst, size_t bytes, const std::string& path,
               const char* where) {
   while (bytes > 0) {
@@ -205,44 +93,10 @@ uint64_t ElementCount(const std::vector<int64_t>& shape, const std::string& path
   return n;
 }
 
+// the header parser is core's (core/npy.h), shared with core::ReadNpy
 NpyHeader ParseHeader(int fd, uint64_t file_size, const std::string& path) {
-  char pre[12] = {};
-  const size_t avail = static_cast<size_t>(std::min<uint64_t>(file_size, sizeof(pre)));
-  PreadAll(fd, 0, pre, avail, path, "npy preamble");
-  if (avail < 8 || std::memcmp(pre, "\x93NUMPY", 6) != 0) {
-    throw Error(path + ": bad magic: not a .npy file (expected \\x93NUMPY)");
-  }
-  const auto major = static_cast<unsigned char>(pre[6]);
-  const auto minor = static_cast<unsigned char>(pre[7]);
-  if ((major != 1 && major != 2 && major != 3) || minor != 0) {
-    throw Error(path + ": version: unsupported npy format version " + std::to_string(major) + "." +
-                std::to_string(minor) + " (supported: 1.0, 2.0, 3.0)");
-  }
-  const size_t len_bytes = major == 1 ? 2 : 4;
-  const size_t prefix = 8 + len_bytes;
-  if (avail < prefix) throw Error(path + ": truncated: file ends inside the npy preamble");
-  size_t header_len = 0;
-  for (size_t i = 0; i < len_bytes; ++i) {
-    header_len |= static_cast<size_t>(static_cast<unsigned char>(pre[8 + i])) << (8 * i);
-  }
-  if (file_size < prefix + header_len) {
-    throw Error(path + ": truncated: file ends inside the npy header");
-  }
-  std::string text(header_len, '\0');
-  PreadAll(fd, prefix, text.data(), header_len, path, "npy header");
-  NpyHeader h;
-  HeaderParser(text, path).Parse(h);
-  h.data_offset = prefix + header_len;
-  const uint64_t want = ElementCount(h.shape, path) * 4, have = file_size - h.data_offset;
-  if (have < want) {
-    throw Error(path + ": truncated: data has " + std::to_string(have) + " bytes but shape " +
-                ShapeStr(h.shape) + " needs " + std::to_string(want));
-  }
-  if (have > want) {
-    throw Error(path + ": oversized: data has " + std::to_string(have) + " bytes but shape " +
-                ShapeStr(h.shape) + " needs only " + std::to_string(want));
-  }
-  return h;
+  const core::NpyHeader h = core::ReadNpyHeader(fd, file_size, path);
+  return {h.dtype == core::NpyDtype::kFloat32, h.shape, h.data_offset};
 }
 
 // true when every float of p[0, n) is finite; branch-free so that it vectorises
