@@ -6,12 +6,13 @@
 // episode applied, from the same initial state, so both numbers cover the same trajectory
 // and contacts. Overhead of the loop = CollectLoop time / RawPhysics time - 1.
 //
-// Timings on a shared machine are noisy; instruction counts are not. Both numbers of the
-// README come from callgrind, one run per benchmark, collecting only inside it:
-//   valgrind --tool=callgrind --toggle-collect='*BM_RawPhysicsEpisode*'
-//     build/benchmarks/sim/bench_sim --benchmark_filter=RawPhysics --benchmark_min_time=0.01
-// and the same with CollectLoopEpisode.
+// Wall time on a shared 2-core machine is noisy, so BM_LoopOverhead runs the two back to
+// back in every iteration and compares their thread CPU times (CLOCK_THREAD_CPUTIME_ID),
+// which other processes do not inflate. (callgrind cannot run this binary: OpenCV pulls in
+// libhwy, whose RDTSCP valgrind 3.19 does not decode.)
 #include <benchmark/benchmark.h>
+
+#include <time.h>
 
 #include <cstdlib>
 #include <memory>
@@ -87,6 +88,41 @@ void BM_CollectLoopEpisode(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * steps);
 }
 BENCHMARK(BM_CollectLoopEpisode)->Unit(benchmark::kMillisecond);
+
+double ThreadSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+void BM_LoopOverhead(benchmark::State& state) {
+  Fixture& f = Get();
+  const mjModel* m = f.scene->model();
+  sim::DataPtr d = sim::MakeData(m);
+  const int substeps = static_cast<int>(f.ctrl.size()) / m->nu;
+  sim::Env env(*f.scene);
+  policies::ScriptedPolicy policy({});
+  double raw = 0, loop = 0;
+  for (auto _ : state) {
+    double t0 = ThreadSeconds();
+    mj_copyData(d.get(), m, f.initial.get());
+    for (int i = 0; i < substeps; ++i) {
+      mju_copy(d->ctrl, f.ctrl.data() + static_cast<size_t>(i) * m->nu, m->nu);
+      mj_step(m, d.get());
+    }
+    double t1 = ThreadSeconds();
+    core::Episode e = bench::RunEpisode(env, policy, 0, f.seed);
+    double t2 = ThreadSeconds();
+    benchmark::DoNotOptimize(e.embeddings.data());
+    raw += t1 - t0;
+    loop += t2 - t1;
+  }
+  state.counters["raw_ms"] = 1e3 * raw / state.iterations();
+  state.counters["loop_ms"] = 1e3 * loop / state.iterations();
+  state.counters["mj_step_us"] = 1e6 * raw / state.iterations() / substeps;
+  state.counters["overhead_pct"] = 100.0 * (loop / raw - 1.0);
+}
+BENCHMARK(BM_LoopOverhead)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 void BM_RenderAgentview(benchmark::State& state) {
   Fixture& f = Get();
