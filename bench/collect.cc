@@ -33,7 +33,7 @@ void Validate(const CollectConfig& c) {
   if (c.episodes_per_task <= 0) throw Error("collect: --episodes must be positive");
   if (c.jobs <= 0) throw Error("collect: --jobs must be positive");
   if (c.video_per_task < 0) throw Error("collect: --video must be non-negative");
-  if (c.embed_dim <= 0) throw Error("collect: --embed-dim must be positive");
+  if (c.embed_dim < 0) throw Error("collect: --embed-dim must be positive");
   if (c.video_size < 16 || c.video_size > 512) throw Error("collect: --video-size must be in [16, 512]");
 }
 
@@ -69,7 +69,9 @@ CollectSummary Collect(const CollectConfig& config) {
     }
   }
   policies::PolicyConfig pconfig;
-  pconfig.embed_dim = config.embed_dim;
+  pconfig.embed_dim =
+      config.embed_dim > 0 ? config.embed_dim : policies::DefaultEmbedDim(config.policy);
+  pconfig.layers = config.layers;
   auto probe = policies::MakePolicy(config.policy, pconfig);  // validates the name early
 
   // scenes are loaded once and shared read-only by the workers

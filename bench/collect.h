@@ -20,7 +20,8 @@ struct CollectConfig {
   int video_per_task = 0;        // the first K episodes of each task are rendered
   int video_size = 256;
   int jobs = 1;
-  int embed_dim = 64;
+  int embed_dim = 0;             // 0: the policy's default (policies::DefaultEmbedDim)
+  bool layers = false;           // record per-layer features where the policy has them
   std::string out;
   bool quiet = false;
 };

@@ -15,7 +15,7 @@ using fdb::bench::OptionSpec;
 const std::vector<OptionSpec> kCollectOptions = {
     {"suite", true, "task suite (libero10)"},
     {"task", true, "task ids, comma separated (default: every task)"},
-    {"policy", true, "policy (scripted)"},
+    {"policy", true, "policy (scripted, openvla, pi0, pi05)"},
     {"episodes", true, "episodes per task (default 10)"},
     {"episodes-per-task", true, "same as --episodes"},
     {"seed", true, "collection seed (default 0)"},
@@ -23,7 +23,8 @@ const std::vector<OptionSpec> kCollectOptions = {
     {"video", true, "render the first K episodes of each task (default 0)"},
     {"video-size", true, "video frame size in pixels (default 256)"},
     {"jobs", true, "worker threads (default 1)"},
-    {"embed-dim", true, "embedding dimension d (default 64)"},
+    {"embed-dim", true, "embedding dimension d (default: scripted 64, stand-ins 256)"},
+    {"layers", false, "also record per-layer features (openvla: L = 8)"},
     {"quiet", false, "no progress bar"},
 };
 
@@ -41,6 +42,7 @@ int Collect(int argc, char** argv) {
   c.video_size = args.Int("video-size", c.video_size);
   c.jobs = args.Int("jobs", c.jobs);
   c.embed_dim = args.Int("embed-dim", c.embed_dim);
+  c.layers = args.Has("layers");
   c.quiet = args.Has("quiet");
   fdb::bench::CollectSummary s = fdb::bench::Collect(c);
   std::printf("collected %d episodes in %.1f s (%d already complete); dataset %s holds %d, "

@@ -1,6 +1,9 @@
 # one file per skill controller; skills/skills.cc maps each sim::Skill to its controller
 file(GLOB FDB_SKILL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/skills/*.cc)
-add_library(fdb_policies STATIC embedding.cc scripted.cc registry.cc ${FDB_SKILL_SOURCES})
+# the stochastic stand-ins of issue 3 (docs/policies.md)
+set(FDB_STANDIN_SOURCES standins/competence.cc standins/openvla.cc standins/pi0.cc)
+add_library(fdb_policies STATIC embedding.cc scripted.cc registry.cc ${FDB_SKILL_SOURCES}
+            ${FDB_STANDIN_SOURCES})
 add_library(fdb::policies ALIAS fdb_policies)
 target_include_directories(fdb_policies PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(fdb_policies PUBLIC fdb::sim fdb::core Eigen3::Eigen)

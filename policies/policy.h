@@ -25,6 +25,7 @@ struct PolicyOutput {
 
 struct PolicyConfig {
   int embed_dim = 64;
+  bool layers = false;  // expose per-layer features where the policy has them (openvla)
 };
 
 class Policy {
@@ -33,6 +34,11 @@ class Policy {
   virtual std::string Name() const = 0;
   virtual int EmbedDim() const = 0;
   virtual int ActionDim() const { return 7; }
+  // the shapes of the optional outputs: samples are [NumSamples(), Horizon(), ActionDim()]
+  // and layers [NumLayers(), EmbedDim()] where the policy emits them
+  virtual int NumSamples() const { return 0; }
+  virtual int Horizon() const { return 1; }
+  virtual int NumLayers() const { return 0; }
   // Starts an episode of `task`; deterministic given the seed.
   virtual void Reset(const sim::Task& task, uint64_t seed) = 0;
   virtual PolicyOutput Act(const sim::Observation& obs) = 0;
@@ -42,5 +48,7 @@ class Policy {
 // fdb::Error naming an unknown policy.
 std::vector<std::string> PolicyNames();
 std::unique_ptr<Policy> MakePolicy(const std::string& name, const PolicyConfig& config = {});
+// The embedding dimension a policy records when none is asked for (scripted 64, stand-ins 256).
+int DefaultEmbedDim(const std::string& name);
 
 }  // namespace fdb::policies

@@ -1,4 +1,4 @@
-add_executable(bench_test collect_test.cc cli_test.cc sweep_test.cc)
+add_executable(bench_test collect_test.cc cli_test.cc sweep_test.cc standin_test.cc)
 target_link_libraries(bench_test PRIVATE fdb::bench GTest::gtest_main GTest::gmock)
 target_compile_definitions(bench_test PRIVATE FDBENCH_BINARY="$<TARGET_FILE:fdbench>")
 add_dependencies(bench_test fdbench)
