@@ -11,7 +11,8 @@ namespace {
 constexpr double kCarryHeight = 0.25;     // above the table top
 constexpr double kApproachHeight = 0.10;  // above the grasp point
 constexpr double kReleaseClearance = 0.02;
-constexpr double kMinGraspHeight = 0.015;  // fingertips reach 11 mm below the grasp point
+constexpr double kMinGraspHeight = 0.015;
+constexpr double kHandAboveTcp = 0.046;  // the hand's underside, above the tool-centre point  // fingertips reach 11 mm below the grasp point
 }  // namespace
 
 const char* PickPlaceSkill::PhaseName() const {
@@ -53,9 +54,12 @@ sim::Action PickPlaceSkill::Act(const sim::Observation& obs) {
   const Eigen::Vector3d place = target.pos + offset + grip;
   // lower until the object's bottom clears the region's floor by kReleaseClearance
   const double floor_z = target.pos.z() - target.half_extent.z();
-  const Eigen::Vector3d release(place.x(), place.y(),
-                                floor_z + obj.half_extent.z() + kReleaseClearance + grip.z() +
-                                    offset.z());
+  // ... but never with the hand (it starts kHandAboveTcp above the tool-centre point and
+  // reaches 0.1 m to either side) below the target's top, where a container's walls are
+  const double release_z = std::max(
+      floor_z + obj.half_extent.z() + kReleaseClearance + grip.z() + offset.z(),
+      target_top - kHandAboveTcp + 0.01);
+  const Eigen::Vector3d release(place.x(), place.y(), release_z);
   ++steps_;
   sim::Action a = {0, 0, 0, 0, 0, 0, -1};
   switch (phase_) {
