@@ -3,6 +3,8 @@
 // expert reaches the goal, which still holds once the robot lets go and waits.
 #include <gtest/gtest.h>
 
+#include <ostream>
+
 #include "bench/collect.h"
 #include "policies/scripted.h"
 #include "sim/env.h"
@@ -16,6 +18,8 @@ struct SweepCase {
   std::string suite;
   int id;
 };
+
+void PrintTo(const SweepCase& c, std::ostream* os) { *os << c.suite << " task " << c.id; }
 
 std::vector<SweepCase> AllTasks() {
   std::vector<SweepCase> cases;

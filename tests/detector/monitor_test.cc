@@ -34,6 +34,10 @@ extern "C" void* realloc(void* p, size_t n) {
   if (g_counting.load(std::memory_order_relaxed)) ++g_allocs;
   return __libc_realloc(p, n);
 }
+// the replaced operator new allocates with malloc, so free is the matching release; GCC 12
+// cannot see through the replacement and warns on every delete below
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(size_t n) {
   if (g_counting.load(std::memory_order_relaxed)) ++g_allocs;
   if (void* p = __libc_malloc(n ? n : 1)) return p;
@@ -44,6 +48,7 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, size_t) noexcept { std::free(p); }
 void operator delete[](void* p, size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace fdb::detector {
 namespace {

@@ -147,7 +147,9 @@ TEST_P(SequenceGradTest, PaddingDoesNotChangeValidOutputsAndStepMatchesForward) 
     m->Step(p.data(), x1.col(t).data(), stream, ys.data());
     EXPECT_LT((ys - y1.col(t)).cwiseAbs().maxCoeff(), 1e-5) << "step " << t;
     EXPECT_LT((yb.col(2 * t + 1) - y1.col(t)).cwiseAbs().maxCoeff(), 1e-5);
-    if (t < 4) EXPECT_LT((yb.col(2 * t) - y1.col(t)).cwiseAbs().maxCoeff(), 1e-5);
+    if (t < 4) {
+      EXPECT_LT((yb.col(2 * t) - y1.col(t)).cwiseAbs().maxCoeff(), 1e-5);
+    }
   }
 }
 
