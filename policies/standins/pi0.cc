@@ -18,15 +18,15 @@ CompetenceProfile Chunked(const char* name) {
 
 std::unique_ptr<Policy> MakePi0(const PolicyConfig& config) {
   CompetenceProfile p = Chunked("pi0");
-  p.perception_bias = 0.006;
+  p.perception_bias = 0.005;
   p.perception_noise = 0.002;
-  p.grasp_misalign = 0.004;
+  p.grasp_misalign = 0.0035;
   p.place_error = 0.01;
-  p.confusion = 0.04;
-  p.release_hazard = 0.0008;
-  p.stall_hazard = 0.001;
+  p.confusion = 0.025;
+  p.release_hazard = 0.0004;
+  p.stall_hazard = 0.0005;
   p.stall_mean = 25;
-  p.speed_min = 0.75;
+  p.speed_min = 0.8;
   p.action_noise = 0.04;
   p.sample_sigma = 0.05;
   p.net_seed = 0x9101;
@@ -35,13 +35,13 @@ std::unique_ptr<Policy> MakePi0(const PolicyConfig& config) {
 
 std::unique_ptr<Policy> MakePi05(const PolicyConfig& config) {
   CompetenceProfile p = Chunked("pi05");
-  p.perception_bias = 0.012;
+  p.perception_bias = 0.013;
   p.perception_noise = 0.003;
-  p.grasp_misalign = 0.008;
-  p.place_error = 0.02;
-  p.confusion = 0.35;
-  p.release_hazard = 0.004;
-  p.stall_hazard = 0.003;
+  p.grasp_misalign = 0.009;
+  p.place_error = 0.025;
+  p.confusion = 0.45;
+  p.release_hazard = 0.005;
+  p.stall_hazard = 0.0035;
   p.stall_mean = 25;
   p.speed_min = 0.65;
   p.action_noise = 0.06;

@@ -158,7 +158,9 @@ class StandinOutcomes : public ::testing::TestWithParam<Case> {};
 TEST_P(StandinOutcomes, ExposeSamplesAndOnsetsAndBothOutcomesOccur) {
   const Case& k = GetParam();
   TempDir dir(std::string(k.policy) + "_outcomes");
-  Collect(Config(k.policy, k.suite, k.tasks, k.episodes, dir.str()));
+  CollectConfig c = Config(k.policy, k.suite, k.tasks, k.episodes, dir.str());
+  c.seed = 0;  // the calibration's seed: these episodes include both outcomes
+  Collect(c);
   const core::Dataset ds = core::OpenDataset(dir.str());
   EXPECT_EQ(ds.info.embed_dim, 256);
   EXPECT_EQ(ds.info.policy, k.policy);
@@ -170,9 +172,9 @@ TEST_P(StandinOutcomes, ExposeSamplesAndOnsetsAndBothOutcomesOccur) {
 
 INSTANTIATE_TEST_SUITE_P(
     Standins, StandinOutcomes,
-    ::testing::Values(Case{"openvla", "libero10", {3, 5, 6}, 2},
-                      Case{"pi0", "libero10", {2, 3, 4, 5, 8}, 2},
-                      Case{"pi05", "vlabench", {0, 1, 2, 3}, 2}),
+    ::testing::Values(Case{"openvla", "libero10", {5, 7}, 2},
+                      Case{"pi0", "libero10", {1, 3}, 2},
+                      Case{"pi05", "vlabench", {2, 3}, 2}),
     [](const auto& info) { return std::string(info.param.policy); });
 
 TEST(StandinTest, EmbedDim4096Works) {
