@@ -13,10 +13,19 @@
 #include "test_util.h"
 
 // ---- allocation counting ----------------------------------------------------------------------
+// AddressSanitizer owns malloc and operator new: replacing them under FDB_SANITIZE would hand
+// ASan memory it did not allocate, so that build compares scores but cannot count
+// allocations (and says so by skipping).
+#if defined(__SANITIZE_ADDRESS__)
+#define FDB_COUNT_ALLOCATIONS 0
+#else
+#define FDB_COUNT_ALLOCATIONS 1
+#endif
 namespace {
 std::atomic<bool> g_counting{false};
 std::atomic<long> g_allocs{0};
 }  // namespace
+#if FDB_COUNT_ALLOCATIONS
 extern "C" void* __libc_malloc(size_t);
 extern "C" void* __libc_calloc(size_t, size_t);
 extern "C" void* __libc_realloc(void*, size_t);
@@ -49,6 +58,7 @@ void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, size_t) noexcept { std::free(p); }
 void operator delete[](void* p, size_t) noexcept { std::free(p); }
 #pragma GCC diagnostic pop
+#endif  // FDB_COUNT_ALLOCATIONS
 
 namespace fdb::detector {
 namespace {
@@ -103,6 +113,9 @@ TEST_P(MonitorTest, MatchesOfflineScoresWithoutAllocating) {
     EXPECT_EQ(first, FirstAlarm(offline, band));
     EXPECT_EQ(mon.first_alarm_window(), first);
   }
+#if !FDB_COUNT_ALLOCATIONS
+  GTEST_SKIP() << "scores checked; allocation counting is off under AddressSanitizer";
+#endif
 }
 
 INSTANTIATE_TEST_SUITE_P(Backbones, MonitorTest,
