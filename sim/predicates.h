@@ -19,13 +19,4 @@ bool OnObject(const SceneQuery& q, const std::string& object, const std::string&
 bool OnRegion(const SceneQuery& q, const std::string& object, const std::string& region_site,
               const std::string& contact_body = "");
 
-// Articulated fixtures (LIBERO's joint thresholds): Open(q < open_below), Close(q > closed_above),
-// TurnOn(q >= on_from).
-inline bool JointBelow(const SceneQuery& q, const std::string& joint, double threshold) {
-  return q.JointPos(joint) < threshold;
-}
-inline bool JointAbove(const SceneQuery& q, const std::string& joint, double threshold) {
-  return q.JointPos(joint) > threshold;
-}
-
 }  // namespace fdb::sim
