@@ -3,6 +3,7 @@ add_library(fdb_core STATIC
   dataset.cc
   episode.cc
   error.cc
+  files.cc
   npy.cc
   progress.cc
   random.cc

@@ -1,0 +1,22 @@
+// Small file helpers shared by every module that publishes outputs: write to a temporary name
+// in the same folder, then rename into place, so a killed run never leaves a partial file.
+#pragma once
+
+#include <string>
+
+namespace fdb::core {
+
+// Writes `bytes` to path atomically (temp file + rename). Creates missing parent folders.
+// Throws fdb::Error naming the path.
+void WriteFileAtomic(const std::string& path, const std::string& bytes);
+
+// Reads a whole file; throws fdb::Error naming the path when it cannot be read.
+std::string ReadFile(const std::string& path);
+
+// A 16-hex-digit random suffix for temporary names (not a seeded stream: names only).
+std::string TempSuffix();
+
+// FNV-1a 64-bit hash of a string, as 16 hex digits (cache keys).
+std::string HashHex(const std::string& s);
+
+}  // namespace fdb::core
