@@ -37,6 +37,7 @@ void VisitFields(C& c, V&& v) {
   v("margin_intra", c.margin_intra);
   v("lambda_intra", c.lambda_intra);
   v("loss", c.loss);
+  v("onset_proxy", c.onset_proxy);
   v("standardize", c.standardize);
 }
 }  // namespace
@@ -101,8 +102,11 @@ void Validate(const HnsConfig& c) {
   if (!(c.weight_decay >= 0)) bad("weight_decay", "must be >= 0");
   if (!(c.margin_inter >= 0) || !(c.margin_intra >= 0)) bad("margins", "must be >= 0");
   if (!(c.lambda_intra >= 0)) bad("lambda_intra", "must be >= 0");
-  if (c.loss != "hide-and-seek" && c.loss != "uniform")
-    bad("loss", "must be hide-and-seek or uniform, got '" + c.loss + "'");
+  if (c.loss != "hide-and-seek" && c.loss != "uniform" && c.loss != "inter-only" &&
+      c.loss != "intra-only")
+    bad("loss", "must be hide-and-seek, inter-only, intra-only or uniform, got '" + c.loss + "'");
+  if (c.onset_proxy != "spike" && c.onset_proxy != "peak" && c.onset_proxy != "oracle")
+    bad("onset_proxy", "must be spike, peak or oracle, got '" + c.onset_proxy + "'");
 }
 
 std::vector<std::string> HnsPresetNames() {
@@ -142,7 +146,8 @@ int ProxyOnset(const float* s, int n, int stride) {
 }
 
 LossValue HnsLoss(const nn::Mat& s, int T, int B, const std::vector<int>& lengths,
-                  const std::vector<bool>& failed, const HnsConfig& c, bool intra_on, nn::Mat* ds) {
+                  const std::vector<bool>& failed, const HnsConfig& c, bool intra_on, nn::Mat* ds,
+                  const std::vector<int>* given_onset) {
   FDB_CHECK(s.rows() == 1 && s.cols() == int64_t(T) * B && int(lengths.size()) == B &&
             int(failed.size()) == B);
   if (ds) ds->setZero(1, s.cols());
@@ -183,7 +188,10 @@ LossValue HnsLoss(const nn::Mat& s, int T, int B, const std::vector<int>& length
     arg[size_t(b)] = best;
     mx[size_t(b)] = at(best, b);
   }
-  if (!fs.empty() && !ss.empty()) {
+  const bool use_inter = c.loss != "intra-only";
+  const bool intra_only = c.loss == "intra-only";
+  if (intra_only) intra_on = true;
+  if (use_inter && !fs.empty() && !ss.empty()) {
     const double w = 1.0 / (double(fs.size()) * double(ss.size()));
     for (int f : fs)
       for (int q : ss) {
@@ -200,9 +208,15 @@ LossValue HnsLoss(const nn::Mat& s, int T, int B, const std::vector<int>& length
     const double wf = 1.0 / double(fs.size());
     for (int f : fs) {
       const int n = lengths[size_t(f)];
-      const int k = ProxyOnset(s.data() + f, n, B);
+      int k = ProxyOnset(s.data() + f, n, B);
+      if (n >= 2 && c.onset_proxy == "peak") {
+        k = std::max(1, arg[size_t(f)]);  // t_max, kept in [2, N] (1-based) like t_onset
+      } else if (n >= 2 && c.onset_proxy == "oracle" && given_onset &&
+                 (*given_onset)[size_t(f)] >= 0) {
+        k = std::clamp((*given_onset)[size_t(f)], 1, n - 1);
+      }
       out.onset[size_t(f)] = k;
-      if (k < 0 || !intra_on) continue;
+      if (k < 0 || !intra_on || c.loss == "inter-only") continue;
       double post = 0, pre = 0;
       for (int t = k; t < n; ++t) post += at(t, f);
       for (int t = 0; t < k; ++t) pre += at(t, f);
@@ -211,13 +225,15 @@ LossValue HnsLoss(const nn::Mat& s, int T, int B, const std::vector<int>& length
       const double v = c.margin_intra - post + pre;
       if (v > 0) {
         out.intra += wf * v;
-        const double g = c.lambda_intra * wf;
+        const double g = (intra_only ? 1.0 : c.lambda_intra) * wf;
         for (int t = k; t < n; ++t) grad(t, f, -g / double(n - k));
         for (int t = 0; t < k; ++t) grad(t, f, g / double(k));
       }
     }
   }
-  out.total = out.inter + (intra_on ? c.lambda_intra * out.intra : 0.0);
+  if (intra_only) out.total = out.intra;
+  else if (c.loss == "inter-only") out.total = out.inter;
+  else out.total = out.inter + (intra_on ? c.lambda_intra * out.intra : 0.0);
   return out;
 }
 
@@ -294,6 +310,7 @@ void HideAndSeek::Fit(const std::vector<const core::Episode*>& train, const FitO
   if (train.empty()) throw Error("hide-and-seek: empty training set");
   std::vector<core::MatrixF> windows;
   std::vector<bool> failed;
+  std::vector<int> onsets;
   for (const auto* e : train) {
     FDB_CHECK(e != nullptr);
     if (e->embeddings.rows() == 0)
@@ -304,14 +321,18 @@ void HideAndSeek::Fit(const std::vector<const core::Episode*>& train, const FitO
       throw Error("hide-and-seek: training episode " + std::to_string(e->id) + ": " + err.what());
     }
     failed.push_back(!e->success);
+    onsets.push_back(!e->success && e->onset_step ? *e->onset_step / window_ : -1);
   }
   const int w = window_;
-  FitWindows(windows, failed, options);
+  FitWindows(windows, failed, options, onsets);
   window_ = w;
 }
 
 void HideAndSeek::FitWindows(const std::vector<core::MatrixF>& windows, const std::vector<bool>& failed,
-                             const FitOptions& options) {
+                             const FitOptions& options, const std::vector<int>& onset_windows) {
+  if (!onset_windows.empty() && onset_windows.size() != windows.size())
+    throw Error("hide-and-seek: " + std::to_string(onset_windows.size()) + " onsets for " +
+                std::to_string(windows.size()) + " episodes");
   if (window_ == 0) window_ = options.window > 1 ? options.window : config_.window;
   if (windows.empty()) throw Error("hide-and-seek: empty training set");
   FDB_CHECK(windows.size() == failed.size());
@@ -377,7 +398,7 @@ void HideAndSeek::FitWindows(const std::vector<core::MatrixF>& windows, const st
   nn::SeqCache cache;
   nn::Mat y, s, ds_ep, ds, dy, scratch, s_ep;
   std::vector<const nn::Mat*> batch;
-  std::vector<int> lengths;
+  std::vector<int> lengths, bonset;
   std::vector<bool> bfailed;
   stats_ = TrainStats();
   core::ProgressBar bar("hide-and-seek", size_t(config_.epochs), options.quiet);
@@ -388,12 +409,14 @@ void HideAndSeek::FitWindows(const std::vector<core::MatrixF>& windows, const st
       batch.clear();
       lengths.clear();
       bfailed.clear();
+      bonset.clear();
       for (int k = 0; k < 2 * half; ++k) {
         const bool f = k < half;
         const int idx = f ? draw(fs, fpool, fpos) : draw(ss, spool, spos);
         batch.push_back(&seqs[size_t(idx)]);
         lengths.push_back(int(seqs[size_t(idx)].cols()));
         bfailed.push_back(f);
+        bonset.push_back(onset_windows.empty() ? -1 : onset_windows[size_t(idx)]);
       }
       Unroll(batch, config_.context, u);
       backbone_->Forward(params_.data(), u.x, u.T, u.B, y, cache);
@@ -404,7 +427,7 @@ void HideAndSeek::FitWindows(const std::vector<core::MatrixF>& windows, const st
       s_ep.setZero(1, int64_t(TE) * E);
       for (int e = 0; e < E; ++e)
         for (int t = 0; t < lengths[size_t(e)]; ++t) s_ep(0, int64_t(t) * E + e) = s(0, u.col[size_t(e)][size_t(t)]);
-      const LossValue lv = HnsLoss(s_ep, TE, E, lengths, bfailed, config_, intra_on, &ds_ep);
+      const LossValue lv = HnsLoss(s_ep, TE, E, lengths, bfailed, config_, intra_on, &ds_ep, &bonset);
       epoch_loss += lv.total;
       ds.setZero(1, s.cols());
       for (int e = 0; e < E; ++e)

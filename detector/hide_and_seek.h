@@ -33,7 +33,13 @@ struct HnsConfig {
   // "hide-and-seek", or "uniform": the ablation that gives every step its trajectory label,
   // a per-step hinge max(0, (1 + m_r)/2 - s_t) on failures and max(0, s_t - (1 - m_r)/2) on
   // successes, each class averaged over its steps
+  // "inter-only" / "intra-only" are the component ablation: L = L_inter, or L = L_intra alone
+  // (weight 1, on from the first epoch, since nothing else trains during a warmup)
   std::string loss = "hide-and-seek";
+  // the anchor of L_intra: "spike" = t_onset = argmax (s_t - s_{t-1}) (the paper's choice),
+  // "peak" = t_max = argmax s_t, "oracle" = the simulator's onset window of each training
+  // failure (episodes without a known onset fall back to the spike)
+  std::string onset_proxy = "spike";
   bool standardize = true;        // per-dimension z-scoring with training-set statistics
 };
 
@@ -55,8 +61,11 @@ struct LossValue {
 };
 // t_onset = argmax_t (s_t - s_{t-1}) over t in [2, N] (1-based), returned 0-based; -1 for N < 2.
 int ProxyOnset(const float* s, int n, int stride = 1);
+// given_onset (optional, size B): the oracle onset window of each failure, -1 when unknown; used
+// when c.onset_proxy is "oracle".
 LossValue HnsLoss(const nn::Mat& s, int T, int B, const std::vector<int>& lengths,
-                  const std::vector<bool>& failed, const HnsConfig& c, bool intra_on, nn::Mat* ds);
+                  const std::vector<bool>& failed, const HnsConfig& c, bool intra_on, nn::Mat* ds,
+                  const std::vector<int>* given_onset = nullptr);
 
 struct TrainStats {
   std::vector<double> epoch_loss;
@@ -73,8 +82,9 @@ class HideAndSeek : public FailureScorer {
   // Scores of already pooled windows [N, d] (standardisation applied here).
   std::vector<float> ScoreWindows(const core::MatrixF& windows) const;
   // Fit on pooled window sequences directly (what Fit calls after pooling).
+  // onset_windows (optional): each failure's known onset window (-1 unknown), for the oracle proxy.
   void FitWindows(const std::vector<core::MatrixF>& windows, const std::vector<bool>& failed,
-                  const FitOptions& options);
+                  const FitOptions& options, const std::vector<int>& onset_windows = {});
 
   const HnsConfig& config() const { return config_; }
   int window() const { return window_; }

@@ -73,8 +73,46 @@ TEST(Loss, HandComputedInterAndIntra) {
   EXPECT_NEAR(HnsLoss(s, 3, 2, {3, 3}, {true, false}, c, false, nullptr).total, 0.9, 1e-6);
 }
 
+TEST(Loss, ComponentAblationsAndOnsetProxies) {
+  nn::Mat s(1, 6);
+  s << 0.2f, 0.3f, 0.1f, 0.6f, 0.7f, 0.4f;  // failure [0.2, 0.1, 0.7], success [0.3, 0.6, 0.4]
+  HnsConfig c;
+  c.margin_inter = 1.0f;
+  c.margin_intra = 1.0f;
+  c.lambda_intra = 0.1f;
+  nn::Mat ds;
+  c.loss = "inter-only";  // intra computed for reporting but not in the total or gradient
+  LossValue lv = HnsLoss(s, 3, 2, {3, 3}, {true, false}, c, true, &ds);
+  EXPECT_NEAR(lv.total, 0.9, 1e-6);
+  EXPECT_FLOAT_EQ(ds(0, 0), 0.f);
+  c.loss = "intra-only";  // weight 1, on even during warmup: 1 - 0.7 + 0.15
+  lv = HnsLoss(s, 3, 2, {3, 3}, {true, false}, c, false, &ds);
+  EXPECT_NEAR(lv.total, 0.45, 1e-6);
+  EXPECT_NEAR(ds(0, 0), 0.5, 1e-6);   // pre-onset steps: +1 / 2
+  EXPECT_NEAR(ds(0, 4), -1.0, 1e-6);  // post-onset step; no inter gradient on the max
+  EXPECT_FLOAT_EQ(ds(0, 3), 0.f);     // success untouched
+  c.loss = "hide-and-seek";
+  // t_max anchor: the failure's max is at t = 2 (0-based), the same as the spike here; use a
+  // curve whose max comes after the spike: failure [0.1, 0.6, 0.7] (spike at 1, peak at 2)
+  nn::Mat s2(1, 6);
+  s2 << 0.1f, 0.3f, 0.6f, 0.6f, 0.7f, 0.4f;
+  c.onset_proxy = "spike";
+  EXPECT_EQ(HnsLoss(s2, 3, 2, {3, 3}, {true, false}, c, true, nullptr).onset[0], 1);
+  c.onset_proxy = "peak";
+  EXPECT_EQ(HnsLoss(s2, 3, 2, {3, 3}, {true, false}, c, true, nullptr).onset[0], 2);
+  c.onset_proxy = "oracle";
+  const std::vector<int> given{2, -1};
+  EXPECT_EQ(HnsLoss(s2, 3, 2, {3, 3}, {true, false}, c, true, nullptr, &given).onset[0], 2);
+  const std::vector<int> early{0, -1};  // clamped to [2, N] (1-based)
+  EXPECT_EQ(HnsLoss(s2, 3, 2, {3, 3}, {true, false}, c, true, nullptr, &early).onset[0], 1);
+  const std::vector<int> unknown{-1, -1};  // unknown: falls back to the spike
+  EXPECT_EQ(HnsLoss(s2, 3, 2, {3, 3}, {true, false}, c, true, nullptr, &unknown).onset[0], 1);
+  c.onset_proxy = "middle";
+  EXPECT_THROW(Validate(c), fdb::Error);
+}
+
 TEST(Loss, GradientsMatchFiniteDifferencesWithMasking) {
-  for (const std::string loss : {"hide-and-seek", "uniform"}) {
+  for (const std::string loss : {"hide-and-seek", "uniform", "inter-only", "intra-only"}) {
     HnsConfig c;
     c.loss = loss;
     c.margin_intra = 1.0f;
