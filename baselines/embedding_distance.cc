@@ -122,21 +122,72 @@ core::MatrixF NormalizeRows(const core::MatrixF& x) {
   return y;
 }
 
-Eigen::VectorXf KnnCosineDistance(const core::MatrixF& queries, const core::MatrixF& refs_unit,
-                                  int k, int block) {
-  FDB_CHECK(queries.cols() == refs_unit.cols() && refs_unit.rows() > 0 && k >= 1 && block >= 1);
-  const int64_t m = queries.rows(), n = refs_unit.rows();
+namespace {
+// Runs f(i) for i in [0, n) on `threads` OpenMP threads (serially without OpenMP). Inside a
+// parallel region Eigen's products run on the calling thread, so each f(i) computes the same
+// bits whatever the thread count; the partitions (the i) must not depend on it either.
+template <class F>
+void ParallelFor(int64_t n, int threads, const F& f) {
+#ifdef _OPENMP
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads > 1)
+#endif
+  for (int64_t i = 0; i < n; ++i) f(i);
+}
+
+int64_t NumBlocks(int64_t n, int64_t block) { return (n + block - 1) / block; }
+
+struct Candidate {
+  float sim;
+  int32_t index;
+};
+// a ranks before b: more similar, then the lower index
+bool Better(const Candidate& a, const Candidate& b) {
+  return a.sim > b.sim || (a.sim == b.sim && a.index < b.index);
+}
+}  // namespace
+
+Eigen::VectorXf MeanCosineDistance(const Neighbours& nb) {
+  const int64_t m = nb.queries();
+  Eigen::VectorXf out(m);
+  for (int64_t i = 0; i < m; ++i) {
+    double sum = 0;
+    for (int j = 0; j < nb.k; ++j) sum += 1.0 - double(nb.similarity[size_t(i * nb.k + j)]);
+    out[i] = float(sum / nb.k);
+  }
+  return out;
+}
+
+double NeighbourRecall(const Neighbours& approx, const Neighbours& exact) {
+  FDB_CHECK(approx.k == exact.k && approx.queries() == exact.queries());
+  const int64_t m = exact.queries();
+  if (m == 0) return 1.0;
+  int64_t found = 0;
+  for (int64_t i = 0; i < m; ++i) {
+    const auto first = approx.index.begin() + i * approx.k, last = first + approx.k;
+    for (int j = 0; j < exact.k; ++j)
+      found += std::find(first, last, exact.index[size_t(i * exact.k + j)]) != last;
+  }
+  return double(found) / double(m * exact.k);
+}
+
+Neighbours ExactCosineNeighbours(const core::MatrixF& q, const core::MatrixF& refs_unit, int k,
+                                 int block) {
+  FDB_CHECK(q.cols() == refs_unit.cols() && refs_unit.rows() > 0 && k >= 1 && block >= 1);
+  const int64_t m = q.rows(), n = refs_unit.rows();
   k = int(std::min<int64_t>(k, n));
-  const core::MatrixF q = NormalizeRows(queries);
-  // best[i * k + j]: the k largest similarities of query i so far, descending
-  std::vector<float> best(size_t(m * k), -std::numeric_limits<float>::infinity());
+  Neighbours nb;
+  nb.k = k;
+  // row i: the k largest similarities of query i so far, descending, and their references
+  nb.similarity.assign(size_t(m * k), -std::numeric_limits<float>::infinity());
+  nb.index.assign(size_t(m * k), -1);
   core::MatrixF sim;
   for (int64_t start = 0; start < n; start += block) {
     const int64_t b = std::min<int64_t>(block, n - start);
     sim.resize(m, b);
     sim.noalias() = q * refs_unit.middleRows(start, b).transpose();
     for (int64_t i = 0; i < m; ++i) {
-      float* top = best.data() + i * k;
+      float* top = nb.similarity.data() + i * k;
+      int32_t* idx = nb.index.data() + i * k;
       const float* row = sim.data() + i * b;
       for (int64_t j = 0; j < b; ++j) {
         const float s = row[j];
@@ -144,28 +195,144 @@ Eigen::VectorXf KnnCosineDistance(const core::MatrixF& queries, const core::Matr
         int pos = k - 1;
         while (pos > 0 && top[pos - 1] < s) {
           top[pos] = top[pos - 1];
+          idx[pos] = idx[pos - 1];
           --pos;
         }
         top[pos] = s;
+        idx[pos] = int32_t(start + j);
       }
     }
   }
-  Eigen::VectorXf out(m);
-  for (int64_t i = 0; i < m; ++i) {
-    double sum = 0;
-    for (int j = 0; j < k; ++j) sum += 1.0 - double(best[size_t(i * k + j)]);
-    out[i] = float(sum / k);
-  }
-  return out;
+  return nb;
 }
 
-void CosineKnn::FitSets(const PooledSets& sets, const detector::FitOptions&) {
+Eigen::VectorXf KnnCosineDistance(const core::MatrixF& queries, const core::MatrixF& refs_unit,
+                                  int k, int block) {
+  return MeanCosineDistance(ExactCosineNeighbours(NormalizeRows(queries), refs_unit, k, block));
+}
+
+PcaRerankIndex BuildPcaRerankIndex(const core::MatrixF& refs_unit, int rank, int sample_rows,
+                                   core::Rng& rng) {
+  FDB_CHECK(refs_unit.rows() > 0 && rank >= 1 && sample_rows >= 1);
+  const int64_t n = refs_unit.rows();
+  PcaRerankIndex index;
+  if (n <= sample_rows) {
+    index.pca = FitPca(refs_unit, rank, "auto", rng);
+  } else {
+    // a uniform sample without replacement (partial Fisher-Yates), kept in row order
+    std::vector<int64_t> rows(static_cast<size_t>(n));
+    for (int64_t i = 0; i < n; ++i) rows[size_t(i)] = i;
+    for (int64_t i = 0; i < sample_rows; ++i) {
+      const int64_t j = i + int64_t(rng.NextU64() % uint64_t(n - i));
+      std::swap(rows[size_t(i)], rows[size_t(j)]);
+    }
+    std::sort(rows.begin(), rows.begin() + sample_rows);
+    core::MatrixF sample(sample_rows, refs_unit.cols());
+    for (int64_t i = 0; i < sample_rows; ++i) sample.row(i) = refs_unit.row(rows[size_t(i)]);
+    index.pca = FitPca(sample, rank, "auto", rng);
+  }
+  // reduced rows [(v - mu) P, mu.v], projected in blocks to bound the temporary
+  const int r = int(index.pca.components.cols());
+  index.reduced.resize(n, r + 1);
+  constexpr int64_t kBlock = 4096;
+  for (int64_t i0 = 0; i0 < n; i0 += kBlock) {
+    const int64_t len = std::min(kBlock, n - i0);
+    index.reduced.block(i0, 0, len, r).noalias() =
+        (refs_unit.middleRows(i0, len).rowwise() - index.pca.mean) * index.pca.components;
+    index.reduced.block(i0, r, len, 1).noalias() =
+        refs_unit.middleRows(i0, len) * index.pca.mean.transpose();
+  }
+  return index;
+}
+
+Neighbours PcaRerankNeighbours(const PcaRerankIndex& index, const core::MatrixF& refs_unit,
+                               const core::MatrixF& q, int k, int candidates) {
+  const int64_t m = q.rows(), n = refs_unit.rows();
+  const int r = int(index.pca.components.cols());
+  FDB_CHECK(n > 0 && k >= 1 && candidates >= 1 && q.cols() == refs_unit.cols() &&
+            index.reduced.rows() == n && index.reduced.cols() == r + 1);
+  k = int(std::min<int64_t>(k, n));
+  const int64_t c = std::min<int64_t>(std::max(candidates, k), n);
+  const int threads = std::max(1, nn::Threads());
+  // fixed partitions (never derived from the thread count): queries projected 32 at a time,
+  // scanned 256 at a time against 1024 references per product
+  constexpr int64_t kProjectRows = 32, kQueryBlock = 256, kRefBlock = 1024;
+
+  // queries in the scan's coordinates [(u - mu) P, 1]
+  core::MatrixF zq(m, r + 1);
+  ParallelFor(NumBlocks(m, kProjectRows), threads, [&](int64_t b) {
+    const int64_t i0 = b * kProjectRows, len = std::min(kProjectRows, m - i0);
+    zq.block(i0, 0, len, r).noalias() =
+        (q.middleRows(i0, len).rowwise() - index.pca.mean) * index.pca.components;
+    zq.block(i0, r, len, 1).setOnes();
+  });
+
+  Neighbours nb;
+  nb.k = k;
+  nb.index.resize(size_t(m * k));
+  nb.similarity.resize(size_t(m * k));
+  core::MatrixF approx;
+  for (int64_t q0 = 0; q0 < m; q0 += kQueryBlock) {
+    const int64_t qb = std::min(kQueryBlock, m - q0);
+    // approximate similarities of the block against every reference (up to a per-query constant)
+    approx.resize(qb, n);
+    ParallelFor(NumBlocks(n, kRefBlock), threads, [&](int64_t b) {
+      const int64_t j0 = b * kRefBlock, len = std::min(kRefBlock, n - j0);
+      approx.block(0, j0, qb, len).noalias() =
+          zq.middleRows(q0, qb) * index.reduced.middleRows(j0, len).transpose();
+    });
+    ParallelFor(qb, threads, [&](int64_t i) {
+      // the c best of the scan: a heap whose front is the worst kept; references come in
+      // increasing index, so a newcomer must be strictly more similar to displace it
+      std::vector<Candidate> heap;
+      heap.reserve(size_t(c));
+      const float* row = approx.data() + i * n;
+      for (int64_t j = 0; j < n; ++j) {
+        if (int64_t(heap.size()) < c) {
+          heap.push_back({row[j], int32_t(j)});
+          std::push_heap(heap.begin(), heap.end(), Better);
+        } else if (row[j] > heap.front().sim) {
+          std::pop_heap(heap.begin(), heap.end(), Better);
+          heap.back() = {row[j], int32_t(j)};
+          std::push_heap(heap.begin(), heap.end(), Better);
+        }
+      }
+      // re-rank with the exact similarity in the full dimension
+      const auto u = q.row(q0 + i);
+      for (Candidate& cand : heap) cand.sim = refs_unit.row(cand.index).dot(u);
+      std::partial_sort(heap.begin(), heap.begin() + k, heap.end(), Better);
+      for (int j = 0; j < k; ++j) {
+        nb.index[size_t((q0 + i) * k + j)] = heap[size_t(j)].index;
+        nb.similarity[size_t((q0 + i) * k + j)] = heap[size_t(j)].sim;
+      }
+    });
+  }
+  return nb;
+}
+
+void CosineKnn::FitSets(const PooledSets& sets, const detector::FitOptions& options) {
   refs_[0] = NormalizeRows(sets.success);
   refs_[1] = NormalizeRows(sets.failure);
+  approximate_ =
+      config_.index == "pca-rerank" || (config_.index == "auto" && sets.dim > kKnnIndexDim);
+  index_[0] = index_[1] = PcaRerankIndex{};
+  if (!approximate_) return;
+  // one set per thread, each built serially: the same bits for any thread count
+  ParallelFor(2, std::max(1, options.threads), [&](int64_t s) {
+    core::Rng rng(options.seed, "knn-pca", uint64_t(s));
+    index_[s] = BuildPcaRerankIndex(refs_[s], config_.rank, kKnnPcaSampleRows, rng);
+  });
+}
+
+Neighbours CosineKnn::Search(int set, const core::MatrixF& w) const {
+  const core::MatrixF q = NormalizeRows(w);
+  if (approximate_)
+    return PcaRerankNeighbours(index_[set], refs_[set], q, config_.k, config_.candidates);
+  return ExactCosineNeighbours(q, refs_[set], config_.k);
 }
 
 Eigen::VectorXf CosineKnn::Distance(int set, const core::MatrixF& w) const {
-  return KnnCosineDistance(w, refs_[set], config_.k);
+  return MeanCosineDistance(Search(set, w));
 }
 
 // ---- PCA and k-means -------------------------------------------------------------------------

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -49,14 +50,6 @@ struct Gaussian {
 Gaussian FitGaussian(const core::MatrixF& x, double reg);
 Eigen::VectorXf MahalanobisDistance(const Gaussian& g, const core::MatrixF& x);
 
-// Rows scaled to unit L2 norm (rows of norm < 1e-12 are left at zero).
-core::MatrixF NormalizeRows(const core::MatrixF& x);
-// Mean cosine distance (1 - cos) of each query to its k nearest references. `refs_unit` must
-// have unit rows (NormalizeRows). Blocked GEMMs of the queries against `block` reference rows at
-// a time keep memory at O(queries x block). k is clamped to the number of references.
-Eigen::VectorXf KnnCosineDistance(const core::MatrixF& queries, const core::MatrixF& refs_unit,
-                                  int k, int block = 4096);
-
 // Principal components: mean [d] and the top-p directions as columns of `components` [d, p],
 // ordered by decreasing variance, each with its largest-magnitude entry positive.
 // solver "exact": eigendecomposition of the covariance (double); "randomized": subspace
@@ -68,6 +61,53 @@ struct Pca {
 };
 Pca FitPca(const core::MatrixF& x, int p, const std::string& solver, core::Rng& rng);
 core::MatrixF Project(const Pca& pca, const core::MatrixF& x);  // (x - mean) components
+
+// Rows scaled to unit L2 norm (rows of norm < 1e-12 are left at zero).
+core::MatrixF NormalizeRows(const core::MatrixF& x);
+
+// The k nearest references of each query by cosine similarity, most similar first (equal
+// similarities: lower reference index first). Row i is entries [i k, (i + 1) k).
+struct Neighbours {
+  int k = 0;
+  std::vector<int32_t> index;     // [queries x k] reference rows
+  std::vector<float> similarity;  // [queries x k] cosine similarities
+  int64_t queries() const { return k > 0 ? int64_t(index.size()) / k : 0; }
+};
+// Mean cosine distance (1 - similarity, summed in double) of each query to its neighbours.
+Eigen::VectorXf MeanCosineDistance(const Neighbours& nb);
+// Fraction of the exact neighbour indices that `approx` found too (recall@k, over all queries).
+double NeighbourRecall(const Neighbours& approx, const Neighbours& exact);
+
+// Exact search. Both inputs must have unit rows (NormalizeRows). Blocked GEMMs of the queries
+// against `block` reference rows at a time keep memory at O(queries x block); a k-element
+// insertion list per query keeps the best. k is clamped to the number of references.
+Neighbours ExactCosineNeighbours(const core::MatrixF& queries_unit, const core::MatrixF& refs_unit,
+                                 int k, int block = 4096);
+// Mean cosine distance (1 - cos) of each query to its k nearest references, exactly:
+// MeanCosineDistance(ExactCosineNeighbours(NormalizeRows(queries), refs_unit, k, block)).
+Eigen::VectorXf KnnCosineDistance(const core::MatrixF& queries, const core::MatrixF& refs_unit,
+                                  int k, int block = 4096);
+
+// Approximate search ("pca-rerank"). For unit vectors u = mu + a and v = mu + c (mu the mean
+// of the indexed rows), u.v = a.c + mu.v + (terms of u alone), and a.c ~ (a P).(c P) with P the
+// top-r principal directions. So a query is scanned against every reference in r + 1
+// dimensions (one GEMM against `reduced`, whose rows are [(v - mu) P, mu.v]), the best
+// `candidates` of that scan are re-ranked with their exact similarity in the full dimension,
+// and the best k of those are returned. With candidates >= n the result is the exact one.
+struct PcaRerankIndex {
+  Pca pca;                // r components, fitted on at most `sample_rows` indexed rows
+  core::MatrixF reduced;  // [n, r + 1]
+};
+// `refs_unit` must have unit rows; rank is clamped to d and to the sample; the sample is drawn
+// without replacement from `rng` (all rows when n <= sample_rows).
+PcaRerankIndex BuildPcaRerankIndex(const core::MatrixF& refs_unit, int rank, int sample_rows,
+                                   core::Rng& rng);
+// `refs_unit` must be the matrix the index was built on (the re-rank reads its float32 rows).
+// candidates is raised to k and clamped to n. Every product runs single-threaded on a fixed
+// partition of the queries and references, the partitions spread over nn::Threads() OpenMP
+// threads, so the result does not depend on the thread count.
+Neighbours PcaRerankNeighbours(const PcaRerankIndex& index, const core::MatrixF& refs_unit,
+                               const core::MatrixF& queries_unit, int k, int candidates);
 
 // Lloyd's k-means with k-means++ seeding from `rng`; stops when no assignment changes or after
 // `iterations`. K is clamped to the number of rows. Returns the centroids [K, p].
@@ -99,24 +139,52 @@ class Mahalanobis : public ContrastScorer {
 };
 
 struct KnnConfig {
-  int k = 5;  // neighbours averaged
+  int k = 5;                   // neighbours averaged
+  std::string index = "auto";  // exact, pca-rerank, or auto: pca-rerank when d > 1024
+  int rank = 128;              // pca-rerank: PCA dimensions of the scan (clamped to d)
+  int candidates = 64;         // pca-rerank: scan results re-ranked exactly, per query (>= k)
   template <class V>
-  void Visit(V&& v) { v("k", k); }
-  void Validate(const std::string& m) const { Require(k >= 1, m, "k must be >= 1"); }
+  void Visit(V&& v) {
+    v("k", k);
+    v("index", index);
+    v("rank", rank);
+    v("candidates", candidates);
+  }
+  void Validate(const std::string& m) const {
+    Require(k >= 1, m, "k must be >= 1");
+    Require(index == "auto" || index == "exact" || index == "pca-rerank", m,
+            "index must be auto, exact or pca-rerank");
+    Require(rank >= 1, m, "rank must be >= 1");
+    Require(candidates >= 1, m, "candidates must be >= 1");
+  }
 };
+
+// Exact search below kKnnIndexDim, the pca-rerank index above it (index "auto").
+inline constexpr int kKnnIndexDim = 1024;
+// Rows the pca-rerank PCA is fitted on, at most (drawn with core::Rng(seed, "knn-pca", set)).
+inline constexpr int kKnnPcaSampleRows = 8192;
 
 class CosineKnn : public ContrastScorer {
  public:
   explicit CosineKnn(KnnConfig c = {}) : config_(c) {}
   std::string Name() const override { return "knn"; }
   Eigen::VectorXf Distance(int set, const core::MatrixF& windows) const override;
+  // Neighbours of `windows` in set 0 (successes) or 1 (failures), with the fitted index.
+  Neighbours Search(int set, const core::MatrixF& windows) const;
+  // True when Fit chose the pca-rerank index (config "pca-rerank", or "auto" and d > 1024).
+  bool approximate() const { return approximate_; }
+  const KnnConfig& config() const { return config_; }
+  // Unit-normalised training windows of a set, float32 row-major [n, d].
+  const core::MatrixF& refs(int set) const { return refs_[set]; }
 
  protected:
   void FitSets(const PooledSets& sets, const detector::FitOptions& options) override;
 
  private:
   KnnConfig config_;
+  bool approximate_ = false;
   core::MatrixF refs_[2];
+  PcaRerankIndex index_[2];
 };
 
 struct PcaKMeansConfig {

@@ -16,13 +16,26 @@
 // sampling cost the method imposes on the policy. policy_call_ms is a model parameter, not a
 // measurement: the environment variable FDB_POLICY_CALL_MS (default 100 ms, a 7B VLA forward
 // pass on one GPU); embedding and token methods need no extra policy calls (counter 0).
+//
+// BM_KnnSplit/<data>/<index> scores a whole evaluation split with k-NN (default k = 5): 150
+// query episodes of 130 windows (19,500 windows, window 1) against 27,040 training windows of
+// d = 4096, one Score call per episode, timed together (one iteration; fitting not timed).
+// <index> is the config's "index" (exact, pca-rerank; exact on the gaussian data only, its cost
+// does not depend on the data). <data> is "gaussian" (the episodes
+// above: i.i.d. N(0, 1) with a shift on 4 dimensions, where cosine neighbours are nearly
+// ties) or "clustered" (stand-in-like: 10 tasks' smooth trajectories in a 64-dimensional
+// latent space mapped into R^4096, failures drifting off after their onset, plus isotropic
+// noise). Counters for the index: recall_at_k of its neighbours and max_abs_err of its scores
+// against exact search, both measured (untimed) on the first 10 query episodes and both sets.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <map>
 #include <memory>
 #include <string>
 
+#include "baselines/embedding_distance.h"
 #include "baselines/registry.h"
 #include "core/random.h"
 
@@ -119,7 +132,104 @@ void BM_Score(benchmark::State& state, const Method* m, Variant v) {
   state.counters["implied_policy_ms_per_step"] = calls * PolicyCallMs();
 }
 
+// ---- k-NN on a whole split ------------------------------------------------------------------
+
+constexpr int kSplitDim = 4096, kSplitTrain = 208, kSplitQueries = 150, kLatent = 64, kTasks = 10;
+
+// stand-in-like episode: task id % 10, a smooth path through the task's region of the latent
+// space, an episode offset, after step 65 a failure drifts in its own direction; mapped by a
+// fixed random [64, d] matrix, plus noise
+core::Episode ClusteredEpisode(int id, bool success, const core::MatrixF& map,
+                               const core::MatrixF& tasks) {
+  core::Rng rng(11, "bench-clustered", uint64_t(id));
+  const int task = id % kTasks;
+  Eigen::RowVectorXf offset(kLatent), drift(kLatent), phase(kLatent);
+  for (int j = 0; j < kLatent; ++j)
+    offset[j] = float(0.2 * rng.Normal()), drift[j] = float(0.02 * rng.Normal()),
+    phase[j] = float(6.283 * rng.Uniform());
+  core::MatrixF z(kSteps, kLatent);
+  for (int t = 0; t < kSteps; ++t)
+    for (int j = 0; j < kLatent; ++j)
+      z(t, j) = tasks(task, j) + offset[j] + 0.5f * std::sin(0.05f * float(t) + phase[j]) +
+                (!success && t > 65 ? drift[j] * float(t - 65) : 0.f) + float(0.05 * rng.Normal());
+  core::Episode e;
+  e.id = id;
+  e.success = success;
+  e.length = kSteps;
+  e.embeddings = z * map;
+  for (int t = 0; t < kSteps; ++t)
+    for (int j = 0; j < kSplitDim; ++j) e.embeddings(t, j) += float(0.05 * rng.Normal());
+  e.actions = core::MatrixF::Zero(kSteps, kActions);
+  return e;
+}
+
+struct Split {
+  std::vector<core::Episode> train, queries;
+};
+
+const Split& GetSplit(const std::string& data) {
+  static std::map<std::string, std::unique_ptr<Split>> cache;
+  auto& slot = cache[data];
+  if (!slot) {
+    slot = std::make_unique<Split>();
+    core::Rng rng(12, "bench-clustered-map");
+    core::MatrixF map(kLatent, kSplitDim), tasks(kTasks, kLatent);
+    for (int i = 0; i < map.size(); ++i)
+      map.data()[i] = float(rng.Normal() / std::sqrt(double(kLatent)));
+    for (int i = 0; i < tasks.size(); ++i) tasks.data()[i] = float(rng.Normal());
+    Variant v;
+    v.d = kSplitDim;
+    auto make = [&](int id, bool success) {
+      return data == "gaussian" ? MakeEpisode(id, success, kSteps, v, false)
+                                : ClusteredEpisode(id, success, map, tasks);
+    };
+    for (int i = 0; i < kSplitTrain; ++i) slot->train.push_back(make(i, i % 2 == 0));
+    for (int i = 0; i < kSplitQueries; ++i) slot->queries.push_back(make(100000 + i, i % 3 != 0));
+  }
+  return *slot;
+}
+
+void BM_KnnSplit(benchmark::State& state, std::string data, std::string index) {
+  const Split& split = GetSplit(data);
+  std::vector<const core::Episode*> ptrs;
+  for (const auto& e : split.train) ptrs.push_back(&e);
+  CosineKnn knn(ConfigFromJson<KnnConfig>({{"index", index}}, "knn"));
+  detector::FitOptions o;
+  o.window = 1;
+  o.threads = 2;
+  knn.Fit(ptrs, o);
+  for (auto _ : state)
+    for (const auto& e : split.queries) benchmark::DoNotOptimize(knn.Score(e));
+  state.counters["windows"] = double(kSplitQueries * kSteps);
+  state.counters["train_windows"] = double(knn.refs(0).rows() + knn.refs(1).rows());
+  if (!knn.approximate()) return;
+  double recall = 0, err = 0;
+  for (int i = 0; i < 10; ++i) {
+    const core::MatrixF& w = split.queries[size_t(i)].embeddings;  // window 1: pooled = steps
+    Eigen::VectorXf exact_score = Eigen::VectorXf::Zero(w.rows()), score = exact_score;
+    for (int s = 0; s < 2; ++s) {
+      const Neighbours exact = ExactCosineNeighbours(NormalizeRows(w), knn.refs(s), knn.config().k);
+      const Neighbours approx = knn.Search(s, w);
+      recall += NeighbourRecall(approx, exact) / 20;
+      const float sign = s == 0 ? 1.f : -1.f;
+      exact_score += sign * MeanCosineDistance(exact);
+      score += sign * MeanCosineDistance(approx);
+    }
+    err = std::max(err, double((score - exact_score).cwiseAbs().maxCoeff()));
+  }
+  state.counters["recall_at_k"] = recall;
+  state.counters["max_abs_err"] = err;
+}
+
 void RegisterAll() {
+  // exact search costs the same on either data (about 4.3 TFLOP), so it runs on one
+  for (const auto& [data, index] : std::vector<std::pair<std::string, std::string>>{
+           {"gaussian", "exact"}, {"gaussian", "pca-rerank"}, {"clustered", "pca-rerank"}})
+    benchmark::RegisterBenchmark(("BM_KnnSplit/" + data + "/" + index).c_str(), BM_KnnSplit, data,
+                                 index)
+        ->Unit(benchmark::kSecond)
+        ->UseRealTime()
+        ->Iterations(1);
   for (const auto& m : Methods()) {
     std::vector<std::pair<std::string, Variant>> variants;
     if (m.input == Input::kEmbeddings) {

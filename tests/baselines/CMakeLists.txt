@@ -6,4 +6,4 @@ add_executable(baselines_test
   token_test.cc
 )
 target_link_libraries(baselines_test PRIVATE fdb::baselines GTest::gtest_main)
-gtest_discover_tests(baselines_test DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(baselines_test TEST_PREFIX "baselines." DISCOVERY_TIMEOUT 60)

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "baselines/learned_ood.h"
+#include "nn/threads.h"
 #include "tests/baselines/test_data.h"
 
 namespace fdb::baselines {
@@ -96,6 +97,160 @@ TEST(Knn, KLargerThanTheSetIsClamped) {
   const Eigen::VectorXf a = KnnCosineDistance(q, NormalizeRows(r), 10), b = KnnCosineDistance(q, NormalizeRows(r), 2);
   EXPECT_TRUE(a.isApprox(b));
 }
+
+// ---- the pca-rerank index -------------------------------------------------------------------
+
+// Clustered data like pooled policy embeddings: `clusters` centres in a `latent`-dimensional
+// subspace of R^d (a fixed random map), points spread around their centre in that subspace,
+// plus isotropic noise in all d dimensions. Rows of `rows` points, cluster i % clusters.
+core::MatrixF Clustered(int rows, int d, int latent, int clusters, double spread, double noise,
+                        uint64_t seed) {
+  const core::MatrixF map = RandomMatrix(latent, d, 100, 1.0 / std::sqrt(double(latent)));
+  const core::MatrixF centres = RandomMatrix(clusters, latent, 101);
+  core::MatrixF z = RandomMatrix(rows, latent, seed, spread);
+  for (int i = 0; i < rows; ++i) z.row(i) += centres.row(i % clusters);
+  core::MatrixF x = z * map;
+  x += RandomMatrix(rows, d, seed + 1, noise);
+  return x;
+}
+
+Neighbours IndexSearch(const core::MatrixF& q, const core::MatrixF& r, int k, int rank, int c,
+                       uint64_t seed = 1) {
+  const core::MatrixF refs = NormalizeRows(r);
+  core::Rng rng(seed, "test-index");
+  const PcaRerankIndex index = BuildPcaRerankIndex(refs, rank, 1000, rng);
+  return PcaRerankNeighbours(index, refs, NormalizeRows(q), k, c);
+}
+
+TEST(KnnIndex, AllCandidatesGiveTheExactNeighbours) {
+  // 300 queries and 2500 references: several query blocks (256) and reference blocks (1024)
+  const core::MatrixF q = RandomMatrix(300, 32, 11), r = RandomMatrix(2500, 32, 12);
+  const Neighbours exact = ExactCosineNeighbours(NormalizeRows(q), NormalizeRows(r), 10);
+  for (int c : {2500, 5000}) {
+    const Neighbours got = IndexSearch(q, r, 10, 4, c);
+    ASSERT_EQ(got.k, 10);
+    ASSERT_EQ(got.queries(), 300);
+    EXPECT_EQ(NeighbourRecall(got, exact), 1.0) << c;
+    for (size_t i = 0; i < exact.index.size(); ++i) {
+      EXPECT_EQ(got.index[i], exact.index[i]) << i;
+      EXPECT_NEAR(got.similarity[i], exact.similarity[i], 1e-6) << i;
+    }
+    EXPECT_LT((MeanCosineDistance(got) - MeanCosineDistance(exact)).cwiseAbs().maxCoeff(), 1e-6);
+  }
+  // k larger than the set is clamped, as in the exact search
+  EXPECT_EQ(IndexSearch(q.topRows(3), r.topRows(4), 10, 2, 1).k, 4);
+}
+
+TEST(KnnIndex, RankCoveringTheDataFindsTheExactNeighboursFromFewCandidates) {
+  // rows in a 6-dimensional affine subspace far from the origin: the unit rows span 7
+  // dimensions and their mean is large, so the scan is exact only with the mu.v column
+  core::MatrixF r = RandomMatrix(3000, 6, 13) * RandomMatrix(6, 64, 14);
+  core::MatrixF q = RandomMatrix(200, 6, 15) * RandomMatrix(6, 64, 14);
+  const Eigen::RowVectorXf offset = 3.f * RandomMatrix(1, 64, 16).row(0);
+  r.rowwise() += offset;
+  q.rowwise() += offset;
+  const Neighbours exact = ExactCosineNeighbours(NormalizeRows(q), NormalizeRows(r), 5);
+  EXPECT_EQ(NeighbourRecall(IndexSearch(q, r, 5, 8, 10), exact), 1.0);
+}
+
+TEST(KnnIndex, HighRecallOnClusteredData) {
+  // 4000 references and 200 queries in d = 256, 20 clusters in 32 latent dimensions plus noise
+  // as large as the spread within a cluster: a 32-dimensional scan alone (candidates = k)
+  // finds about 0.57 of the neighbours, its best 64 re-ranked about 0.985
+  const core::MatrixF r = Clustered(4000, 256, 32, 20, 0.3, 0.5, 17);
+  const core::MatrixF q = Clustered(200, 256, 32, 20, 0.3, 0.5, 18);
+  const Neighbours exact = ExactCosineNeighbours(NormalizeRows(q), NormalizeRows(r), 10);
+  const double recall = NeighbourRecall(IndexSearch(q, r, 10, 32, 64), exact);
+  const double scan_only = NeighbourRecall(IndexSearch(q, r, 10, 32, 10), exact);
+  EXPECT_GE(recall, 0.95);
+  EXPECT_LT(scan_only, 0.8) << "the data should need the re-rank";
+}
+
+// the k-NN scorer: episodes of clustered windows of dim d
+std::vector<core::Episode> ClusteredEpisodes(int n, int d, uint64_t seed) {
+  std::vector<core::Episode> eps;
+  for (int i = 0; i < n; ++i) {
+    core::Episode e;
+    e.id = i;
+    e.success = i % 2 == 0;
+    e.length = 40;
+    e.embeddings = Clustered(40, d, 16, 8, 0.3, 0.2, seed + uint64_t(i) * 7);
+    e.actions = core::MatrixF::Zero(40, 2);
+    eps.push_back(std::move(e));
+  }
+  return eps;
+}
+
+TEST(KnnScorer, ExactModeIsTheBlockedSearch) {
+  auto eps = testing::TinyData(14, 6, 31, false);
+  detector::FitOptions o;
+  o.window = 2;
+  const PooledSets sets = PoolTrainSets(testing::Ptrs(eps), 2, "test");
+  const core::MatrixF w = detector::PoolWindows(eps[3].embeddings, 2);
+  for (const char* index : {"exact", "auto"}) {  // auto is exact for d <= 1024
+    KnnConfig c;
+    c.index = index;
+    CosineKnn knn(c);
+    knn.Fit(testing::Ptrs(eps), o);
+    EXPECT_FALSE(knn.approximate());
+    const std::vector<float> s = knn.ScoreWindows(w);
+    const Eigen::VectorXf want = KnnCosineDistance(w, NormalizeRows(sets.success), 5) -
+                                 KnnCosineDistance(w, NormalizeRows(sets.failure), 5);
+    for (size_t i = 0; i < s.size(); ++i) EXPECT_EQ(s[i], want[int(i)]) << index << " " << i;
+  }
+}
+
+TEST(KnnScorer, IndexMatchesExactIsCausalAndIgnoresTheThreadCount) {
+  const auto eps = ClusteredEpisodes(24, 128, 40);
+  std::vector<const core::Episode*> train;
+  for (int i = 0; i < 20; ++i) train.push_back(&eps[size_t(i)]);
+  detector::FitOptions o;
+  o.window = 1;
+  o.seed = 9;
+  KnnConfig ce, ci;
+  ce.index = "exact";
+  ci.index = "pca-rerank";
+  ci.rank = 16;
+  ci.candidates = 64;
+  CosineKnn exact(ce), one(ci), two(ci);
+  exact.Fit(train, o);
+  one.Fit(train, o);
+  o.threads = 2;
+  two.Fit(train, o);
+  EXPECT_TRUE(one.approximate());
+  const int old = nn::SetThreads(1);
+  std::vector<std::vector<float>> s1;
+  for (int i = 20; i < 24; ++i) s1.push_back(one.Score(eps[size_t(i)]));
+  nn::SetThreads(2);
+  for (int i = 20; i < 24; ++i) {
+    const std::vector<float> s2 = two.Score(eps[size_t(i)]), se = exact.Score(eps[size_t(i)]);
+    const std::vector<float>& a = s1[size_t(i - 20)];
+    ASSERT_EQ(a.size(), se.size());
+    for (size_t t = 0; t < a.size(); ++t) {
+      EXPECT_EQ(s2[t], a[t]) << "episode " << i << " window " << t;  // bit for bit
+      EXPECT_NEAR(a[t], se[t], 1e-3) << "episode " << i << " window " << t;
+    }
+    // causal: changing windows 10.. leaves windows 0..9 as they were
+    core::Episode changed = eps[size_t(i)];
+    changed.embeddings.bottomRows(30).array() += 1.f;
+    const std::vector<float> sc = two.Score(changed);
+    for (size_t t = 0; t < 10; ++t) EXPECT_EQ(sc[t], s2[t]) << "episode " << i << " window " << t;
+  }
+  nn::SetThreads(old);
+}
+
+TEST(KnnScorer, BadConfigIsRejected) {
+  const std::vector<nlohmann::json> bad = {{{"index", "hnsw"}}, {{"index", 3}},     {{"rank", 0}},
+                                           {{"candidates", 0}},  {{"candidate", 64}}, {{"k", 0}}};
+  for (const nlohmann::json& j : bad) {
+    EXPECT_THROW(ConfigFromJson<KnnConfig>(j, "knn"), Error) << j.dump();
+  }
+  const KnnConfig c = ConfigFromJson<KnnConfig>({{"index", "pca-rerank"}, {"rank", 32}}, "knn");
+  EXPECT_EQ(c.index, "pca-rerank");
+  EXPECT_EQ(c.rank, 32);
+  EXPECT_EQ(c.candidates, KnnConfig{}.candidates);
+}
+
 
 TEST(Pca, MatchesEigenSvdForBothSolvers) {
   core::MatrixF x = RandomMatrix(200, 10, 7);
