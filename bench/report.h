@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bench/table.h"
@@ -34,6 +35,7 @@ class Report {
   std::string body_;
   std::vector<std::string> table_ids_;
   std::vector<std::string> references_;  // relative paths the page links
+  std::vector<std::pair<std::string, std::string>> sections_;  // (id, heading) for the contents
 };
 
 }  // namespace fdb::bench

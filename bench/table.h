@@ -46,6 +46,9 @@ nlohmann::json ToJson(const Table& t);    // {id, title, caption, columns, rows:
 Table TableFromJson(const nlohmann::json& j);  // inverse of ToJson; fdb::Error on bad input
 std::string ToHtml(const Table& t);       // <table id="ID" class="fdb-table"> with <caption>, escaped
 
+// Text and attribute escaping for HTML (& < > " '), shared with the report page.
+std::string HtmlEscape(const std::string& s);
+
 // Writes dir/ID.md, dir/ID.tex, dir/ID.csv and dir/ID.json, each atomically.
 void WriteTable(const Table& t, const std::string& dir);
 

@@ -9,6 +9,7 @@ packages=(
   libmujoco-dev libosmesa6-dev libglu1-mesa-dev
   libeigen3-dev nlohmann-json3-dev
   libopencv-dev ffmpeg
+  gnuplot-nox chromium
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy
 )

@@ -1,6 +1,11 @@
-add_executable(bench_test collect_test.cc cli_test.cc sweep_test.cc standin_test.cc)
-target_link_libraries(bench_test PRIVATE fdb::bench GTest::gtest_main GTest::gmock)
-target_compile_definitions(bench_test PRIVATE FDBENCH_BINARY="$<TARGET_FILE:fdbench>")
+# the figure tests decode the PNGs they wrote with OpenCV
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+add_executable(bench_test collect_test.cc cli_test.cc sweep_test.cc standin_test.cc
+  table_test.cc plot_test.cc report_test.cc)
+target_link_libraries(bench_test PRIVATE fdb::bench GTest::gtest_main GTest::gmock ${OpenCV_LIBS})
+target_include_directories(bench_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(bench_test PRIVATE FDBENCH_BINARY="$<TARGET_FILE:fdbench>"
+  FDB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bench_test fdbench)
 gtest_discover_tests(bench_test DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "FDB_ASSETS=${FDB_SOURCE_ASSETS}" TIMEOUT 600)
