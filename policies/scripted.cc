@@ -24,7 +24,7 @@ ScriptedPolicy::ScriptedPolicy(const PolicyConfig& config)
 void ScriptedPolicy::Reset(const sim::Task& task, uint64_t seed) {
   (void)seed;  // the expert is deterministic; the seed only fixes the initial state
   plan_ = task.Plan();
-  for (const sim::Subgoal& g : plan_) MakeSkill(g.skill);  // fail early on unknown skills
+  for (const sim::Subgoal& g : plan_) MakeSkill(g);  // fail early on unknown skills
   instruction_ = InstructionEmbedding(task.Instruction(), kInstructionDim);
   started_ = false;
   subgoal_ = 0;
@@ -34,7 +34,7 @@ void ScriptedPolicy::Reset(const sim::Task& task, uint64_t seed) {
 void ScriptedPolicy::StartSubgoal(const sim::Observation& obs) {
   (void)obs;
   context_.subgoal_index = subgoal_;
-  skill_ = MakeSkill(plan_[subgoal_].skill);
+  skill_ = MakeSkill(plan_[subgoal_]);
   skill_->Start(plan_[subgoal_], context_);
 }
 

@@ -73,11 +73,12 @@ Scene::Scene(const Task& task) : task_(task), model_(LoadModel(AssetPath(task.Sc
     double axis[3] = {0, 0, 1};
     mju_axisAngle2Quat(m->body_quat + 4 * id, axis, f.yaw);
   }
-    for (const std::string& o : task.Objects()) body(o);
+  for (const std::string& o : task.Objects()) body(o);
   for (const Subgoal& g : task.Plan()) {
     site(g.target);
     if (!g.object.empty()) body(g.object);
     if (!g.joint.empty()) joint(g.joint);
+    if (!g.pivot.empty()) site(g.pivot);
   }
   for (const std::string& s : task.ObservedSites()) site(s);
   for (const std::string& j : task.ObservedJoints()) joint(j);

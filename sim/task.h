@@ -28,6 +28,15 @@ enum class Skill {
 inline constexpr int kNumSkills = 9;
 const char* SkillName(Skill s);
 
+// How a pick-place reaches its target: from above (every container open at the top), or
+// through the front opening of a box with a roof (a microwave), the hand pitched forward.
+enum class Approach {
+  kTop,    // top-down grasp at grasp_offset, carried above the target and lowered into it
+  kFront,  // the gripper pitched forward, pointing from grasp_offset (a mug's handle) toward
+           // the object's origin, slid into the target along the target site's +y axis
+           // (turned by yaw)
+};
+
 struct Subgoal {
   Skill skill = Skill::kPickPlace;
   std::string object;  // body to move or press
@@ -39,8 +48,15 @@ struct Subgoal {
   std::array<double, 3> place_offset{0.0, 0.0, 0.0};
   // where to grasp, relative to the object's origin (world axes): a mug by its rim
   std::array<double, 3> grasp_offset{0.0, 0.0, 0.0};
-  double yaw = 0.0;  // gripper rotation about world z for this skill (pi/2: fingers close along x)
+  // gripper rotation about world z for this skill (pi/2: fingers close along x); a front
+  // pick-place: the way in, turned about z from the target site's +y
+  double yaw = 0.0;
   double joint_goal = 0.0;  // push skills: done once `joint` has passed this value
+  Approach approach = Approach::kTop;  // pick-place only
+  // close: the site on the axis a hinged door turns about; the pusher then follows the
+  // door's arc, pushing `target` (a site in the door's frame: x along the door away from
+  // the axis, -y out of the face to push). Empty: a straight push by place_offset.
+  std::string pivot;
 };
 
 // An axis-aligned initial region (xmin, ymin, xmax, ymax), relative to the workspace origin.

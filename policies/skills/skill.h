@@ -39,6 +39,10 @@ class SkillController {
 
 // The skill registry: throws fdb::Error for a skill no controller implements yet.
 std::unique_ptr<SkillController> MakeSkill(sim::Skill skill);
+// The controller for one subgoal: MakeSkill(goal.skill), except a pick-place through a front
+// opening (sim::Approach::kFront) and a close about a pivot (a hinged door), which have their
+// own controllers.
+std::unique_ptr<SkillController> MakeSkill(const sim::Subgoal& goal);
 
 // A proportional move of the tool-centre point toward `target` with orientation `rot`:
 // translation scaled as a whole (its direction is kept when clipped to [-1, 1]), rotation

@@ -1,6 +1,7 @@
 #include <algorithm>
 
 #include "core/error.h"
+#include "policies/skills/front_place.h"
 #include "policies/skills/insert.h"
 #include "policies/skills/pick_place.h"
 #include "policies/skills/push.h"
@@ -8,6 +9,7 @@
 #include "policies/skills/pour.h"
 #include "policies/skills/press.h"
 #include "policies/skills/skill.h"
+#include "policies/skills/swing.h"
 #include "policies/skills/take_out.h"
 
 namespace fdb::policies {
@@ -48,6 +50,14 @@ std::unique_ptr<SkillController> MakeSkill(sim::Skill skill) {
       throw Error(std::string("the scripted expert has no controller for skill '") +
                   sim::SkillName(skill) + "'");
   }
+}
+
+std::unique_ptr<SkillController> MakeSkill(const sim::Subgoal& goal) {
+  if (goal.skill == sim::Skill::kPickPlace && goal.approach == sim::Approach::kFront)
+    return std::make_unique<FrontPlaceSkill>();
+  if (goal.skill == sim::Skill::kClose && !goal.pivot.empty())
+    return std::make_unique<SwingSkill>();
+  return MakeSkill(goal.skill);
 }
 
 }  // namespace fdb::policies

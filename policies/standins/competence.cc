@@ -34,7 +34,8 @@ bool Carrying(const std::string& phase) {
 }
 bool NearContact(const std::string& phase) {
   return phase == "descend" || phase == "grasp" || phase == "lower" || phase == "release" ||
-         phase == "turn" || phase == "push" || phase == "down";
+         phase == "turn" || phase == "push" || phase == "down" || phase == "reach" ||
+         phase == "insert" || phase == "swing";
 }
 
 // how alike two objects look to the policy: their collision boxes' volumes and shapes
@@ -76,7 +77,7 @@ CompetencePolicy::CompetencePolicy(CompetenceProfile profile, const PolicyConfig
 
 void CompetencePolicy::Reset(const sim::Task& task, uint64_t seed) {
   plan_ = task.Plan();
-  for (const sim::Subgoal& g : plan_) MakeSkill(g.skill);  // fail early on unknown skills
+  for (const sim::Subgoal& g : plan_) MakeSkill(g);  // fail early on unknown skills
   plan_objects_.clear();
   for (const sim::Subgoal& g : plan_) plan_objects_.push_back(g.object);
   std::string text = task.Instruction();
@@ -98,7 +99,7 @@ void CompetencePolicy::Reset(const sim::Task& task, uint64_t seed) {
 
 void CompetencePolicy::StartSubgoal() {
   context_.subgoal_index = subgoal_;
-  skill_ = MakeSkill(plan_[subgoal_].skill);
+  skill_ = MakeSkill(plan_[subgoal_]);
   skill_->Start(plan_[subgoal_], context_);
   core::Rng& r = *decide_rng_;
   speed_ = r.Uniform(profile_.speed_min, 1.0);  // hesitation: this subgoal's pace

@@ -13,6 +13,7 @@ std::vector<std::unique_ptr<Task>> Tasks() {
   tasks.push_back(MakePutMugOnPlateAndPuddingRight());
   tasks.push_back(MakePutSoupAndCheeseInBasket());
   tasks.push_back(MakePutBothMokaPotsOnStove());
+  tasks.push_back(MakePutMugInMicrowaveAndClose());
   return tasks;
 }
 

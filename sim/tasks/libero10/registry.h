@@ -17,6 +17,7 @@ std::unique_ptr<Task> MakePutBookInCaddy();                   // task 5
 std::unique_ptr<Task> MakePutMugOnPlateAndPuddingRight();     // task 6
 std::unique_ptr<Task> MakePutSoupAndCheeseInBasket();         // task 7
 std::unique_ptr<Task> MakePutBothMokaPotsOnStove();           // task 8
+std::unique_ptr<Task> MakePutMugInMicrowaveAndClose();        // task 9
 
 // initial regions of living room 2, shared by tasks 0 and 1
 std::vector<Placement> LivingRoom2Placements();
