@@ -1,11 +1,11 @@
 # plot.cc reads rollout videos and composes episode strips with OpenCV
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 add_library(fdb_bench STATIC rollout.cc collect.cc provenance.cc cli.cc
-  table.cc plot.cc report.cc)
+  table.cc plot.cc report.cc protocol.cc experiment.cc paper.cc)
 add_library(fdb::bench ALIAS fdb_bench)
 target_include_directories(fdb_bench PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_compile_definitions(fdb_bench PRIVATE FDB_GIT_HASH="${FDB_GIT_HASH}")
-target_link_libraries(fdb_bench PUBLIC fdb::policies fdb::sim fdb::core PRIVATE ${OpenCV_LIBS})
+target_link_libraries(fdb_bench PUBLIC fdb::baselines fdb::detector fdb::replay fdb::policies fdb::sim fdb::core PRIVATE ${OpenCV_LIBS})
 target_include_directories(fdb_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 add_executable(fdbench main.cc)

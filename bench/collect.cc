@@ -116,7 +116,10 @@ CollectSummary Collect(const CollectConfig& config) {
     RolloutOptions options;
     std::unique_ptr<sim::VideoWriter> video;
     const std::string video_rel = core::DatasetWriter::VideoPath(job.id);
-    if (job.k < config.video_per_task) {
+    const bool video_task = config.video_tasks.empty() ||
+                            std::find(config.video_tasks.begin(), config.video_tasks.end(),
+                                      job.task->Id()) != config.video_tasks.end();
+    if (job.k < config.video_per_task && video_task) {
       auto& r = ws.renderers[job.task->Id()];
       if (!r) r = sim::MakeOsMesaRenderer(scene.model(), config.video_size, config.video_size);
       video = std::make_unique<sim::VideoWriter>(config.out + "/" + video_rel, config.video_size,

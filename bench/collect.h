@@ -18,6 +18,7 @@ struct CollectConfig {
   int episodes_per_task = 10;
   uint64_t seed = 0;
   int video_per_task = 0;        // the first K episodes of each task are rendered
+  std::vector<int> video_tasks;  // only these tasks get videos (empty = every task)
   int video_size = 256;
   int jobs = 1;
   int embed_dim = 0;             // 0: the policy's default (policies::DefaultEmbedDim)

@@ -4,8 +4,10 @@
 
 #include "bench/cli.h"
 #include "bench/collect.h"
+#include "bench/paper.h"
 #include "core/dataset.h"
 #include "core/error.h"
+#include "detector/hide_and_seek.h"
 
 namespace {
 
@@ -62,12 +64,93 @@ int Info(int argc, char** argv) {
   return 0;
 }
 
+const std::vector<OptionSpec> kPaperOptions = {
+    {"preset", true, "tiny (CI), quick (the README's main job) or full (paper scale); default quick"},
+    {"out", true, "run folder: datasets, caches, score exports (default runs/PRESET)"},
+    {"results", true, "where tables/, figures/, videos/ and index.html go (default: results for full, OUT/results otherwise)"},
+    {"jobs", true, "worker threads (default 1)"},
+    {"seed", true, "collection seed (default 0)"},
+    {"quiet", false, "no progress bars"},
+};
+
+const std::vector<OptionSpec> kEvalOptions = {
+    {"data", true, "dataset folder (fdbench collect, or scripts/convert_safe.py output)"},
+    {"preset", true, "tiny, quick or full: split seeds and epochs (default quick)"},
+    {"seen", true, "seen task count (default 7 of 10)"},
+    {"unseen", true, "unseen task count (default 3 of 10)"},
+    {"methods", true, "comma-separated methods (default: hide-and-seek and every baseline)"},
+    {"hns-preset", true, "Hide-and-Seek hyperparameter preset (default, openvla-libero, pi0-libero, pi05-vlabench, real-robot)"},
+    {"out", true, "run folder for caches and score exports (default runs/eval)"},
+    {"results", true, "where the tables go (default OUT/results)"},
+    {"jobs", true, "worker threads (default 1)"},
+    {"quiet", false, "no progress bars"},
+};
+
+std::vector<std::string> StrList(const std::string& s) {
+  std::vector<std::string> out;
+  std::string item;
+  for (char c : s + ",") {
+    if (c == ',') {
+      if (!item.empty()) out.push_back(item);
+      item.clear();
+    } else {
+      item += c;
+    }
+  }
+  return out;
+}
+
+int Paper(int argc, char** argv) {
+  Args args("paper", kPaperOptions, argc, argv, 2);
+  if (!args.positional().empty()) throw fdb::Error("paper takes no positional argument '" + args.positional()[0] + "'");
+  fdb::bench::PaperConfig c;
+  c.preset = fdb::bench::GetPreset(args.Str("preset", "quick"));
+  c.run_dir = args.Str("out", "runs/" + c.preset.name);
+  // only the full preset writes the committed results/ by default
+  c.results_dir = args.Str("results", c.preset.name == "full" ? "results" : c.run_dir + "/results");
+  c.jobs = args.Int("jobs", 1);
+  c.seed = args.U64("seed", 0);
+  c.quiet = args.Has("quiet");
+  const auto s = fdb::bench::RunPaper(c);
+  std::printf("paper (preset %s): %d tables, %d figures, %d errors in %.1f s; report %s/index.html\n",
+              c.preset.name.c_str(), s.tables, s.figures, s.errors, s.seconds, c.results_dir.c_str());
+  return s.errors ? 3 : 0;
+}
+
+int Eval(int argc, char** argv) {
+  Args args("eval", kEvalOptions, argc, argv, 2);
+  if (!args.positional().empty()) throw fdb::Error("eval takes no positional argument '" + args.positional()[0] + "'");
+  fdb::bench::EvalConfig c;
+  c.data = args.Str("data", "");
+  c.preset = fdb::bench::GetPreset(args.Str("preset", "quick"));
+  if (args.Has("seen") != args.Has("unseen")) throw fdb::Error("eval: give both --seen and --unseen, or neither");
+  if (args.Has("seen")) {
+    fdb::bench::ProtocolConfig pc;
+    pc.seen_tasks = args.Int("seen", 7);
+    pc.unseen_tasks = args.Int("unseen", 3);
+    c.protocol = pc;
+  }
+  c.methods = StrList(args.Str("methods", ""));
+  c.hns_preset = args.Str("hns-preset", "default");
+  fdb::detector::HnsPreset(c.hns_preset);  // unknown names fail before any work
+  c.run_dir = args.Str("out", "runs/eval");
+  c.results_dir = args.Str("results", c.run_dir + "/results");
+  c.jobs = args.Int("jobs", 1);
+  c.quiet = args.Has("quiet");
+  const auto s = fdb::bench::RunEval(c);
+  std::printf("eval: %d tables in %s/tables, %d errors, %.1f s\n", s.tables, c.results_dir.c_str(), s.errors, s.seconds);
+  return s.errors ? 3 : 0;
+}
+
 void PrintHelp() {
   std::puts(
       "fdbench: failure detection benchmark for VLA policies\n\n"
       "commands:\n"
       "  collect   record rollouts of a policy on a task suite into a dataset folder\n"
-      "  info DIR  per-task counts, success rate, lengths and dimensions of a dataset\n\n"
+      "  info DIR  per-task counts, success rate, lengths and dimensions of a dataset\n"
+      "  paper     the paper's protocol end to end: rollouts, every method, tables, figures,\n"
+      "            report (cached: a rerun resumes and regenerates the outputs)\n"
+      "  eval      the protocol on one dataset (--data DIR), e.g. converted real rollouts\n\n"
       "run 'fdbench COMMAND --help' for a command's options");
 }
 
@@ -83,10 +166,14 @@ int main(int argc, char** argv) {
     if (argc >= 3 && std::string(argv[2]) == "--help") {
       if (cmd == "collect") std::cout << fdb::bench::Usage("collect", kCollectOptions);
       else if (cmd == "info") std::cout << "usage: fdbench info DIR\n";
+      else if (cmd == "paper") std::cout << fdb::bench::Usage("paper", kPaperOptions);
+      else if (cmd == "eval") std::cout << fdb::bench::Usage("eval", kEvalOptions);
       return 0;
     }
     if (cmd == "collect") return Collect(argc, argv);
     if (cmd == "info") return Info(argc, argv);
+    if (cmd == "paper") return Paper(argc, argv);
+    if (cmd == "eval") return Eval(argc, argv);
     std::fprintf(stderr, "fdbench: unknown command '%s'\n", cmd.c_str());
     PrintHelp();
     return 2;

@@ -249,6 +249,10 @@ struct Unrolled {
   std::vector<std::vector<int64_t>> col;  // col[e][t]: network column holding s_t of episode e
 };
 
+// The MLP scores each window on its own, so a context changes nothing but the cost: unrolled
+// with context 1 it gives the same scores 16 times cheaper.
+int EffectiveContext(const HnsConfig& c) { return c.backbone == "mlp" ? 1 : c.context; }
+
 void Unroll(const std::vector<const nn::Mat*>& seqs, int context, Unrolled& u) {
   const int d = int(seqs[0]->rows());
   int max_n = 0;
@@ -418,7 +422,7 @@ void HideAndSeek::FitWindows(const std::vector<core::MatrixF>& windows, const st
         bfailed.push_back(f);
         bonset.push_back(onset_windows.empty() ? -1 : onset_windows[size_t(idx)]);
       }
-      Unroll(batch, config_.context, u);
+      Unroll(batch, EffectiveContext(config_), u);
       backbone_->Forward(params_.data(), u.x, u.T, u.B, y, cache);
       head_->Forward(params_.data(), y, s);
       // gather each episode's curve, time-major over the episodes of the batch
@@ -456,7 +460,7 @@ std::vector<float> HideAndSeek::ScoreWindows(const core::MatrixF& windows) const
   nn::Mat seq = ((windows.transpose().colwise() - mean).array().colwise() * scale.array()).matrix();
   Unrolled u;
   std::vector<const nn::Mat*> one{&seq};
-  Unroll(one, config_.context, u);
+  Unroll(one, EffectiveContext(config_), u);
   nn::SeqCache cache;
   nn::Mat y, s;
   backbone_->Forward(params_.data(), u.x, u.T, u.B, y, cache);

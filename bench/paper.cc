@@ -1,0 +1,1210 @@
+#include "bench/paper.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+
+#include "baselines/registry.h"
+#include "bench/collect.h"
+#include "bench/experiment.h"
+#include "bench/plot.h"
+#include "bench/provenance.h"
+#include "bench/report.h"
+#include "bench/table.h"
+#include "core/error.h"
+#include "core/files.h"
+#include "core/progress.h"
+#include "detector/hide_and_seek.h"
+#include "detector/monitor.h"
+#include "policies/replay/replay.h"
+
+namespace fdb::bench {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// ---- presets ---------------------------------------------------------------------------------
+
+std::vector<std::string> PresetNames() { return {"tiny", "quick", "full"}; }
+
+Preset GetPreset(const std::string& name) {
+  Preset p;
+  p.name = name;
+  p.margins_inter = {0.2f, 0.5f, 1.0f};
+  p.margins_intra = {0.2f, 0.5f, 1.0f};
+  p.windows = {1, 2, 4, 8, 16};
+  if (name == "tiny") {
+    // CI: every method, every table and figure once, on a handful of episodes
+    p.episodes_per_task = 4;
+    p.seeds = 1;
+    p.epochs = 2, p.warmup = 1;
+    p.baseline_epoch_scale = 0.05;
+    p.ablation_seeds = 1;
+    p.ablation_epochs = 2, p.ablation_warmup = 1;
+    p.tune = false;
+    p.margins_inter = {0.5f, 1.0f};
+    p.margins_intra = {0.2f, 0.5f};
+    p.windows = {4, 8};
+    p.videos_per_task = 1;
+    p.video_tasks = {0, 1};
+  } else if (name == "quick") {
+    // the README's main job: all tables at reduced scale
+    p.episodes_per_task = 10;
+    p.seeds = 1;
+    p.epochs = 6, p.warmup = 2;
+    p.baseline_epoch_scale = 0.2;
+    p.ablation_seeds = 1;
+    p.ablation_epochs = 6, p.ablation_warmup = 2;
+    p.tune = false;
+    p.windows = {4, 8, 16};
+    p.videos_per_task = 1;
+    p.video_tasks = {0, 1, 2};
+  } else if (name == "full") {
+    // paper scale for Tables 1 and 2; the ablations run one seed (each table says so)
+    p.episodes_per_task = 50;
+    p.seeds = 3;
+    p.epochs = 300, p.warmup = 50;
+    p.baseline_epoch_scale = 1.0;
+    p.ablation_seeds = 1;
+    p.ablation_epochs = 100, p.ablation_warmup = 17;
+    p.tune = true;
+    p.videos_per_task = 1;
+    p.video_tasks = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
+  } else {
+    throw Error("unknown preset '" + name + "' (known: tiny, quick, full)");
+  }
+  return p;
+}
+
+namespace {
+
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// ---- datasets --------------------------------------------------------------------------------
+
+struct Data {
+  std::string suite, policy, name;  // name: "libero10-openvla"
+  std::string dir;
+  policies::ReplayData rd;
+  std::vector<const core::Episode*> eps;
+  std::string hns_preset;
+  int window = 4;
+  int hz = 20;
+  RunContext ctx;
+  std::vector<Split> splits;          // the main tables' seeds
+  double success_rate = 0;
+  std::string Title() const { return policy + " (SR " + Fmt(100 * success_rate, 1) + "%)"; }
+  static std::string Fmt(double v, int digits) {
+    char b[32];
+    std::snprintf(b, sizeof(b), "%.*f", digits, v);
+    return b;
+  }
+};
+
+std::string HnsPresetFor(const std::string& suite, const std::string& policy) {
+  if (policy == "openvla") return "openvla-libero";
+  if (policy == "pi0") return "pi0-libero";
+  if (policy == "pi05" || suite == "vlabench") return "pi05-vlabench";
+  return "default";
+}
+
+void LoadData(Data& d, const std::string& cache_root, int jobs, bool quiet) {
+  policies::ReplayOptions ro;
+  ro.threads = jobs;
+  ro.quiet = quiet;
+  d.rd = policies::LoadReplay(d.dir, ro);
+  d.eps = d.rd.Pointers();
+  if (d.suite.empty()) d.suite = d.rd.dataset.info.suite;
+  if (d.policy.empty()) d.policy = d.rd.dataset.info.policy;
+  d.hz = d.rd.dataset.info.control_hz > 0 ? d.rd.dataset.info.control_hz : 20;
+  int succ = 0;
+  for (auto* e : d.eps) succ += e->success;
+  d.success_rate = d.eps.empty() ? 0 : double(succ) / double(d.eps.size());
+  if (d.hns_preset.empty()) d.hns_preset = HnsPresetFor(d.suite, d.policy);
+  d.window = detector::HnsPreset(d.hns_preset).window;
+  d.ctx.dataset_key = DatasetKey(d.eps, d.suite, d.policy);
+  d.ctx.cache_dir = (fs::path(cache_root) / d.name).string();
+  d.ctx.window = d.window;
+  d.ctx.threads = jobs;
+  d.ctx.quiet = true;
+  fs::create_directories(d.ctx.cache_dir);
+}
+
+// ---- methods ---------------------------------------------------------------------------------
+
+std::string DisplayName(const std::string& m) {
+  static const std::map<std::string, std::string> names = {
+      {"hide-and-seek", "Hide-and-Seek (ours)"},
+      {"mahalanobis", "Mahalanobis"},
+      {"knn", "k-NN (cosine)"},
+      {"pca-kmeans", "PCA-KMeans"},
+      {"rnd", "RND"},
+      {"logpzo", "LogpZO"},
+      {"cluster-entropy", "Cluster Entropy"},
+      {"eigenscore", "EigenScore"},
+      {"stac", "STAC"},
+      {"ace", "ACE"},
+      {"safe-mlp", "SAFE-MLP"},
+      {"safe-lstm", "SAFE-LSTM"},
+      {"max-nll", "Max NLL"},
+      {"mean-nll", "Mean NLL"},
+      {"max-entropy", "Max Entropy"},
+      {"mean-entropy", "Mean Entropy"}};
+  auto it = names.find(m);
+  return it == names.end() ? m : it->second;
+}
+
+std::string FamilyName(const std::string& m) {
+  if (m == "hide-and-seek") return "ours";
+  return baselines::FindMethod(m).family;
+}
+
+json HnsJson(const Data& d, int epochs, int warmup,
+             const std::function<void(detector::HnsConfig&)>& tweak = nullptr) {
+  detector::HnsConfig c = detector::HnsPreset(d.hns_preset);
+  c.epochs = epochs;
+  c.warmup_epochs = std::min(warmup, epochs);
+  if (tweak) tweak(c);
+  return detector::ToJson(c);
+}
+
+json BaselineConfig(const std::string& name, const Preset& p, json config = nullptr) {
+  const auto& m = baselines::FindMethod(name);
+  json c = m.defaults;
+  if (config.is_object())
+    for (auto& [k, v] : config.items()) c[k] = v;
+  if (c.contains("epochs") && p.baseline_epoch_scale != 1.0)
+    c["epochs"] = std::max(1, int(std::lround(c["epochs"].get<double>() * p.baseline_epoch_scale)));
+  return c;
+}
+
+// ---- per-variant results over seeds ----------------------------------------------------------
+
+struct VariantResult {
+  std::string label, method;
+  std::vector<ScoreSet> sets;          // one per seed
+  std::vector<SplitResult> results;    // one per seed
+  std::string skipped, error;
+  int fallbacks = 0;
+  MeanSd Stat(const std::function<double(const SplitResult&)>& f) const {
+    std::vector<double> v;
+    for (const auto& r : results) v.push_back(f(r));
+    return Summarize(v);
+  }
+};
+
+struct Runner {
+  const Preset& preset;
+  int errors = 0;
+  bool quiet = false;
+  std::string score_root;  // run_dir/scores
+
+  VariantResult Run(Data& d, const MethodRun& run, const std::vector<Split>& splits,
+                    core::ProgressBar* bar, const EvalOptions& eo = {}, bool export_scores = false) {
+    VariantResult v;
+    v.label = run.label;
+    v.method = run.method;
+    for (const Split& s : splits) {
+      ScoreSet set = RunMethod(run, d.eps, s, d.ctx);
+      if (bar) bar->Tick();
+      if (!set.skipped.empty()) {
+        v.skipped = set.skipped;
+        break;
+      }
+      if (!set.error.empty()) {
+        v.error = set.error;
+        ++errors;
+        std::fprintf(stderr, "fdbench: %s on %s (split seed %llu) failed: %s\n", run.label.c_str(),
+                     d.name.c_str(), static_cast<unsigned long long>(s.seed), set.error.c_str());
+        break;
+      }
+      SplitResult r = Evaluate(set, d.eps, s, eo);
+      v.fallbacks += r.fallbacks;
+      if (export_scores) {
+        std::string stem = run.method + (run.layer >= 0 ? "_layer" + std::to_string(run.layer) : "");
+        ExportScores(set, d.eps, s,
+                     (fs::path(score_root) / d.name / ("seed" + std::to_string(s.seed))).string(), stem);
+      }
+      v.sets.push_back(std::move(set));
+      v.results.push_back(r);
+    }
+    return v;
+  }
+};
+
+// ---- table helpers ---------------------------------------------------------------------------
+
+const std::vector<std::string> kMetricNames = {"bACC", "wACC", "TWA"};
+double MetricOf(const detector::Metrics& m, int k) { return k == 0 ? m.bacc : k == 1 ? m.wacc : m.twa; }
+
+std::vector<Cell> MetricCells(const VariantResult& v, bool seen_unseen_full) {
+  std::vector<Cell> cells;
+  const int n = seen_unseen_full ? 6 : 3;
+  if (!v.skipped.empty() || !v.error.empty()) {
+    for (int i = 0; i < n; ++i)
+      cells.push_back(TextCell(v.skipped.empty() ? "error" : "skipped", v.skipped.empty() ? v.error : v.skipped));
+    return cells;
+  }
+  if (seen_unseen_full) {
+    for (int pass = 0; pass < 2; ++pass)
+      for (int k = 0; k < 3; ++k) {
+        const MeanSd s = v.Stat([&](const SplitResult& r) { return MetricOf(pass ? r.unseen : r.seen, k); });
+        cells.push_back(NumberCell(s.mean, s.sd, 3));
+      }
+  } else {  // bACC seen, unseen, and their average
+    const MeanSd a = v.Stat([](const SplitResult& r) { return r.seen.bacc; });
+    const MeanSd b = v.Stat([](const SplitResult& r) { return r.unseen.bacc; });
+    const MeanSd c = v.Stat([](const SplitResult& r) { return 0.5 * (r.seen.bacc + r.unseen.bacc); });
+    cells = {NumberCell(a.mean, a.sd, 3), NumberCell(b.mean, b.sd, 3), NumberCell(c.mean, c.sd, 3)};
+  }
+  return cells;
+}
+
+std::vector<Column> FullColumns(const std::vector<const Data*>& ds) {
+  std::vector<Column> cols;
+  for (const Data* d : ds)
+    for (const char* split : {"Seen", "Unseen"})
+      for (const auto& m : kMetricNames) cols.push_back({{d->Title(), split, m}});
+  return cols;
+}
+
+std::vector<Column> BaccColumns(const std::vector<const Data*>& ds) {
+  std::vector<Column> cols;
+  for (const Data* d : ds)
+    for (const char* c : {"bACC seen", "bACC unseen", "bACC avg"}) cols.push_back({{d->Title(), c}});
+  return cols;
+}
+
+std::string SeedsText(int n) { return std::to_string(n) + (n == 1 ? " split seed" : " split seeds"); }
+
+std::string Caption(const Preset& p, const std::vector<const Data*>& ds, int seeds, int epochs,
+                    const std::string& extra = "") {
+  std::ostringstream o;
+  o << "Preset " << p.name << "; " << SeedsText(seeds) << " (mean ± sd); ";
+  for (size_t i = 0; i < ds.size(); ++i)
+    o << (i ? ", " : "") << ds[i]->name << ": " << ds[i]->eps.size() << " episodes, window "
+      << ds[i]->window;
+  o << "; Hide-and-Seek " << epochs << " epochs; metrics averaged over alpha in {0.15, 0.20, 0.25}"
+    << " with the functional conformal band. " << extra;
+  return o.str();
+}
+
+void AddFallbackNote(Table& t, int fallbacks) {
+  if (fallbacks > 0)
+    t.notes.push_back(std::to_string(fallbacks) +
+                      " (split, alpha) band(s) had too few calibration successes for the conformal "
+                      "quantile and never alarm there (the exact conformal answer); more episodes "
+                      "per task remove this.");
+}
+
+void AddMethodNotes(Table& t, const std::vector<VariantResult>& vs) {
+  std::set<std::string> seen;
+  for (const auto& v : vs) {
+    std::string n;
+    if (!v.skipped.empty()) n = v.label + ": skipped, " + v.skipped;
+    if (!v.error.empty()) n = v.label + ": error, " + v.error;
+    if (!n.empty() && seen.insert(n).second) t.notes.push_back(n);
+  }
+}
+
+// ---- figures ---------------------------------------------------------------------------------
+
+const std::vector<std::string> kPalette = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
+                                           "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf",
+                                           "#393b79", "#637939", "#8c6d31", "#843c39", "#7b4173",
+                                           "#3182bd"};
+
+double MeanOnsetFraction(const Data& d, const std::vector<int>& idx) {
+  double sum = 0;
+  int n = 0;
+  for (int i : idx) {
+    const auto* e = d.eps[size_t(i)];
+    if (!e->success && e->onset_step && e->length > 0) sum += double(*e->onset_step) / e->length, ++n;
+  }
+  return n ? sum / n : kNaN;
+}
+
+// Curves resampled on a normalised time axis: bin b holds s at window floor(b / bins * N).
+void Dynamics(const ScoreSet& s, const Data& d, const std::vector<int>& idx, bool failures, int bins,
+              std::vector<double>& mean, std::vector<double>& lo, std::vector<double>& hi) {
+  mean.assign(size_t(bins), 0);
+  std::vector<double> sq(size_t(bins), 0);
+  int n = 0;
+  for (int i : idx) {
+    if (d.eps[size_t(i)]->success == failures) continue;
+    const auto& c = s.curves[size_t(i)];
+    for (int b = 0; b < bins; ++b) {
+      const double v = c[std::min(c.size() - 1, size_t(double(b) / bins * double(c.size())))];
+      mean[size_t(b)] += v;
+      sq[size_t(b)] += v * v;
+    }
+    ++n;
+  }
+  lo.assign(size_t(bins), kNaN);
+  hi.assign(size_t(bins), kNaN);
+  if (!n) {
+    mean.assign(size_t(bins), kNaN);
+    return;
+  }
+  for (int b = 0; b < bins; ++b) {
+    mean[size_t(b)] /= n;
+    const double var = std::max(0.0, sq[size_t(b)] / n - mean[size_t(b)] * mean[size_t(b)]);
+    lo[size_t(b)] = mean[size_t(b)] - std::sqrt(var);
+    hi[size_t(b)] = mean[size_t(b)] + std::sqrt(var);
+  }
+}
+
+Series Ser(const std::string& label, std::vector<double> x, std::vector<double> y, const std::string& color,
+           bool dashed = false) {
+  Series s;
+  s.label = label;
+  s.x = std::move(x);
+  s.y = std::move(y);
+  s.color = color;
+  s.dashed = dashed;
+  return s;
+}
+
+// A figure that fails is an error in the summary, never an abort of the run.
+struct FigureSink {
+  std::string dir;
+  int written = 0, errors = 0;
+  std::vector<std::pair<std::string, std::string>> list;  // (relative path, caption)
+  void Try(const std::string& file, const std::string& caption, const std::function<void(const std::string&)>& draw) {
+    const std::string path = (fs::path(dir) / file).string();
+    try {
+      draw(path);
+      ++written;
+      list.push_back({"figures/" + file, caption});
+    } catch (const std::exception& e) {
+      ++errors;
+      std::fprintf(stderr, "fdbench: figure %s failed: %s\n", file.c_str(), e.what());
+    }
+  }
+};
+
+// ---- the main tables -------------------------------------------------------------------------
+
+struct MainResult {
+  std::map<std::string, std::vector<VariantResult>> by_data;  // data name -> rows
+};
+
+std::vector<MethodRun> MainMethods(const Data& d, const Preset& p, const std::map<std::string, json>& tuned,
+                                   const std::vector<std::string>& only = {}) {
+  std::vector<MethodRun> runs;
+  auto wanted = [&](const std::string& m) { return only.empty() || std::find(only.begin(), only.end(), m) != only.end(); };
+  if (wanted("hide-and-seek")) runs.push_back({DisplayName("hide-and-seek"), "hide-and-seek", HnsJson(d, p.epochs, p.warmup), -1});
+  for (const auto& m : baselines::Methods()) {
+    if (!wanted(m.name)) continue;
+    auto it = tuned.find(m.name);
+    runs.push_back({DisplayName(m.name), m.name, BaselineConfig(m.name, p, it == tuned.end() ? json(nullptr) : it->second), -1});
+  }
+  for (const auto& m : only)
+    if (m != "hide-and-seek") baselines::FindMethod(m);  // unknown names are errors
+  return runs;
+}
+
+// Picks each baseline's config from its search space on seen tasks only: fit on 80 % of the
+// first split's training episodes, threshold on its calibration successes, score bACC on the
+// held-out 20 % of training episodes.
+std::map<std::string, json> TuneBaselines(Data& d, const Preset& p, Runner& runner, std::vector<std::string>& log) {
+  std::map<std::string, json> chosen;
+  if (!p.tune) return chosen;
+  Split inner = d.splits.front();
+  std::map<int, std::vector<int>> by_task;
+  for (int i : inner.train) by_task[d.eps[size_t(i)]->task].push_back(i);
+  inner.train.clear();
+  inner.eval_seen.clear();
+  for (auto& [t, idx] : by_task) {
+    const int hold = std::max(1, int(std::lround(0.2 * double(idx.size()))));
+    for (size_t k = 0; k < idx.size(); ++k) (int(k) < int(idx.size()) - hold ? inner.train : inner.eval_seen).push_back(idx[k]);
+  }
+  inner.eval_unseen = inner.eval_seen;  // unused by the criterion
+  size_t total = 0;
+  for (const auto& m : baselines::Methods()) total += m.search_space.size();
+  core::ProgressBar bar("tune " + d.name, total, runner.quiet);
+  for (const auto& m : baselines::Methods()) {
+    if (!baselines::NotApplicableReason(m, *d.eps.front()).empty() || m.search_space.empty()) {
+      bar.Tick(m.search_space.size());
+      continue;
+    }
+    double best = -1;
+    json best_cfg;
+    for (const auto& cfg : m.search_space) {
+      MethodRun run{DisplayName(m.name), m.name, BaselineConfig(m.name, p, cfg), -1};
+      ScoreSet s = RunMethod(run, d.eps, inner, d.ctx);
+      bar.Tick();
+      if (!s.ok()) continue;
+      const double bacc = Evaluate(s, d.eps, inner).seen.bacc;
+      if (std::isfinite(bacc) && bacc > best) best = bacc, best_cfg = cfg;
+    }
+    if (best >= 0) {
+      chosen[m.name] = best_cfg;
+      log.push_back(d.name + " " + m.name + ": " + best_cfg.dump() + " (inner bACC " + Data::Fmt(best, 3) + ")");
+    }
+  }
+  return chosen;
+}
+
+Table MainTable(const std::string& id, const std::string& title, const std::vector<Data*>& ds,
+                const std::map<std::string, std::vector<VariantResult>>& rows, const Preset& p) {
+  Table t;
+  t.id = id;
+  t.title = title;
+  std::vector<const Data*> cds(ds.begin(), ds.end());
+  t.caption = Caption(p, cds, p.seeds, p.epochs, p.tune ? "Baselines tuned on seen tasks (train / held-out train)." : "Baselines at their default configs (no tuning in this preset).");
+  t.columns = {{{"", "", "Method"}}, {{"", "", "Family"}}};
+  for (auto& c : FullColumns(cds)) t.columns.push_back(c);
+  const auto& first = rows.at(ds.front()->name);
+  int fallbacks = 0;
+  for (size_t r = 0; r < first.size(); ++r) {
+    std::vector<Cell> row = {TextCell(first[r].label), TextCell(FamilyName(first[r].method))};
+    for (const Data* d : ds) {
+      const auto& v = rows.at(d->name)[r];
+      for (auto& c : MetricCells(v, true)) row.push_back(c);
+      fallbacks += v.fallbacks;
+    }
+    t.rows.push_back(row);
+  }
+  for (const Data* d : ds) AddMethodNotes(t, rows.at(d->name));
+  AddFallbackNote(t, fallbacks);
+  return t;
+}
+
+// ---- the whole pipeline ----------------------------------------------------------------------
+
+struct Pipeline {
+  const Preset& p;
+  std::string run_dir, results_dir;
+  int jobs = 1;
+  bool quiet = false;
+  Runner runner;
+  std::vector<Table> tables;
+  FigureSink figures;
+  std::vector<std::string> tuning_log;
+  std::vector<std::pair<std::string, std::string>> videos;  // (video, curve figure) relative to results
+  std::vector<std::string> video_captions;
+
+  Pipeline(const Preset& preset, std::string run, std::string results, int j, bool q)
+      : p(preset), run_dir(std::move(run)), results_dir(std::move(results)), jobs(j), quiet(q), runner{preset, 0, q, ""} {
+    runner.quiet = q;
+    runner.score_root = (fs::path(run_dir) / "scores").string();
+    figures.dir = (fs::path(results_dir) / "figures").string();
+  }
+
+  std::vector<Split> Splits(const Data& d, int n, const ProtocolConfig& pc) {
+    std::vector<Split> out;
+    for (uint64_t s : SplitSeeds(n)) out.push_back(MakeSplit(d.eps, pc, s));
+    return out;
+  }
+
+  std::map<std::string, std::vector<VariantResult>> RunMain(std::vector<Data*>& ds,
+                                                            const std::vector<std::string>& only = {}) {
+    std::map<std::string, std::vector<VariantResult>> rows;
+    for (Data* d : ds) {
+      const auto tuned = TuneBaselines(*d, p, runner, tuning_log);
+      const auto runs = MainMethods(*d, p, tuned, only);
+      core::ProgressBar bar("methods " + d->name, runs.size() * d->splits.size(), quiet);
+      for (const auto& r : runs) rows[d->name].push_back(runner.Run(*d, r, d->splits, &bar, {}, true));
+    }
+    return rows;
+  }
+
+  // An ablation table over variants of Hide-and-Seek (bACC seen / unseen / average).
+  Table Ablation(const std::string& id, const std::string& title, const std::vector<Data*>& ds,
+                 const std::vector<std::string>& labels,
+                 const std::function<json(const Data&, size_t)>& config_of,
+                 std::map<std::string, std::vector<VariantResult>>* keep = nullptr, const std::string& extra = "") {
+    Table t;
+    t.id = id;
+    t.title = title;
+    std::vector<const Data*> cds(ds.begin(), ds.end());
+    t.caption = Caption(p, cds, p.ablation_seeds, p.ablation_epochs, extra);
+    t.columns = {{{"", "Variant"}}};
+    for (auto& c : BaccColumns(cds)) t.columns.push_back(c);
+    std::vector<std::vector<VariantResult>> per(ds.size());
+    for (size_t k = 0; k < ds.size(); ++k) {
+      Data& d = *ds[k];
+      const auto splits = Splits(d, p.ablation_seeds, ProtocolFor(d));
+      core::ProgressBar bar(id + " " + d.name, labels.size() * splits.size(), quiet);
+      for (size_t i = 0; i < labels.size(); ++i)
+        per[k].push_back(runner.Run(d, {labels[i], "hide-and-seek", config_of(d, i), -1}, splits, &bar));
+    }
+    int fallbacks = 0;
+    for (size_t i = 0; i < labels.size(); ++i) {
+      std::vector<Cell> row = {TextCell(labels[i])};
+      for (size_t k = 0; k < ds.size(); ++k) {
+        for (auto& c : MetricCells(per[k][i], false)) row.push_back(c);
+        fallbacks += per[k][i].fallbacks;
+      }
+      t.rows.push_back(row);
+    }
+    for (auto& v : per) AddMethodNotes(t, v);
+    AddFallbackNote(t, fallbacks);
+    if (keep)
+      for (size_t k = 0; k < ds.size(); ++k) (*keep)[ds[k]->name] = per[k];
+    return t;
+  }
+
+  ProtocolConfig protocol_override;
+  bool has_override = false;
+  ProtocolConfig ProtocolFor(const Data&) const { return has_override ? protocol_override : ProtocolConfig{}; }
+
+  void Publish(const Table& t) {
+    ValidateTable(t);
+    WriteTable(t, (fs::path(results_dir) / "tables").string());
+    tables.push_back(t);
+  }
+};
+
+Data MakeData(const std::string& suite, const std::string& policy, const std::string& run_dir) {
+  Data d;
+  d.suite = suite;
+  d.policy = policy;
+  d.name = suite + "-" + policy;
+  d.dir = (fs::path(run_dir) / "data" / d.name).string();
+  return d;
+}
+
+void CollectData(const Data& d, const Preset& p, int jobs, bool quiet, uint64_t seed) {
+  CollectConfig c;
+  c.suite = d.suite;
+  c.policy = d.policy;
+  c.episodes_per_task = p.episodes_per_task;
+  c.seed = seed;
+  c.video_per_task = p.videos_per_task;
+  c.video_tasks = p.video_tasks;
+  c.jobs = jobs;
+  c.embed_dim = p.embed_dim;
+  c.layers = d.policy == "openvla";
+  c.out = d.dir;
+  c.quiet = quiet;
+  const CollectSummary s = Collect(c);
+  if (!quiet)
+    std::fprintf(stderr, "collect %s: %d episodes (%d new) in %.1f s\n", d.name.c_str(), s.episodes,
+                 s.collected, s.seconds);
+}
+
+// The per-step cost of each method, measured in this run, plus the Monitor's streaming step.
+Table LatencyTable(const std::vector<Data*>& ds, const std::map<std::string, std::vector<VariantResult>>& rows) {
+  Table t;
+  t.id = "latency";
+  t.title = "Latency: per-step cost of each failure detector";
+  const Data& d = *ds.front();
+  t.caption = "Measured on " + d.name + " in this run (split seed 0, one thread per fit unless --jobs). "
+              "Batch: scoring each whole episode in one call, per environment step. Streaming: the "
+              "runtime Monitor, one call per step. Multi-sampling methods also need N = 10 policy "
+              "samples per step, a cost of the policy (a 7B VLA forward pass on a GPU), not of the "
+              "scorer; it is listed, not measured, since the stand-ins are not VLAs.";
+  t.columns = {{{"Method"}}, {{"Family"}}, {{"Scorer, batch (ms / step)"}}, {{"Streaming (ms / step)"}},
+               {{"Fit (s)"}}, {{"Extra policy calls / step"}}};
+  for (const auto& v : rows.at(d.name)) {
+    std::vector<Cell> row = {TextCell(v.label), TextCell(FamilyName(v.method))};
+    if (v.sets.empty()) {
+      const std::string why = v.skipped.empty() ? v.error : v.skipped;
+      row.push_back(TextCell(v.skipped.empty() ? "error" : "skipped", why));
+      row.push_back(TextCell("–"));
+      row.push_back(TextCell("–"));
+    } else {
+      const ScoreSet& s = v.sets.front();
+      row.push_back(NumberCell(1e3 * s.score_seconds / double(std::max<int64_t>(1, s.scored_steps)), kNaN, 4));
+      Cell streaming = TextCell("–");
+      if (v.method == "hide-and-seek" && !s.model_path.empty()) {
+        auto loaded = detector::HideAndSeek::Load(s.model_path);
+        detector::Monitor mon(*loaded.detector, detector::FixedBand(0.5f));
+        int64_t steps = 0;
+        const auto t0 = std::chrono::steady_clock::now();
+        for (size_t i = 0; i < std::min<size_t>(d.eps.size(), 40); ++i) {
+          const auto& e = *d.eps[i];
+          mon.Reset();
+          for (int64_t k = 0; k < e.embeddings.rows(); ++k, ++steps)
+            mon.Step(std::span<const float>(e.embeddings.data() + k * e.embeddings.cols(), size_t(e.embeddings.cols())));
+        }
+        const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        streaming = NumberCell(1e3 * sec / double(std::max<int64_t>(1, steps)), kNaN, 4);
+      }
+      row.push_back(streaming);
+      row.push_back(NumberCell(s.fit_seconds, kNaN, 1));
+    }
+    const bool ms = v.method != "hide-and-seek" && baselines::FindMethod(v.method).multi_sampling;
+    row.push_back(TextCell(ms ? "10" : "0"));
+    t.rows.push_back(row);
+  }
+  t.rows.push_back({TextCell("VLM monitor (Qwen3-VL-8B)"), TextCell("vlm"),
+                    TextCell("not reproducible offline", "the paper reports 2.343 s per step on an NVIDIA A6000"),
+                    TextCell("–"), TextCell("–"), TextCell("–")});
+  t.notes.push_back("VLM row: not run here (no VLM offline); the paper measures 2.343 s per step vs 0.001 s for Hide-and-Seek on a GPU.");
+  return t;
+}
+
+Table StatsTable(const std::vector<Data*>& ds) {
+  Table t;
+  t.id = "benchmark_stats";
+  t.title = "Benchmark statistics: tasks and rollouts per split";
+  t.caption = "Split seed 0 (each seed draws its own seen / unseen tasks; counts per split are the same for every seed when tasks have equal episode counts). Failures in parentheses.";
+  t.columns = {{{"Dataset"}}, {{"Tasks"}}, {{"Episodes"}}, {{"Success rate"}}, {{"Mean length"}},
+               {{"Failures with onset"}}, {{"Train"}}, {{"Calibration"}}, {{"Eval seen"}}, {{"Eval unseen"}}};
+  for (const Data* d : ds) {
+    std::set<int> tasks;
+    double len = 0;
+    int with_onset = 0, fails = 0;
+    for (auto* e : d->eps) {
+      tasks.insert(e->task);
+      len += e->length;
+      fails += !e->success;
+      with_onset += !e->success && e->onset_step.has_value();
+    }
+    const Split& s = d->splits.front();
+    auto count = [&](const std::vector<int>& idx) {
+      int f = 0;
+      for (int i : idx) f += !d->eps[size_t(i)]->success;
+      return TextCell(std::to_string(idx.size()) + " (" + std::to_string(f) + ")");
+    };
+    t.rows.push_back({TextCell(d->name), TextCell(std::to_string(tasks.size())), TextCell(std::to_string(d->eps.size())),
+                      NumberCell(100 * d->success_rate, kNaN, 1), NumberCell(len / std::max<size_t>(1, d->eps.size()), kNaN, 1),
+                      TextCell(std::to_string(with_onset) + " / " + std::to_string(fails)), count(s.train), count(s.calib),
+                      count(s.eval_seen), count(s.eval_unseen)});
+  }
+  return t;
+}
+
+// Per-task success rates of each dataset (the stand-ins' calibration, for the README).
+Table SuccessTable(const std::vector<Data*>& ds) {
+  Table t;
+  t.id = "success_rates";
+  t.title = "Stand-in success rates per task";
+  t.caption = "Share of successful episodes per task in the datasets this run collected.";
+  t.columns = {{{"Dataset"}}};
+  int max_task = 0;
+  for (const Data* d : ds)
+    for (auto* e : d->eps) max_task = std::max(max_task, e->task);
+  for (int k = 0; k <= max_task; ++k) t.columns.push_back({{"task " + std::to_string(k)}});
+  t.columns.push_back({{"all"}});
+  for (const Data* d : ds) {
+    std::vector<Cell> row = {TextCell(d->name)};
+    for (int k = 0; k <= max_task; ++k) {
+      int n = 0, s = 0;
+      for (auto* e : d->eps)
+        if (e->task == k) ++n, s += e->success;
+      row.push_back(n ? NumberCell(100.0 * s / n, kNaN, 0) : TextCell("–"));
+    }
+    row.push_back(NumberCell(100 * d->success_rate, kNaN, 1));
+    t.rows.push_back(row);
+  }
+  return t;
+}
+
+void TradeoffFigure(Pipeline& pl, const Data& d, const std::vector<VariantResult>& rows) {
+  pl.figures.Try("tradeoff_" + d.name + ".png",
+                 "Accuracy-timeliness trade-off on " + d.name + " (unseen tasks, split seed 0): alpha swept from 0.01 to 1; dashed: mean simulator onset.",
+                 [&](const std::string& path) {
+                   LinePlot lp;
+                   lp.title = "Trade-off, " + d.Title() + ", unseen";
+                   lp.xlabel = "detection time (fraction of the episode)";
+                   lp.ylabel = "bACC";
+                   lp.xrange = std::make_pair(0.0, 1.0);
+                   size_t c = 0;
+                   for (const auto& v : rows) {
+                     if (v.sets.empty()) continue;
+                     std::vector<double> x, y;
+                     for (const auto& pt : UnseenTradeoff(v.sets.front(), d.eps, d.splits.front()))
+                       if (std::isfinite(pt.metrics.detection_time) && std::isfinite(pt.metrics.bacc))
+                         x.push_back(pt.metrics.detection_time), y.push_back(pt.metrics.bacc);
+                     if (x.empty()) continue;
+                     Series s = Ser(v.label, x, y, kPalette[c++ % kPalette.size()]);
+                     s.style = v.method == "hide-and-seek" ? "linespoints" : "lines";
+                     lp.series.push_back(s);
+                   }
+                   const double onset = MeanOnsetFraction(d, d.splits.front().eval_unseen);
+                   if (std::isfinite(onset)) lp.vlines.push_back({onset, "mean onset", "#888888"});
+                   WritePlot(lp, path, 1000, 620);
+                 });
+}
+
+void DynamicsFigure(Pipeline& pl, const Data& d, const VariantResult& hns) {
+  if (hns.sets.empty()) return;
+  pl.figures.Try("dynamics_" + d.name + ".png",
+                 "Score dynamics of Hide-and-Seek on " + d.name + " (split seed 0): mean ± sd over successes and failures, time normalised by episode length.",
+                 [&](const std::string& path) {
+                   Figure f;
+                   f.title = "Score dynamics, " + d.Title();
+                   f.columns = 3;
+                   f.width = 1350;
+                   f.height = 420;
+                   const Split& s = d.splits.front();
+                   std::vector<int> seen = s.eval_seen;
+                   seen.insert(seen.end(), s.calib.begin(), s.calib.end());
+                   const std::vector<std::pair<std::string, std::vector<int>>> parts = {
+                       {"train", s.train}, {"eval seen", seen}, {"eval unseen", s.eval_unseen}};
+                   const int bins = 50;
+                   std::vector<double> x(bins);
+                   for (int b = 0; b < bins; ++b) x[size_t(b)] = (b + 0.5) / bins;
+                   for (const auto& [name, idx] : parts) {
+                     LinePlot lp;
+                     lp.title = name;
+                     lp.xlabel = "normalised time";
+                     lp.ylabel = "score";
+                     lp.yrange = std::make_pair(0.0, 1.0);
+                     for (int fail = 0; fail < 2; ++fail) {
+                       std::vector<double> m, lo, hi;
+                       Dynamics(hns.sets.front(), d, idx, fail == 1, bins, m, lo, hi);
+                       if (!std::isfinite(m[0])) continue;
+                       Series se = Ser(fail ? "failures" : "successes", x, m, fail ? "#d62728" : "#2ca02c");
+                       se.lo = lo;
+                       se.hi = hi;
+                       lp.series.push_back(se);
+                     }
+                     f.panels.push_back(lp);
+                   }
+                   WriteFigure(f, path);
+                 });
+}
+
+// Qualitative strips and the report's videos: eval episodes that have a video.
+void EpisodeStrips(Pipeline& pl, const Data& d, const VariantResult& hns, int max_episodes) {
+  if (hns.sets.empty()) return;
+  const ScoreSet& s = hns.sets.front();
+  const Split& split = d.splits.front();
+  std::vector<int> chosen;
+  std::set<int> in_unseen(split.eval_unseen.begin(), split.eval_unseen.end());
+  std::set<int> in_train(split.train.begin(), split.train.end());
+  for (int want_fail = 1; want_fail >= 0; --want_fail)
+    for (size_t i = 0; i < d.eps.size() && int(chosen.size()) < max_episodes; ++i) {
+      const auto* e = d.eps[i];
+      if (e->video.empty() || in_train.count(int(i)) || e->success == bool(want_fail)) continue;
+      if (std::count(chosen.begin(), chosen.end(), int(i))) continue;
+      chosen.push_back(int(i));
+      if (want_fail && chosen.size() * 2 >= size_t(max_episodes)) break;
+    }
+  for (int i : chosen) {
+    const auto* e = d.eps[size_t(i)];
+    const bool unseen = in_unseen.count(i) > 0;
+    const detector::Band band = FitBand(s, d.eps, split, unseen, 0.2);
+    const auto& c = s.curves[size_t(i)];
+    const int alarm = detector::FirstAlarm(c, band);
+    const int peak = int(std::max_element(c.begin(), c.end()) - c.begin());
+    LinePlot lp;
+    lp.title = d.name + " episode " + std::to_string(e->id) + " (" + (e->success ? "success" : "failure") + ", " +
+               (unseen ? "unseen" : "seen") + " task)";
+    lp.xlabel = "time (s)";
+    lp.ylabel = "failure score";
+    lp.yrange = std::make_pair(0.0, 1.05);
+    std::vector<double> x, y, u;
+    for (size_t t = 0; t < c.size(); ++t) {
+      x.push_back(double((t + 1) * size_t(d.window)) / d.hz);
+      y.push_back(c[t]);
+      u.push_back(std::isfinite(band.upper(t)) ? std::min(1.05, band.upper(t)) : 1.05);
+    }
+    lp.series.push_back(Ser("score", x, y, "#1f77b4"));
+    lp.series.push_back(Ser("conformal band (alpha 0.2)", x, u, "#d62728", true));
+    std::vector<StripFrame> frames;
+    const std::string video = (fs::path(d.dir) / e->video).string();
+    auto frame_at = [&](int window_index) { return std::min(e->length - 1, (window_index + 1) * d.window - 1); };
+    if (e->onset_step) {
+      lp.vlines.push_back({double(*e->onset_step) / d.hz, "onset (" + std::string(core::FailureTypeName(e->failure_type)) + ")", "#555555"});
+      frames.push_back({video, *e->onset_step, "onset, t = " + Data::Fmt(double(*e->onset_step) / d.hz, 1) + " s"});
+    }
+    if (alarm >= 0) {
+      lp.vlines.push_back({x[size_t(alarm)], "alarm", "#d62728"});
+      frames.push_back({video, frame_at(alarm), "alarm, t = " + Data::Fmt(x[size_t(alarm)], 1) + " s"});
+    }
+    frames.push_back({video, frame_at(peak), "peak score, t = " + Data::Fmt(x[size_t(peak)], 1) + " s"});
+    const std::string stem = d.name + "_ep" + std::to_string(e->id);
+    pl.figures.Try("strip_" + stem + ".png", "Episode strip: " + lp.title + ", frames at onset, alarm and peak.",
+                   [&](const std::string& path) { WriteEpisodeStrip(lp, frames, path); });
+    // the report's video beside its curve
+    try {
+      const fs::path vdst = fs::path(pl.results_dir) / "videos" / (stem + ".mp4");
+      fs::create_directories(vdst.parent_path());
+      core::WriteFileAtomic(vdst.string(), core::ReadFile(video));
+      const std::string curve = "curve_" + stem + ".png";
+      WritePlot(lp, (fs::path(pl.figures.dir) / curve).string(), 640, 400);
+      pl.videos.push_back({"videos/" + stem + ".mp4", "figures/" + curve});
+      pl.video_captions.push_back(lp.title);
+    } catch (const std::exception& ex) {
+      ++pl.figures.errors;
+      std::fprintf(stderr, "fdbench: video for %s failed: %s\n", stem.c_str(), ex.what());
+    }
+  }
+}
+
+void WriteReport(Pipeline& pl, const json& provenance, const std::string& title) {
+  Report r(title);
+  r.Paragraph("Every table below is also in results/tables/ as Markdown, LaTeX, CSV and JSON. "
+              "Numbers come from the scripted stand-ins of docs/policies.md, not from real VLAs; "
+              "see the README for how they compare with the paper.");
+  r.Section("tables", "Tables");
+  for (const Table& t : pl.tables) r.AddTable(t);
+  r.Section("figures", "Figures");
+  for (const auto& [png, caption] : pl.figures.list)
+    if (png.find("/curve_") == std::string::npos) r.AddFigure(png, caption);
+  if (!pl.videos.empty()) {
+    r.Section("videos", "Rollout videos and their score curves");
+    for (size_t i = 0; i < pl.videos.size(); ++i) r.AddVideo(pl.videos[i].first, pl.videos[i].second, pl.video_captions[i]);
+  }
+  if (!pl.tuning_log.empty()) {
+    r.Section("tuning", "Baseline configurations chosen on seen tasks");
+    for (const auto& l : pl.tuning_log) r.Paragraph(l);
+  }
+  r.Section("provenance", "Provenance");
+  r.Provenance(provenance);
+  r.Write((fs::path(pl.results_dir) / "index.html").string());
+}
+
+}  // namespace
+
+PaperSummary RunPaper(const PaperConfig& config) {
+  const auto start = std::chrono::steady_clock::now();
+  const Preset& p = config.preset;
+  if (config.jobs < 1) throw Error("paper: --jobs must be >= 1");
+  if (!GnuplotAvailable()) throw Error("paper: gnuplot (with the pngcairo terminal) is not on PATH; run scripts/install-deps.sh");
+  fs::create_directories(config.results_dir);
+  Pipeline pl(p, config.run_dir, config.results_dir, config.jobs, config.quiet);
+
+  // 1. rollouts (resumable)
+  std::vector<Data> data;
+  data.push_back(MakeData("libero10", "openvla", config.run_dir));
+  data.push_back(MakeData("libero10", "pi0", config.run_dir));
+  data.push_back(MakeData("vlabench", "pi05", config.run_dir));
+  for (const Data& d : data) CollectData(d, p, config.jobs, config.quiet, config.seed);
+  const std::string cache_root = (fs::path(config.run_dir) / "cache").string();
+  for (Data& d : data) {
+    LoadData(d, cache_root, config.jobs, config.quiet);
+    d.splits = pl.Splits(d, p.seeds, {});
+  }
+  std::vector<Data*> libero = {&data[0], &data[1]}, vlab = {&data[2]}, all = {&data[0], &data[1], &data[2]};
+
+  // 2. main tables
+  auto main_l = pl.RunMain(libero);
+  auto main_v = pl.RunMain(vlab);
+  std::map<std::string, std::vector<VariantResult>> main_all = main_l;
+  main_all.insert(main_v.begin(), main_v.end());
+  pl.Publish(StatsTable(all));
+  pl.Publish(SuccessTable(all));
+  pl.Publish(MainTable("table1_libero10", "Table 1: LIBERO-10 with the openvla and pi0 stand-ins", libero, main_l, p));
+  pl.Publish(MainTable("table2_vlabench", "Table 2: VLABench with the pi05 stand-in", vlab, main_v, p));
+
+  // 3. ablations (LIBERO-10, as in the paper)
+  const int ae = p.ablation_epochs, aw = p.ablation_warmup;
+  {
+    const std::vector<std::string> arch = {"mlp", "gru", "transformer", "lstm"};
+    pl.Publish(pl.Ablation("ablation_architecture", "Ablation: detector backbone", libero, {"MLP", "GRU", "Transformer", "LSTM (ours)"},
+                           [&](const Data& d, size_t i) { return HnsJson(d, ae, aw, [&](auto& c) { c.backbone = arch[i]; }); }));
+    const std::vector<std::string> loss = {"inter-only", "intra-only", "hide-and-seek"};
+    pl.Publish(pl.Ablation("ablation_loss", "Ablation: loss components", libero, {"L_inter only", "L_intra only", "L_inter + L_intra (ours)"},
+                           [&](const Data& d, size_t i) { return HnsJson(d, ae, aw, [&](auto& c) { c.loss = loss[i]; }); }));
+    pl.Publish(pl.Ablation("ablation_uniform", "Ablation: uniform trajectory-level labelling vs ours", libero, {"Uniform labelling", "Hide-and-Seek (ours)"},
+                           [&](const Data& d, size_t i) { return HnsJson(d, ae, aw, [&](auto& c) { if (i == 0) c.loss = "uniform"; }); }));
+  }
+  {  // the margin grid (pi0, as in the paper)
+    std::vector<std::string> labels;
+    std::vector<std::pair<float, float>> grid;
+    for (float r : p.margins_inter)
+      for (float o : p.margins_intra) {
+        grid.push_back({r, o});
+        labels.push_back("m_r = " + Data::Fmt(r, 1) + ", m_o = " + Data::Fmt(o, 1));
+      }
+    std::map<std::string, std::vector<VariantResult>> keep;
+    std::vector<Data*> pi0 = {&data[1]};
+    pl.Publish(pl.Ablation("ablation_margins", "Ablation: margin grid (m_r x m_o)", pi0, labels,
+                           [&](const Data& d, size_t i) {
+                             return HnsJson(d, ae, aw, [&](auto& c) { c.margin_inter = grid[i].first, c.margin_intra = grid[i].second; });
+                           }, &keep));
+    pl.figures.Try("margin_heatmap.png", "bACC (average of seen and unseen) over the margin grid, " + data[1].name + ".",
+                   [&](const std::string& path) {
+                     Heatmap h;
+                     h.title = "bACC over margins, " + data[1].Title();
+                     h.xlabel = "m_o (intra)";
+                     h.ylabel = "m_r (inter)";
+                     for (float o : p.margins_intra) h.xticks.push_back(Data::Fmt(o, 1));
+                     for (float r : p.margins_inter) h.yticks.push_back(Data::Fmt(r, 1));
+                     h.digits = 3;
+                     const auto& v = keep[data[1].name];
+                     for (size_t a = 0; a < p.margins_inter.size(); ++a) {
+                       h.values.emplace_back();
+                       for (size_t b = 0; b < p.margins_intra.size(); ++b)
+                         h.values.back().push_back(v[a * p.margins_intra.size() + b].Stat([](const SplitResult& r) { return 0.5 * (r.seen.bacc + r.unseen.bacc); }).mean);
+                     }
+                     WriteHeatmap(h, path);
+                   });
+  }
+  {  // window sizes: every method's windows change with w, so this reruns Hide-and-Seek only
+    std::map<std::string, std::vector<VariantResult>> keep;
+    std::vector<std::string> labels;
+    for (int w : p.windows) labels.push_back("w = " + std::to_string(w));
+    // each window needs its own context (the cache key and the pooling use ctx.window)
+    Table t;
+    t.id = "ablation_window";
+    t.title = "Ablation: window size w";
+    std::vector<const Data*> cds(libero.begin(), libero.end());
+    t.caption = Caption(p, cds, p.ablation_seeds, ae, "The window of every row is its own w (the table's other columns use each policy's preset window).");
+    t.columns = {{{"", "Variant"}}};
+    for (auto& c : BaccColumns(cds)) t.columns.push_back(c);
+    std::vector<std::vector<VariantResult>> per(libero.size());
+    for (size_t k = 0; k < libero.size(); ++k) {
+      Data& d = *libero[k];
+      const auto splits = pl.Splits(d, p.ablation_seeds, {});
+      core::ProgressBar bar("window " + d.name, p.windows.size() * splits.size(), config.quiet);
+      const int saved = d.ctx.window;
+      for (size_t i = 0; i < p.windows.size(); ++i) {
+        d.ctx.window = p.windows[i];
+        per[k].push_back(pl.runner.Run(d, {labels[i], "hide-and-seek", HnsJson(d, ae, aw), -1}, splits, &bar));
+      }
+      d.ctx.window = saved;
+    }
+    for (size_t i = 0; i < p.windows.size(); ++i) {
+      std::vector<Cell> row = {TextCell(labels[i])};
+      for (size_t k = 0; k < libero.size(); ++k)
+        for (auto& c : MetricCells(per[k][i], false)) row.push_back(c);
+      t.rows.push_back(row);
+    }
+    for (auto& v : per) AddMethodNotes(t, v);
+    pl.Publish(t);
+    pl.figures.Try("window_size.png", "bACC (average of seen and unseen) against the window size w.", [&](const std::string& path) {
+      LinePlot lp;
+      lp.title = "Effect of the window size";
+      lp.xlabel = "window size w (steps)";
+      lp.ylabel = "bACC (seen + unseen) / 2";
+      for (size_t k = 0; k < libero.size(); ++k) {
+        std::vector<double> x, y;
+        for (size_t i = 0; i < p.windows.size(); ++i) {
+          const double v = per[k][i].Stat([](const SplitResult& r) { return 0.5 * (r.seen.bacc + r.unseen.bacc); }).mean;
+          if (std::isfinite(v)) x.push_back(p.windows[i]), y.push_back(v);
+        }
+        Series s = Ser(libero[k]->Title(), x, y, kPalette[k]);
+        s.style = "linespoints";
+        lp.series.push_back(s);
+      }
+      WritePlot(lp, path, 800, 500);
+    });
+  }
+  {  // onset proxy, with the estimated onset of each proxy
+    const std::vector<std::string> proxy = {"oracle", "peak", "spike"};
+    const std::vector<std::string> labels = {"Oracle (simulator onset)", "t_max", "t_onset (ours)"};
+    Table t;
+    t.id = "ablation_onset_proxy";
+    t.title = "Ablation: failure onset proxy of L_intra";
+    std::vector<const Data*> cds(libero.begin(), libero.end());
+    t.caption = Caption(p, cds, p.ablation_seeds, ae, "Estimated onset: the proxy's window over the episode's windows, mean over eval failures (oracle: the simulator's onset); sim onset for reference.");
+    t.columns = {{{"", "", "Proxy"}}};
+    for (const Data* d : cds) {
+      t.columns.push_back({{d->Title(), "", "Estimated onset"}});
+      for (const char* split : {"Seen", "Unseen"})
+        for (const auto& m : kMetricNames) t.columns.push_back({{d->Title(), split, m}});
+    }
+    std::vector<std::vector<Cell>> rows(labels.size());
+    for (size_t i = 0; i < labels.size(); ++i) rows[i].push_back(TextCell(labels[i]));
+    for (Data* dp : libero) {
+      Data& d = *dp;
+      const auto splits = pl.Splits(d, p.ablation_seeds, {});
+      core::ProgressBar bar("onset " + d.name, labels.size() * splits.size(), config.quiet);
+      for (size_t i = 0; i < labels.size(); ++i) {
+        VariantResult v = pl.runner.Run(d, {labels[i], "hide-and-seek", HnsJson(d, ae, aw, [&](auto& c) { c.onset_proxy = proxy[i]; }), -1}, splits, &bar);
+        std::vector<double> est;
+        for (size_t k = 0; k < v.sets.size(); ++k) {
+          double sum = 0;
+          int n = 0;
+          const Split& s = splits[k];
+          std::vector<int> ev = s.eval_seen;
+          ev.insert(ev.end(), s.eval_unseen.begin(), s.eval_unseen.end());
+          for (int e : ev) {
+            const auto* ep = d.eps[size_t(e)];
+            if (ep->success) continue;
+            const auto& c = v.sets[k].curves[size_t(e)];
+            int at = -1;
+            if (proxy[i] == "oracle") at = OnsetWindow(*ep, d.window);
+            else if (proxy[i] == "peak") at = int(std::max_element(c.begin(), c.end()) - c.begin());
+            else at = detector::ProxyOnset(c.data(), int(c.size()));
+            if (at >= 0) sum += double(at) / double(c.size()), ++n;
+          }
+          est.push_back(n ? sum / n : kNaN);
+        }
+        const MeanSd m = Summarize(est);
+        rows[i].push_back(v.sets.empty() ? TextCell("–") : NumberCell(m.mean, kNaN, 3));
+        for (auto& c : MetricCells(v, true)) rows[i].push_back(c);
+        AddMethodNotes(t, {v});
+      }
+    }
+    t.rows = rows;
+    pl.Publish(t);
+  }
+  {  // thresholding and detection lag: from the main runs, no refit
+    Table t;
+    t.id = "ablation_thresholding";
+    t.title = "Ablation: thresholding strategy";
+    std::vector<const Data*> cds(libero.begin(), libero.end());
+    t.caption = Caption(p, cds, p.seeds, p.epochs, "Same fitted detectors as Table 1; only the threshold differs.");
+    t.columns = {{{"", "", "Thresholding"}}};
+    for (auto& c : FullColumns(cds)) t.columns.push_back(c);
+    const std::vector<std::pair<std::string, Threshold>> th = {
+        {"Fixed (zeta = 0.5)", Threshold::kFixed}, {"Split CP", Threshold::kSplit}, {"Functional CP (ours)", Threshold::kFunctional}};
+    for (const auto& [label, kind] : th) {
+      std::vector<Cell> row = {TextCell(label)};
+      for (const Data* d : libero) {
+        VariantResult v = main_l.at(d->name).front();  // Hide-and-Seek is the first row
+        v.results.clear();
+        EvalOptions eo;
+        eo.threshold = kind;
+        for (size_t k = 0; k < v.sets.size(); ++k) v.results.push_back(Evaluate(v.sets[k], d->eps, d->splits[k], eo));
+        for (auto& c : MetricCells(v, true)) row.push_back(c);
+      }
+      t.rows.push_back(row);
+    }
+    pl.Publish(t);
+
+    Table lag;
+    lag.id = "detection_lag";
+    lag.title = "Detection lag against the simulator's failure onset";
+    lag.caption = Caption(p, cds, p.seeds, p.epochs,
+                          "Delta t = first alarm - simulator onset, in seconds, mean over detected failures with a known onset (negative: the alarm comes before the onset); detection time = first alarm / episode length over detected failures. Unseen tasks.");
+    lag.columns = {{{"", "Method"}}};
+    for (const Data* d : cds)
+      for (const char* c : {"Delta t (s)", "Detection time", "Detected failures"}) lag.columns.push_back({{d->Title(), c}});
+    const auto& first = main_l.at(libero.front()->name);
+    for (size_t r = 0; r < first.size(); ++r) {
+      std::vector<Cell> row = {TextCell(first[r].label)};
+      for (const Data* d : libero) {
+        const auto& v = main_l.at(d->name)[r];
+        if (v.sets.empty()) {
+          for (int i = 0; i < 3; ++i) row.push_back(TextCell(v.skipped.empty() ? "error" : "skipped", v.skipped.empty() ? v.error : v.skipped));
+          continue;
+        }
+        const double sec_per_window = double(d->window) / d->hz;
+        const MeanSd l = v.Stat([&](const SplitResult& s) { return s.unseen.lag * sec_per_window; });
+        const MeanSd dt = v.Stat([](const SplitResult& s) { return s.unseen.detection_time; });
+        const MeanSd tp = v.Stat([](const SplitResult& s) { return double(s.unseen.true_positives) / std::max(1, s.unseen.positives); });
+        row.push_back(NumberCell(l.mean, l.sd, 2));
+        row.push_back(NumberCell(dt.mean, dt.sd, 3));
+        row.push_back(NumberCell(tp.mean, tp.sd, 3));
+      }
+      lag.rows.push_back(row);
+    }
+    pl.Publish(lag);
+  }
+  {  // layer-wise (openvla layers against their average)
+    Data& d = data[0];
+    const auto& e0 = *d.eps.front();
+    const int L = e0.layers ? int(e0.layers->shape[1]) : 0;
+    Table t;
+    t.id = "ablation_layers";
+    t.title = "Ablation: openvla layers against their average";
+    t.caption = Caption(p, {&d}, p.ablation_seeds, ae, "Hide-and-Seek trained on one layer's features h_t^(l) per row; the last row uses the layer average (the default embedding).");
+    t.columns = {{{"", "Input"}}};
+    for (auto& c : BaccColumns({&d})) t.columns.push_back(c);
+    std::vector<double> xs, seen_b, unseen_b;
+    double avg_seen = kNaN, avg_unseen = kNaN;
+    const auto splits = pl.Splits(d, p.ablation_seeds, {});
+    core::ProgressBar bar("layers " + d.name, size_t(L + 1) * splits.size(), config.quiet);
+    for (int l = 0; l <= L; ++l) {
+      const bool average = l == L;
+      const std::string label = average ? "layer average (ours)" : "layer " + std::to_string(l);
+      VariantResult v = pl.runner.Run(d, {label, "hide-and-seek", HnsJson(d, ae, aw), average ? -1 : l}, splits, &bar);
+      std::vector<Cell> row = {TextCell(label)};
+      for (auto& c : MetricCells(v, false)) row.push_back(c);
+      t.rows.push_back(row);
+      AddMethodNotes(t, {v});
+      const double s = v.Stat([](const SplitResult& r) { return r.seen.bacc; }).mean;
+      const double u = v.Stat([](const SplitResult& r) { return r.unseen.bacc; }).mean;
+      if (average) avg_seen = s, avg_unseen = u;
+      else xs.push_back(l), seen_b.push_back(s), unseen_b.push_back(u);
+    }
+    if (L == 0) t.notes.push_back("the openvla dataset has no per-layer features");
+    pl.Publish(t);
+    if (L > 0)
+      pl.figures.Try("layers.png", "Layer-wise ablation on " + d.name + ": bACC per layer; dashed: the layer average.", [&](const std::string& path) {
+        Figure f;
+        f.title = "Layer-wise ablation, " + d.Title();
+        f.columns = 2;
+        f.width = 1100;
+        f.height = 440;
+        for (int pass = 0; pass < 2; ++pass) {
+          LinePlot lp;
+          lp.title = pass ? "unseen tasks" : "seen tasks";
+          lp.xlabel = "layer";
+          lp.ylabel = "bACC";
+          Series s = Ser("single layer", xs, pass ? unseen_b : seen_b, "#1f77b4");
+          s.style = "linespoints";
+          lp.series.push_back(s);
+          const double a = pass ? avg_unseen : avg_seen;
+          if (std::isfinite(a)) lp.series.push_back(Ser("layer average", {xs.front(), xs.back()}, {a, a}, "#d62728", true));
+          f.panels.push_back(lp);
+        }
+        WriteFigure(f, path);
+      });
+  }
+
+  // 4. latency
+  pl.Publish(LatencyTable(libero, main_l));
+
+  // 5. figures from the main runs
+  for (Data* d : all) {
+    const auto& rows = main_all.at(d->name);
+    TradeoffFigure(pl, *d, rows);
+    DynamicsFigure(pl, *d, rows.front());
+    EpisodeStrips(pl, *d, rows.front(), d->suite == "vlabench" ? 1 : 2);
+  }
+
+  // 6. report and provenance
+  json prov = MakeProvenance("fdbench paper --preset " + p.name, config.seed, p.name);
+  prov["split_seeds"] = p.seeds;
+  prov["ablation_split_seeds"] = p.ablation_seeds;
+  prov["episodes_per_task"] = p.episodes_per_task;
+  prov["epochs"] = p.epochs;
+  prov["ablation_epochs"] = p.ablation_epochs;
+  prov["jobs"] = config.jobs;
+  prov["errors"] = pl.runner.errors + pl.figures.errors;
+  prov["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  core::WriteFileAtomic((fs::path(config.results_dir) / "provenance.json").string(), prov.dump(2) + "\n");
+  WriteReport(pl, prov, "fdbench: Hide-and-Seek and baselines on simulated VLA rollouts (preset " + p.name + ")");
+
+  PaperSummary s;
+  s.tables = int(pl.tables.size());
+  s.figures = pl.figures.written;
+  s.errors = pl.runner.errors + pl.figures.errors;
+  s.seconds = prov["wall_seconds"].get<double>();
+  return s;
+}
+
+PaperSummary RunEval(const EvalConfig& config) {
+  const auto start = std::chrono::steady_clock::now();
+  if (config.data.empty()) throw Error("eval: --data DIR is required");
+  if (config.jobs < 1) throw Error("eval: --jobs must be >= 1");
+  const Preset& p = config.preset;
+  Pipeline pl(p, config.run_dir, config.results_dir, config.jobs, config.quiet);
+  Data d;
+  d.dir = config.data;
+  d.hns_preset = config.hns_preset;
+  LoadData(d, (fs::path(config.run_dir) / "cache").string(), config.jobs, config.quiet);
+  d.name = fs::path(config.data).filename().string();
+  if (d.name.empty()) d.name = fs::path(config.data).parent_path().filename().string();
+  d.ctx.cache_dir = (fs::path(config.run_dir) / "cache" / d.name).string();
+  fs::create_directories(d.ctx.cache_dir);
+  ProtocolConfig pc;
+  if (config.protocol) {
+    pc = *config.protocol;
+  } else {
+    const auto spec = policies::ResolveSplit(d.rd.dataset, std::nullopt);
+    pc.seen_tasks = spec.seen;
+    pc.unseen_tasks = spec.unseen;
+  }
+  d.splits = pl.Splits(d, p.seeds, pc);
+  std::vector<Data*> ds = {&d};
+  auto rows = pl.RunMain(ds, config.methods);
+  pl.Publish(StatsTable(ds));
+  pl.Publish(MainTable("eval_" + d.name, "Evaluation on " + d.name + " (" + d.policy + ")", ds, rows, p));
+  PaperSummary s;
+  s.tables = int(pl.tables.size());
+  s.errors = pl.runner.errors;
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return s;
+}
+
+}  // namespace fdb::bench

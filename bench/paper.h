@@ -1,0 +1,67 @@
+// `fdbench paper` / `fdbench eval`: the paper's protocol end to end (issue 6). Collects (or
+// reuses) the rollouts of each suite and policy, fits every method per split seed, and writes
+// Tables 1 and 2, the ablations, the latency and statistics tables, the figures, the score
+// exports and the static HTML report. Every stage is cached on disk, so an interrupted run
+// resumes where it stopped; a method that throws is recorded in its row and the run goes on.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bench/protocol.h"
+
+namespace fdb::bench {
+
+// Presets shrink counts and epochs, never the method.
+struct Preset {
+  std::string name;
+  int episodes_per_task = 50;
+  int seeds = 3;               // split seeds of Tables 1 and 2
+  int epochs = 300, warmup = 50;  // Hide-and-Seek
+  double baseline_epoch_scale = 1.0;  // learned baselines' epochs x this
+  int ablation_seeds = 1;
+  int ablation_epochs = 300, ablation_warmup = 50;
+  bool tune = true;            // baselines: pick from each search space on seen tasks
+  std::vector<float> margins_inter, margins_intra;  // the margin grid
+  std::vector<int> windows;    // the window-size ablation
+  int videos_per_task = 1;
+  std::vector<int> video_tasks;  // tasks with rendered videos (empty = all)
+  int embed_dim = 256;
+};
+Preset GetPreset(const std::string& name);  // tiny, quick, full; fdb::Error otherwise
+std::vector<std::string> PresetNames();
+
+struct PaperConfig {
+  Preset preset;
+  std::string run_dir = "runs/quick";  // datasets, caches, score exports (not committed)
+  std::string results_dir = "results";  // tables/, figures/, videos/, index.html
+  int jobs = 1;
+  bool quiet = false;
+  uint64_t seed = 0;                    // collection seed
+};
+
+struct PaperSummary {
+  double seconds = 0;
+  int tables = 0, figures = 0, errors = 0;
+};
+PaperSummary RunPaper(const PaperConfig& config);
+
+// `fdbench eval --data DIR`: the protocol on one existing dataset (simulated or converted from
+// real rollouts): every method, `seeds` split seeds, one table (results_dir/tables/) and the
+// score exports (run_dir/scores/).
+struct EvalConfig {
+  std::string data;
+  Preset preset;
+  std::optional<ProtocolConfig> protocol;  // seen / unseen counts (default 7 / 3 for 10 tasks)
+  std::vector<std::string> methods;        // empty = Hide-and-Seek and every baseline
+  std::string hns_preset = "default";
+  std::string run_dir = "runs/eval";
+  std::string results_dir = "runs/eval/results";
+  int jobs = 1;
+  bool quiet = false;
+};
+PaperSummary RunEval(const EvalConfig& config);
+
+}  // namespace fdb::bench

@@ -1,0 +1,91 @@
+// `fdbench paper --preset tiny` end to end (the CI run of issue 6): every table in every format,
+// every figure, a report that headless Chromium loads without broken references, and a rerun
+// that resumes from the caches and reproduces the same tables.
+#include "bench/paper.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/files.h"
+
+namespace fdb::bench {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+const std::vector<std::string> kTables = {
+    "benchmark_stats",       "success_rates",    "table1_libero10",      "table2_vlabench",
+    "ablation_architecture", "ablation_loss",    "ablation_uniform",     "ablation_margins",
+    "ablation_window",       "ablation_onset_proxy", "ablation_thresholding", "detection_lag",
+    "ablation_layers",       "latency"};
+
+nlohmann::json ReadJson(const fs::path& p) { return nlohmann::json::parse(core::ReadFile(p.string())); }
+
+TEST(Paper, PresetsAndUnknownNames) {
+  EXPECT_EQ(GetPreset("full").episodes_per_task, 50);
+  EXPECT_EQ(GetPreset("full").seeds, 3);
+  EXPECT_EQ(GetPreset("full").epochs, 300);
+  EXPECT_LT(GetPreset("tiny").episodes_per_task, GetPreset("quick").episodes_per_task);
+  EXPECT_THAT([] { GetPreset("huge"); }, ::testing::ThrowsMessage<Error>(HasSubstr("tiny, quick, full")));
+}
+
+TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
+  const fs::path root = fs::temp_directory_path() / ("fdb_paper_" + core::TempSuffix());
+  PaperConfig c;
+  c.preset = GetPreset("tiny");
+  c.run_dir = (root / "run").string();
+  c.results_dir = (root / "results").string();
+  c.jobs = 2;
+  c.quiet = true;
+  const auto t0 = std::chrono::steady_clock::now();
+  const PaperSummary s = RunPaper(c);
+  const double first = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(s.errors, 0);
+  EXPECT_EQ(s.tables, int(kTables.size()));
+  for (const auto& id : kTables)
+    for (const char* ext : {".md", ".tex", ".csv", ".json"})
+      EXPECT_TRUE(fs::exists(root / "results" / "tables" / (id + ext))) << id << ext;
+  const auto t1 = ReadJson(root / "results" / "tables" / "table1_libero10.json");
+  EXPECT_EQ(t1.at("rows").size(), 16u);              // Hide-and-Seek and 15 baselines
+  EXPECT_EQ(t1.at("columns").size(), 2u + 12u);      // method, family, 2 policies x 6
+  // pi0 has no token statistics: those rows say so instead of disappearing
+  const std::string t1_text = t1.dump();
+  EXPECT_THAT(t1_text, HasSubstr("no token statistics"));
+  for (const char* fig : {"tradeoff_libero10-openvla.png", "tradeoff_libero10-pi0.png", "tradeoff_vlabench-pi05.png",
+                          "dynamics_libero10-openvla.png", "margin_heatmap.png", "window_size.png", "layers.png"})
+    EXPECT_TRUE(fs::exists(root / "results" / "figures" / fig)) << fig;
+  int strips = 0;
+  for (auto& f : fs::directory_iterator(root / "results" / "figures"))
+    strips += f.path().filename().string().rfind("strip_", 0) == 0;
+  EXPECT_GE(strips, 1);
+  EXPECT_TRUE(fs::exists(root / "results" / "index.html"));
+  EXPECT_EQ(ReadJson(root / "results" / "provenance.json").at("preset"), "tiny");
+  // score exports: one per method and seed
+  EXPECT_TRUE(fs::exists(root / "run" / "scores" / "libero10-openvla" / "seed0" / "hide-and-seek.json"));
+  std::string cmd = std::string(FDB_SOURCE_DIR) + "/scripts/check-report.sh " + (root / "results" / "index.html").string();
+  for (const auto& id : kTables) cmd += " " + id;
+  cmd += " > " + (root / "check.log").string() + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << core::ReadFile((root / "check.log").string());
+
+  // a rerun resumes: nothing is collected or fitted again, and the tables are the same
+  const auto t2 = std::chrono::steady_clock::now();
+  RunPaper(c);
+  const double second = std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
+  EXPECT_LT(second, 0.5 * first) << "first " << first << " s, rerun " << second << " s";
+  auto strip_timing = [](nlohmann::json t) { return t.at("rows"); };
+  EXPECT_EQ(strip_timing(ReadJson(root / "results" / "tables" / "table1_libero10.json")), strip_timing(t1));
+  fs::remove_all(root);
+}
+
+}  // namespace
+}  // namespace fdb::bench
