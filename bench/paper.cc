@@ -53,18 +53,22 @@ Preset GetPreset(const std::string& name) {
     p.margins_inter = {0.5f, 1.0f};
     p.margins_intra = {0.2f, 0.5f};
     p.windows = {4, 8};
+    p.layers = {0, 7};
     p.videos_per_task = 1;
     p.video_tasks = {0, 1};
   } else if (name == "quick") {
     // the README's main job: all tables at reduced scale
-    p.episodes_per_task = 10;
+    p.episodes_per_task = 8;
     p.seeds = 1;
-    p.epochs = 6, p.warmup = 2;
+    p.epochs = 4, p.warmup = 1;
     p.baseline_epoch_scale = 0.2;
     p.ablation_seeds = 1;
-    p.ablation_epochs = 6, p.ablation_warmup = 2;
+    p.ablation_epochs = 2, p.ablation_warmup = 1;
     p.tune = false;
-    p.windows = {4, 8, 16};
+    p.margins_inter = {0.5f, 1.0f};
+    p.margins_intra = {0.2f, 0.5f};
+    p.windows = {4, 8};
+    p.layers = {0, 4, 7};
     p.videos_per_task = 1;
     p.video_tasks = {0, 1, 2};
   } else if (name == "full") {
@@ -1102,11 +1106,15 @@ PaperSummary RunPaper(const PaperConfig& config) {
     std::vector<double> xs, seen_b, unseen_b;
     double avg_seen = kNaN, avg_unseen = kNaN;
     const auto splits = pl.Splits(d, p.ablation_seeds, {});
-    core::ProgressBar bar("layers " + d.name, size_t(L + 1) * splits.size(), config.quiet);
-    for (int l = 0; l <= L; ++l) {
-      const bool average = l == L;
+    std::vector<int> layers;
+    for (int l = 0; l < L; ++l)
+      if (p.layers.empty() || std::count(p.layers.begin(), p.layers.end(), l)) layers.push_back(l);
+    layers.push_back(-1);  // the average
+    core::ProgressBar bar("layers " + d.name, layers.size() * splits.size(), config.quiet);
+    for (int l : layers) {
+      const bool average = l < 0;
       const std::string label = average ? "layer average (ours)" : "layer " + std::to_string(l);
-      VariantResult v = pl.runner.Run(d, {label, "hide-and-seek", HnsJson(d, ae, aw), average ? -1 : l}, splits, &bar);
+      VariantResult v = pl.runner.Run(d, {label, "hide-and-seek", HnsJson(d, ae, aw), l}, splits, &bar);
       std::vector<Cell> row = {TextCell(label)};
       for (auto& c : MetricCells(v, false)) row.push_back(c);
       t.rows.push_back(row);
@@ -1117,8 +1125,10 @@ PaperSummary RunPaper(const PaperConfig& config) {
       else xs.push_back(l), seen_b.push_back(s), unseen_b.push_back(u);
     }
     if (L == 0) t.notes.push_back("the openvla dataset has no per-layer features");
+    else if (int(layers.size()) - 1 < L)
+      t.notes.push_back("preset " + p.name + " runs " + std::to_string(layers.size() - 1) + " of the " + std::to_string(L) + " layers");
     pl.Publish(t);
-    if (L > 0)
+    if (!xs.empty())
       pl.figures.Try("layers.png", "Layer-wise ablation on " + d.name + ": bACC per layer; dashed: the layer average.", [&](const std::string& path) {
         Figure f;
         f.title = "Layer-wise ablation, " + d.Title();

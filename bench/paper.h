@@ -26,6 +26,7 @@ struct Preset {
   bool tune = true;            // baselines: pick from each search space on seen tasks
   std::vector<float> margins_inter, margins_intra;  // the margin grid
   std::vector<int> windows;    // the window-size ablation
+  std::vector<int> layers;     // the layer-wise ablation's layers (empty = every layer)
   int videos_per_task = 1;
   std::vector<int> video_tasks;  // tasks with rendered videos (empty = all)
   int embed_dim = 256;

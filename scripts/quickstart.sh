@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
-# The README's main job: install the dependencies, build fdbench (Release) and collect a small
-# LIBERO-10 task 0 dataset with two rendered videos, then print its summary.
+# The README's main job: install the dependencies, build fdbench (Release) and run the paper's
+# protocol at reduced scale (`fdbench paper --preset quick`): rollouts of the three stand-ins,
+# Hide-and-Seek and every baseline, every table and figure, and the HTML report, all under
+# runs/quick/ (ignored by git). At most 20 minutes on 2 cores from a clean build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DFDB_BUILD_TESTS=OFF -DFDB_BUILD_BENCHMARKS=ON
 cmake --build build -j"$(nproc)"
 out=${FDB_QUICK_OUT:-runs/quick}
-./build/fdbench collect --suite libero10 --task 0 --policy scripted --episodes 20 --seed 0 \
-  --video 2 --jobs "$(nproc)" --out "$out"
-./build/fdbench info "$out"
-echo "videos: $out/videos/"
+./build/fdbench paper --preset quick --jobs "$(nproc)" --out "$out" --results "$out/results"
+echo "report: $out/results/index.html (tables in $out/results/tables/)"
