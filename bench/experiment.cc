@@ -227,12 +227,12 @@ detector::Band FitBand(const ScoreSet& s, const std::vector<const core::Episode*
     case Threshold::kFixed: return detector::FixedBand(options.fixed);
     case Threshold::kSplit:
       if (calib.empty()) break;
-      return detector::FitSplitConformal(calib, alpha, detector::SmallCalibration::kNeverAlarm);
+      return detector::FitSplitConformal(calib, alpha, options.small);
     case Threshold::kFunctional: {
       if (calib.empty()) break;
       detector::BandOptions bo;
       bo.seed = core::StreamKey(options.band_seed ^ split.seed, unseen ? "band/unseen" : "band/seen");
-      bo.small = detector::SmallCalibration::kNeverAlarm;
+      bo.small = options.small;
       return detector::FitFunctionalBand(calib, alpha, bo);
     }
   }

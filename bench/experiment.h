@@ -69,11 +69,14 @@ struct EvalOptions {
   float fixed = 0.5f;
   std::vector<double> alphas = detector::ReportAlphas();
   uint64_t band_seed = 0;
+  // calibration sets too small for an alpha's conformal rank: threshold at the largest value
+  // (counted in SplitResult::fallbacks; reduced presets hit this, paper-scale runs rarely)
+  detector::SmallCalibration small = detector::SmallCalibration::kLargest;
 };
 
 // Metrics of one ScoreSet on the split: seen (band from calibration successes) and unseen
 // (band from eval-seen successes), averaged over the alphas. `fallbacks` counts the (split,
-// alpha) pairs whose calibration set was too small, which then never alarm (Band::warning).
+// alpha) pairs whose calibration set was too small for the conformal rank (Band::warning).
 struct SplitResult {
   detector::Metrics seen, unseen;
   int fallbacks = 0;

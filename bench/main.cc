@@ -79,7 +79,7 @@ const std::vector<OptionSpec> kEvalOptions = {
     {"seen", true, "seen task count (default 7 of 10)"},
     {"unseen", true, "unseen task count (default 3 of 10)"},
     {"methods", true, "comma-separated methods (default: hide-and-seek and every baseline)"},
-    {"hns-preset", true, "Hide-and-Seek hyperparameter preset (default, openvla-libero, pi0-libero, pi05-vlabench, real-robot)"},
+    {"hns-preset", true, "Hide-and-Seek preset (default, openvla-libero, pi0-libero, pi05-vlabench, real-robot; default: from the dataset's policy)"},
     {"out", true, "run folder for caches and score exports (default runs/eval)"},
     {"results", true, "where the tables go (default OUT/results)"},
     {"jobs", true, "worker threads (default 1)"},
@@ -131,8 +131,8 @@ int Eval(int argc, char** argv) {
     c.protocol = pc;
   }
   c.methods = StrList(args.Str("methods", ""));
-  c.hns_preset = args.Str("hns-preset", "default");
-  fdb::detector::HnsPreset(c.hns_preset);  // unknown names fail before any work
+  c.hns_preset = args.Str("hns-preset", "");
+  if (!c.hns_preset.empty()) fdb::detector::HnsPreset(c.hns_preset);  // unknown names fail before any work
   c.run_dir = args.Str("out", "runs/eval");
   c.results_dir = args.Str("results", c.run_dir + "/results");
   c.jobs = args.Int("jobs", 1);

@@ -305,8 +305,8 @@ void AddFallbackNote(Table& t, int fallbacks) {
   if (fallbacks > 0)
     t.notes.push_back(std::to_string(fallbacks) +
                       " (split, alpha) band(s) had too few calibration successes for the conformal "
-                      "quantile and never alarm there (the exact conformal answer); more episodes "
-                      "per task remove this.");
+                      "rank at that alpha; their threshold is the largest calibration score, without "
+                      "the conformal guarantee. More episodes per task remove this.");
 }
 
 void AddMethodNotes(Table& t, const std::vector<VariantResult>& vs) {
@@ -1188,6 +1188,8 @@ PaperSummary RunEval(const EvalConfig& config) {
   if (config.data.empty()) throw Error("eval: --data DIR is required");
   if (config.jobs < 1) throw Error("eval: --jobs must be >= 1");
   const Preset& p = config.preset;
+  for (const auto& m : config.methods)
+    if (m != "hide-and-seek") baselines::FindMethod(m);  // unknown names fail before any work
   Pipeline pl(p, config.run_dir, config.results_dir, config.jobs, config.quiet);
   Data d;
   d.dir = config.data;

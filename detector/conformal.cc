@@ -24,15 +24,19 @@ void CheckCurves(const std::vector<std::vector<float>>& curves, double alpha, co
 double OrderStatistic(std::vector<double> r, double alpha, SmallCalibration small, const char* what,
                       std::string* warning) {
   const int n = int(r.size());
-  const int k = ConformalRank(n, alpha);
+  int k = ConformalRank(n, alpha);
   if (k > n) {
     const std::string msg = std::string(what) + ": calibration set too small for alpha = " +
                             std::to_string(alpha) + " (" + std::to_string(n) +
                             " curves; need at least " +
                             std::to_string(int(std::ceil(1.0 / alpha - 1 - 1e-9))) + ")";
     if (small == SmallCalibration::kThrow) throw Error(msg);
-    *warning = msg + "; band never alarms";
-    return std::numeric_limits<double>::infinity();
+    if (small == SmallCalibration::kNeverAlarm) {
+      *warning = msg + "; band never alarms";
+      return std::numeric_limits<double>::infinity();
+    }
+    *warning = msg + "; threshold at the largest calibration value (no conformal guarantee)";
+    k = n;
   }
   std::nth_element(r.begin(), r.begin() + (k - 1), r.end());
   return r[size_t(k - 1)];

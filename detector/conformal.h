@@ -31,7 +31,10 @@ struct Band {
 // - kThrow: fdb::Error naming n and alpha (the default);
 // - kNeverAlarm: h = +inf (the exact conformal answer: no finite threshold has the guarantee),
 //   with Band::warning set. The accuracy-timeliness sweep uses this for tiny alpha.
-enum class SmallCalibration { kThrow, kNeverAlarm };
+// - kLargest: h = the largest calibration statistic (k = n), with Band::warning set: a finite
+//   threshold without the finite-sample guarantee at that alpha (reduced-scale presets use it,
+//   and their tables count such bands).
+enum class SmallCalibration { kThrow, kNeverAlarm, kLargest };
 
 struct BandOptions {
   uint64_t seed = 0;     // the one shuffle before the 30 / 70 split

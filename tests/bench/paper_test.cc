@@ -14,7 +14,9 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/dataset.h"
 #include "core/files.h"
+#include "detector/synthetic.h"
 
 namespace fdb::bench {
 namespace {
@@ -84,6 +86,58 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
   EXPECT_LT(second, 0.5 * first) << "first " << first << " s, rerun " << second << " s";
   auto strip_timing = [](nlohmann::json t) { return t.at("rows"); };
   EXPECT_EQ(strip_timing(ReadJson(root / "results" / "tables" / "table1_libero10.json")), strip_timing(t1));
+  fs::remove_all(root);
+}
+
+}  // namespace
+}  // namespace fdb::bench
+
+namespace fdb::bench {
+namespace {
+
+// `fdbench eval --data DIR` on a dataset of 8 synthetic tasks (as a converted real dataset
+// would be): the task count needs explicit seen / unseen counts, and the run writes its table
+// and the score exports.
+TEST(Eval, RunsTheProtocolOnAUserDatasetWithExplicitTaskCounts) {
+  const fs::path root = fs::temp_directory_path() / ("fdb_eval_" + core::TempSuffix());
+  detector::SyntheticOptions o;
+  o.episodes = 8 * 12;
+  o.dim = 16;
+  o.seed = 5;
+  auto eps = detector::MakeSyntheticEpisodes(o);
+  core::DatasetInfo info;
+  info.suite = "user";
+  info.policy = "replay";
+  info.embed_dim = 16;
+  info.action_dim = 7;
+  info.control_hz = 10;
+  for (int t = 0; t < 8; ++t) info.tasks.push_back({t, "task" + std::to_string(t), "do task " + std::to_string(t)});
+  {
+    core::DatasetWriter w((root / "data").string(), info);
+    for (size_t i = 0; i < eps.size(); ++i) {
+      eps[i].task = int(i) % 8;
+      eps[i].actions = core::MatrixF::Zero(eps[i].length, 7);
+      w.Write(eps[i]);
+    }
+  }
+  EvalConfig c;
+  c.data = (root / "data").string();
+  c.preset = GetPreset("tiny");
+  c.methods = {"hide-and-seek", "mahalanobis", "stac"};
+  c.run_dir = (root / "run").string();
+  c.results_dir = (root / "results").string();
+  c.quiet = true;
+  EXPECT_THAT([&] { RunEval(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("give the split explicitly")));
+  c.protocol = ProtocolConfig{6, 2};
+  const PaperSummary s = RunEval(c);
+  EXPECT_EQ(s.errors, 0);
+  const auto t = ReadJson(root / "results" / "tables" / "eval_data.json");
+  ASSERT_EQ(t.at("rows").size(), 3u);
+  EXPECT_THAT(t.dump(), HasSubstr("no action samples"));  // STAC: skipped with its reason
+  EXPECT_TRUE(fs::exists(root / "run" / "scores" / "data" / "seed0" / "hide-and-seek.json"));
+  EXPECT_TRUE(fs::exists(root / "run" / "scores" / "data" / "seed0" / "mahalanobis.npy"));
+  c.methods = {"no-such-method"};
+  EXPECT_THAT([&] { RunEval(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("no-such-method")));
   fs::remove_all(root);
 }
 

@@ -57,6 +57,26 @@ TEST(Conformal, TooSmallCalibrationThrowsOrNeverAlarms) {
   EXPECT_THROW(FitFunctionalBand({{0.1f}}, 0.0), Error);
 }
 
+TEST(Conformal, TooSmallCalibrationCanFallBackToTheLargestValue) {
+  // split conformal on maxima {0.2, 0.5, 0.4}: alpha 0.1 needs rank ceil(4 * 0.9) = 4 > 3
+  const std::vector<std::vector<float>> c{{0.1f, 0.2f}, {0.5f, 0.3f}, {0.4f, 0.0f}};
+  EXPECT_THROW(FitSplitConformal(c, 0.1), Error);
+  const Band big = FitSplitConformal(c, 0.1, SmallCalibration::kLargest);
+  EXPECT_FLOAT_EQ(float(big.upper(0)), 0.5f);
+  EXPECT_NE(big.warning.find("largest"), std::string::npos);
+  // with enough curves for the rank nothing changes and no warning is set
+  const Band ok = FitSplitConformal(c, 0.5, SmallCalibration::kLargest);
+  EXPECT_FLOAT_EQ(float(ok.upper(0)), 0.4f);  // rank ceil(4 * 0.5) = 2: second smallest
+  EXPECT_TRUE(ok.warning.empty());
+  // functional: h is the largest one-sided score of the h-part
+  const std::vector<std::vector<float>> a{{0, 0}, {2, 2}, {1, 4}}, b{{1.5f, 2}, {1, 3}, {3, 2}};
+  const Band f = FitFunctionalBandOnSplit(a, b, 0.2, SmallCalibration::kLargest);
+  EXPECT_TRUE(std::isfinite(f.h));
+  for (const auto& curve : b)
+    for (size_t t = 0; t < curve.size(); ++t) EXPECT_LE(curve[t], f.upper(t) + 1e-5);
+  EXPECT_FALSE(f.warning.empty());
+}
+
 TEST(Conformal, SplitAndFixedHandComputed) {
   // maxima 0.1, 0.5, 0.3, 0.9; alpha 0.4: k = ceil(5 * 0.6) = 3 -> 0.5
   const Band s = FitSplitConformal({{0.1f}, {0.2f, 0.5f}, {0.3f}, {0.9f, 0.1f}}, 0.4);
