@@ -419,9 +419,11 @@ std::vector<MethodRun> MainMethods(const Data& d, const Preset& p, const std::ma
 // Picks each baseline's config from its search space on seen tasks only: fit on 80 % of the
 // first split's training episodes, threshold on its calibration successes, score bACC on the
 // held-out 20 % of training episodes.
-std::map<std::string, json> TuneBaselines(Data& d, const Preset& p, Runner& runner, std::vector<std::string>& log) {
+std::map<std::string, json> TuneBaselines(Data& d, const Preset& p, Runner& runner, std::vector<std::string>& log,
+                                          const std::vector<std::string>& only) {
   std::map<std::string, json> chosen;
   if (!p.tune) return chosen;
+  auto wanted = [&](const std::string& m) { return only.empty() || std::find(only.begin(), only.end(), m) != only.end(); };
   Split inner = d.splits.front();
   std::map<int, std::vector<int>> by_task;
   for (int i : inner.train) by_task[d.eps[size_t(i)]->task].push_back(i);
@@ -433,9 +435,10 @@ std::map<std::string, json> TuneBaselines(Data& d, const Preset& p, Runner& runn
   }
   inner.eval_unseen = inner.eval_seen;  // unused by the criterion
   size_t total = 0;
-  for (const auto& m : baselines::Methods()) total += m.search_space.size();
+  for (const auto& m : baselines::Methods()) total += wanted(m.name) ? m.search_space.size() : 0;
   core::ProgressBar bar("tune " + d.name, total, runner.quiet);
   for (const auto& m : baselines::Methods()) {
+    if (!wanted(m.name)) continue;
     if (!baselines::NotApplicableReason(m, *d.eps.front()).empty() || m.search_space.empty()) {
       bar.Tick(m.search_space.size());
       continue;
@@ -459,7 +462,8 @@ std::map<std::string, json> TuneBaselines(Data& d, const Preset& p, Runner& runn
 }
 
 Table MainTable(const std::string& id, const std::string& title, const std::vector<Data*>& ds,
-                const std::map<std::string, std::vector<VariantResult>>& rows, const Preset& p) {
+                const std::map<std::string, std::vector<VariantResult>>& rows, const Preset& p,
+                const std::vector<std::string>& tuning = {}) {
   Table t;
   t.id = id;
   t.title = title;
@@ -480,6 +484,9 @@ Table MainTable(const std::string& id, const std::string& title, const std::vect
   }
   for (const Data* d : ds) AddMethodNotes(t, rows.at(d->name));
   AddFallbackNote(t, fallbacks);
+  for (const auto& line : tuning)
+    for (const Data* d : ds)
+      if (line.rfind(d->name + " ", 0) == 0) t.notes.push_back("tuned: " + line);
   return t;
 }
 
@@ -514,7 +521,7 @@ struct Pipeline {
                                                             const std::vector<std::string>& only = {}) {
     std::map<std::string, std::vector<VariantResult>> rows;
     for (Data* d : ds) {
-      const auto tuned = TuneBaselines(*d, p, runner, tuning_log);
+      const auto tuned = TuneBaselines(*d, p, runner, tuning_log, only);
       const auto runs = MainMethods(*d, p, tuned, only);
       core::ProgressBar bar("methods " + d->name, runs.size() * d->splits.size(), quiet);
       for (const auto& r : runs) rows[d->name].push_back(runner.Run(*d, r, d->splits, &bar, {}, true));
@@ -893,8 +900,8 @@ PaperSummary RunPaper(const PaperConfig& config) {
   main_all.insert(main_v.begin(), main_v.end());
   pl.Publish(StatsTable(all));
   pl.Publish(SuccessTable(all));
-  pl.Publish(MainTable("table1_libero10", "Table 1: LIBERO-10 with the openvla and pi0 stand-ins", libero, main_l, p));
-  pl.Publish(MainTable("table2_vlabench", "Table 2: VLABench with the pi05 stand-in", vlab, main_v, p));
+  pl.Publish(MainTable("table1_libero10", "Table 1: LIBERO-10 with the openvla and pi0 stand-ins", libero, main_l, p, pl.tuning_log));
+  pl.Publish(MainTable("table2_vlabench", "Table 2: VLABench with the pi05 stand-in", vlab, main_v, p, pl.tuning_log));
 
   // 3. ablations (LIBERO-10, as in the paper)
   const int ae = p.ablation_epochs, aw = p.ablation_warmup;
@@ -1211,7 +1218,7 @@ PaperSummary RunEval(const EvalConfig& config) {
   std::vector<Data*> ds = {&d};
   auto rows = pl.RunMain(ds, config.methods);
   pl.Publish(StatsTable(ds));
-  pl.Publish(MainTable("eval_" + d.name, "Evaluation on " + d.name + " (" + d.policy + ")", ds, rows, p));
+  pl.Publish(MainTable("eval_" + d.name, "Evaluation on " + d.name + " (" + d.policy + ")", ds, rows, p, pl.tuning_log));
   PaperSummary s;
   s.tables = int(pl.tables.size());
   s.errors = pl.runner.errors;

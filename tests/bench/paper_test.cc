@@ -136,6 +136,15 @@ TEST(Eval, RunsTheProtocolOnAUserDatasetWithExplicitTaskCounts) {
   EXPECT_THAT(t.dump(), HasSubstr("no action samples"));  // STAC: skipped with its reason
   EXPECT_TRUE(fs::exists(root / "run" / "scores" / "data" / "seed0" / "hide-and-seek.json"));
   EXPECT_TRUE(fs::exists(root / "run" / "scores" / "data" / "seed0" / "mahalanobis.npy"));
+  // tuning on seen tasks (the full preset's path): each baseline's search space is tried and
+  // the choice is recorded; the table still has one row per method
+  c.preset.tune = true;
+  c.methods = {"mahalanobis", "knn"};
+  c.results_dir = (root / "results_tuned").string();
+  EXPECT_EQ(RunEval(c).errors, 0);
+  const auto tuned = ReadJson(root / "results_tuned" / "tables" / "eval_data.json");
+  EXPECT_EQ(tuned.at("rows").size(), 2u);
+  EXPECT_THAT(tuned.at("caption").get<std::string>(), HasSubstr("tuned on seen tasks"));
   c.methods = {"no-such-method"};
   EXPECT_THAT([&] { RunEval(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("no-such-method")));
   fs::remove_all(root);
