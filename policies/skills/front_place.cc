@@ -1,19 +1,18 @@
 #include "policies/skills/front_place.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Geometry>
 
 namespace fdb::policies {
 
 namespace {
-constexpr double kBehind = 0.10;       // the level fingertips start this far behind the grasp
-constexpr double kAboveBehind = 0.06;  // ... and come down to it from this high
-constexpr double kMinLift = 0.03;      // the object's lift off the table before it moves
+constexpr double kBehind = 0.10;           // the fingertips start this far behind the grasp
+constexpr double kAboveBehind = 0.06;      // ... and come down to it from this high
+constexpr double kMinLift = 0.03;          // the object's lift off the table before it moves
 constexpr double kFloorClearance = 0.005;  // object bottom above the region's floor
-constexpr double kFrontDepth = 0.21;   // carried this far in front of the place point
-constexpr double kCarryRise = 0.06;    // ... and this much higher until it is in front
+constexpr double kFrontDepth = 0.21;       // carried this far in front of the place point
+constexpr double kCarryRise = 0.06;        // ... and this much higher until it is in front
 }  // namespace
 
 Eigen::Matrix3d PitchedRotation(const Eigen::Vector3d& dir, double pitch,
@@ -42,8 +41,7 @@ void FrontPlaceSkill::Start(const sim::Subgoal& goal, const SkillContext& contex
 sim::Action FrontPlaceSkill::Act(const sim::Observation& obs) {
   const sim::ObjectState& obj = obs.object(goal_.object);
   const sim::ObjectState& target = obs.site(goal_.target);
-  const Eigen::Vector3d grip(goal_.grasp_offset[0], goal_.grasp_offset[1],
-                             goal_.grasp_offset[2]);
+  const Eigen::Vector3d grip(goal_.grasp_offset[0], goal_.grasp_offset[1], goal_.grasp_offset[2]);
   // the grasp: pitched toward the object's origin from the handle
   Eigen::Vector3d toward(-grip.x(), -grip.y(), 0.0);
   toward.normalize();
@@ -59,8 +57,7 @@ sim::Action FrontPlaceSkill::Act(const sim::Observation& obs) {
   const Eigen::Matrix3d in_rot = PitchedRotation(in, kFrontPitch, ctx_.home_rot);
   const double turn = std::atan2(in.y(), in.x()) - std::atan2(toward.y(), toward.x());
   const Eigen::Vector3d grip_in = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()) * grip;
-  Eigen::Vector3d place = target.pos + Eigen::Vector3d(goal_.place_offset[0],
-                                                       goal_.place_offset[1],
+  Eigen::Vector3d place = target.pos + Eigen::Vector3d(goal_.place_offset[0], goal_.place_offset[1],
                                                        goal_.place_offset[2]);
   // carried upright, its bottom just above the region's floor, below the opening's roof
   place.z() = target.pos.z() - target.half_extent.z() + obj.half_extent.z() + kFloorClearance +

@@ -1,10 +1,11 @@
 // Pick and place through a front opening (sim::Approach::kFront): the gripper pitches forward
-// by kFrontPitch, closes on the object's handle from behind it, lifts it just clear of the
-// table, carries it in front of the target's opening (the target site's -y side), turning to
-// point along the way in (the site's +y turned about z by the subgoal's yaw), slides it in
-// below the roof, lets go and backs out the way it came. The pitch keeps the hand and wrist behind and above the tool-centre point, so they
-// stay out of the opening while the object goes in; the Panda's wrist (joint 6 stops at
-// 3.75 rad) cannot hold its hand level this low in front of it, but 30 degrees it can.
+// by kFrontPitch, closes on the object's handle from behind it, lifts it clear of the table,
+// carries it in front of the target's opening (the target site's -y side), turning to point
+// along the way in (the site's +y turned about z by the subgoal's yaw), slides it in below the
+// roof, lets go and backs out the way it came. The pitch keeps the hand and wrist behind and
+// above the tool-centre point, so they stay out of the opening while the object goes in; the
+// Panda's wrist (joint 6 stops at 3.75 rad) cannot hold its hand level this low in front of
+// it, but pitched 30 degrees it can.
 #pragma once
 
 #include <Eigen/Core>
@@ -22,9 +23,11 @@ Eigen::Matrix3d PitchedRotation(const Eigen::Vector3d& dir, double pitch,
 
 class FrontPlaceSkill final : public SkillController {
  public:
+  // clang-format off
   enum Phase {
     kApproach, kDescend, kReach, kGrasp, kLift, kCarry, kInsert, kRelease, kRetreat, kDone
   };
+  // clang-format on
   void Start(const sim::Subgoal& goal, const SkillContext& context) override;
   sim::Action Act(const sim::Observation& obs) override;
   bool Done() const override { return phase_ == kDone; }

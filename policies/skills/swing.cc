@@ -1,9 +1,8 @@
 #include "policies/skills/swing.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Geometry>
 
 namespace fdb::policies {
 

@@ -13,8 +13,8 @@ namespace fdb::sim::libero10 {
 namespace {
 
 // grasp point of the mugs' handle (assets/objects/libero/*_mug.xml: a box 0.024 deep at
-// x = -0.054, from z = -0.025 to 0.035): 8 mm behind its centre, so that the pitched
-// fingertips stop 5 mm short of the mug's wall, at a height where the pitched pads stay on it
+// x = -0.054, from z = -0.025 to 0.035): 12 mm behind its centre, so that the pitched
+// fingertips stop 9 mm short of the mug's wall, at a height where the pitched pads stay on it
 constexpr std::array<double, 3> kMugHandle = {-0.066, 0.0, 0.005};
 
 class PutMugInMicrowaveAndClose final : public Libero10Task {
@@ -29,12 +29,12 @@ class PutMugInMicrowaveAndClose final : public Libero10Task {
             .placements = {{"white_yellow_mug", {-.025, -.025, .025, .025}},
                            {"porcelain_mug", {-.125, -.275, -.075, -.225}}},
             .fixtures = {{"microwave", {-.01, .34, .01, .36}, -M_PI / 2}},
-            // the mug by its handle, slid in through the front until the hand reaches the
-            // carcass's front, along the line from the robot's base (28 degrees off the
-            // microwave's axis: the wrist then pitches in the arm's plane, where joint 6 has
-            // room) and from the side away from the hinge, clear of a door open less than 90
-            // degrees; its origin ends 4.5 cm in front of the heating region's centre. Then
-            // the door swung shut by its outer face.
+            // the mug by its handle, slid in through the front until the tool-centre point is
+            // just inside the carcass (the wrist above stays clear of the roof), along the line
+            // from the robot's base (28 degrees off the microwave's axis: the wrist then
+            // pitches in the arm's plane, where joint 6 has room) and on the side away from the
+            // hinge, clear of the door at its least open (74 degrees); its origin ends 3.5 cm in
+            // front of the heating region's centre. Then the door swung shut by its outer face.
             .plan = {{.skill = Skill::kPickPlace,
                       .object = "white_yellow_mug",
                       .target = "microwave_heating",
