@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "core/npy.h"
 
 namespace fdb::core {
@@ -344,15 +345,6 @@ MatrixF ToMatrix(NpyArray&& a) {
   return m;
 }
 
-std::string RandomSuffix() {
-  std::random_device rd;
-  const uint64_t x =
-      (static_cast<uint64_t>(rd()) << 32) ^ rd() ^ (static_cast<uint64_t>(::getpid()) << 16);
-  char buf[20];
-  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(x));
-  return buf;
-}
-
 void WriteTextFile(const std::string& path, const std::string& text) {
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) throw Error(path + ": cannot open for writing: " + std::strerror(errno));
@@ -677,7 +669,7 @@ void DatasetWriter::Write(const Episode& episode) {
   }
 
   // arrays go into a temporary folder outside the lock, so threads write in parallel
-  const fs::path tmp = fs::path(dir_) / (kTmpPrefix + meta.dir + "_" + RandomSuffix());
+  const fs::path tmp = fs::path(dir_) / (kTmpPrefix + meta.dir + "_" + TempSuffix());
   const fs::path final_dir = fs::path(dir_) / meta.dir;
   try {
     std::error_code ec;

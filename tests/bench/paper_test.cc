@@ -8,7 +8,6 @@
 
 #include <sys/wait.h>
 
-#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -48,9 +47,7 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
   c.results_dir = (root / "results").string();
   c.jobs = 2;
   c.quiet = true;
-  const auto t0 = std::chrono::steady_clock::now();
   const PaperSummary s = RunPaper(c);
-  const double first = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(s.errors, 0);
   EXPECT_EQ(s.tables, int(kTables.size()));
   for (const auto& id : kTables)
@@ -79,13 +76,21 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
   const int rc = std::system(cmd.c_str());
   EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << core::ReadFile((root / "check.log").string());
 
-  // a rerun resumes: nothing is collected or fitted again, and the tables are the same
-  const auto t2 = std::chrono::steady_clock::now();
-  RunPaper(c);
-  const double second = std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
-  EXPECT_LT(second, 0.5 * first) << "first " << first << " s, rerun " << second << " s";
-  auto strip_timing = [](nlohmann::json t) { return t.at("rows"); };
-  EXPECT_EQ(strip_timing(ReadJson(root / "results" / "tables" / "table1_libero10.json")), strip_timing(t1));
+  // a rerun resumes: nothing is collected or fitted again (no new cache entry, episode arrays
+  // untouched), and the tables are the same
+  auto cache_files = [&] {
+    size_t n = 0;
+    for (auto& f : fs::recursive_directory_iterator(root / "run" / "cache")) n += f.is_regular_file();
+    return n;
+  };
+  const size_t cached = cache_files();
+  const auto manifest = root / "run" / "data" / "libero10-openvla" / "ep_000000" / "embeddings.npy";
+  const auto manifest_time = fs::last_write_time(manifest);
+  const PaperSummary again = RunPaper(c);
+  EXPECT_EQ(again.errors, 0);
+  EXPECT_EQ(cache_files(), cached);
+  EXPECT_EQ(fs::last_write_time(manifest), manifest_time);
+  EXPECT_EQ(ReadJson(root / "results" / "tables" / "table1_libero10.json").at("rows"), t1.at("rows"));
   fs::remove_all(root);
 }
 
