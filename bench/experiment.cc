@@ -243,26 +243,39 @@ detector::Band FitBand(const ScoreSet& s, const std::vector<const core::Episode*
   return never;
 }
 
+namespace {
+
+// The curves, labels and onset windows of one evaluation set.
+struct EvalSet {
+  std::vector<std::vector<float>> curves;
+  std::vector<bool> failed;
+  std::vector<int> onsets;
+};
+EvalSet Gather(const ScoreSet& s, const std::vector<const core::Episode*>& episodes,
+               const std::vector<int>& idx) {
+  EvalSet e;
+  for (int i : idx) {
+    e.curves.push_back(s.curves[size_t(i)]);
+    e.failed.push_back(!episodes[size_t(i)]->success);
+    e.onsets.push_back(OnsetWindow(*episodes[size_t(i)], s.window));
+  }
+  return e;
+}
+
+}  // namespace
+
 SplitResult Evaluate(const ScoreSet& s, const std::vector<const core::Episode*>& episodes,
                      const Split& split, const EvalOptions& options) {
   SplitResult r;
   if (!s.ok()) return r;
   for (int pass = 0; pass < 2; ++pass) {
     const bool unseen = pass == 1;
-    const auto& idx = unseen ? split.eval_unseen : split.eval_seen;
-    std::vector<std::vector<float>> curves;
-    std::vector<bool> failed;
-    std::vector<int> onsets;
-    for (int i : idx) {
-      curves.push_back(s.curves[size_t(i)]);
-      failed.push_back(!episodes[size_t(i)]->success);
-      onsets.push_back(OnsetWindow(*episodes[size_t(i)], s.window));
-    }
+    const EvalSet e = Gather(s, episodes, unseen ? split.eval_unseen : split.eval_seen);
     std::vector<detector::Metrics> per_alpha;
     for (double a : options.alphas) {
       const detector::Band b = FitBand(s, episodes, split, unseen, a, options);
       if (!b.warning.empty()) ++r.fallbacks;
-      per_alpha.push_back(detector::Evaluate(curves, failed, b, onsets));
+      per_alpha.push_back(detector::Evaluate(e.curves, e.failed, b, e.onsets));
     }
     (unseen ? r.unseen : r.seen) = detector::Average(per_alpha);
   }
@@ -274,18 +287,10 @@ std::vector<detector::TradeoffPoint> UnseenTradeoff(const ScoreSet& s,
                                                     const Split& split) {
   std::vector<detector::TradeoffPoint> out;
   if (!s.ok()) return out;
-  std::vector<std::vector<float>> curves;
-  std::vector<bool> failed;
-  std::vector<int> onsets;
-  for (int i : split.eval_unseen) {
-    curves.push_back(s.curves[size_t(i)]);
-    failed.push_back(!episodes[size_t(i)]->success);
-    onsets.push_back(OnsetWindow(*episodes[size_t(i)], s.window));
-  }
-  EvalOptions eo;
+  const EvalSet e = Gather(s, episodes, split.eval_unseen);
   for (double a : detector::AlphaGrid()) {
-    const detector::Band b = FitBand(s, episodes, split, true, a, eo);
-    out.push_back({a, detector::Evaluate(curves, failed, b, onsets)});
+    const detector::Band b = FitBand(s, episodes, split, true, a);
+    out.push_back({a, detector::Evaluate(e.curves, e.failed, b, e.onsets)});
   }
   return out;
 }
@@ -324,10 +329,6 @@ void ExportScores(const ScoreSet& s, const std::vector<const core::Episode*>& ep
     je["onset_window"] = OnsetWindow(*e, s.window) >= 0 ? json(OnsetWindow(*e, s.window)) : json(nullptr);
     eps.push_back(je);
   }
-  auto member = [&](const std::vector<int>& idx) {
-    std::vector<int> rows(idx.begin(), idx.end());
-    return rows;
-  };
   json bands = json::array();
   for (int pass = 0; pass < 2; ++pass) {
     const bool unseen = pass == 1;
@@ -345,8 +346,8 @@ void ExportScores(const ScoreSet& s, const std::vector<const core::Episode*>& ep
             {"method", s.method},          {"label", s.label},
             {"config", s.config},          {"layer", s.layer},
             {"window", s.window},          {"split", split.ToJson(episodes)},
-            {"rows", {{"train", member(split.train)}, {"calib", member(split.calib)},
-                      {"eval_seen", member(split.eval_seen)}, {"eval_unseen", member(split.eval_unseen)}}},
+            {"rows", {{"train", split.train}, {"calib", split.calib},
+                      {"eval_seen", split.eval_seen}, {"eval_unseen", split.eval_unseen}}},
             {"episodes", eps},             {"bands", bands},
             {"curves_file", stem + ".npy"}};
   const std::string base = (fs::path(dir) / stem).string();

@@ -544,7 +544,7 @@ struct Pipeline {
     std::vector<std::vector<VariantResult>> per(ds.size());
     for (size_t k = 0; k < ds.size(); ++k) {
       Data& d = *ds[k];
-      const auto splits = Splits(d, p.ablation_seeds, ProtocolFor(d));
+      const auto splits = Splits(d, p.ablation_seeds, {});
       core::ProgressBar bar(id + " " + d.name, labels.size() * splits.size(), quiet);
       for (size_t i = 0; i < labels.size(); ++i)
         per[k].push_back(runner.Run(d, {labels[i], "hide-and-seek", config_of(d, i), -1}, splits, &bar));
@@ -565,9 +565,6 @@ struct Pipeline {
     return t;
   }
 
-  ProtocolConfig protocol_override;
-  bool has_override = false;
-  ProtocolConfig ProtocolFor(const Data&) const { return has_override ? protocol_override : ProtocolConfig{}; }
 
   void Publish(const Table& t) {
     ValidateTable(t);
