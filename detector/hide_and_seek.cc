@@ -243,8 +243,12 @@ namespace {
 
 // A batch of episodes laid out for the network: with context "all" one network sequence per
 // episode; with context k one sequence per (episode, window) holding the last <= k windows.
+// The windows are stored once (x = the episodes' windows side by side); `gather` maps each
+// column of the time-major [d, T * B] network batch to its window (-1 = padding), so that the
+// LSTM and GRU project each window once however many contexts it appears in.
 struct Unrolled {
   nn::Mat x;
+  std::vector<int64_t> gather;
   int T = 0, B = 0;
   std::vector<std::vector<int64_t>> col;  // col[e][t]: network column holding s_t of episode e
 };
@@ -256,43 +260,54 @@ int EffectiveContext(const HnsConfig& c) { return c.backbone == "mlp" ? 1 : c.co
 void Unroll(const std::vector<const nn::Mat*>& seqs, int context, Unrolled& u) {
   const int d = int(seqs[0]->rows());
   int max_n = 0;
-  for (auto* s : seqs) max_n = std::max(max_n, int(s->cols()));
+  int64_t total = 0;
+  std::vector<int64_t> first(seqs.size());
+  for (size_t e = 0; e < seqs.size(); ++e) {
+    first[e] = total;
+    total += seqs[e]->cols();
+    max_n = std::max(max_n, int(seqs[e]->cols()));
+  }
+  u.x.resize(d, total);
+  for (size_t e = 0; e < seqs.size(); ++e) u.x.middleCols(first[e], seqs[e]->cols()) = *seqs[e];
   u.col.resize(seqs.size());
   if (context == 0) {
     u.T = max_n;
     u.B = int(seqs.size());
-    u.x.setZero(d, int64_t(u.T) * u.B);
+    u.gather.assign(size_t(u.T) * size_t(u.B), -1);
     for (int b = 0; b < u.B; ++b) {
-      const nn::Mat& s = *seqs[size_t(b)];
-      u.col[size_t(b)].resize(size_t(s.cols()));
-      for (int t = 0; t < s.cols(); ++t) {
-        u.x.col(int64_t(t) * u.B + b) = s.col(t);
+      const int n = int(seqs[size_t(b)]->cols());
+      u.col[size_t(b)].resize(size_t(n));
+      for (int t = 0; t < n; ++t) {
+        u.gather[size_t(t) * size_t(u.B) + size_t(b)] = first[size_t(b)] + t;
         u.col[size_t(b)][size_t(t)] = int64_t(t) * u.B + b;
       }
     }
     return;
   }
   u.T = std::min(context, max_n);
-  u.B = 0;
-  for (auto* s : seqs) u.B += int(s->cols());
-  u.x.setZero(d, int64_t(u.T) * u.B);
-  int j = 0;
+  u.B = int(total);
+  u.gather.assign(size_t(u.T) * size_t(u.B), -1);
+  int64_t j = 0;
   for (size_t e = 0; e < seqs.size(); ++e) {
-    const nn::Mat& s = *seqs[e];
-    u.col[e].resize(size_t(s.cols()));
-    for (int t = 0; t < s.cols(); ++t, ++j) {
+    const int n = int(seqs[e]->cols());
+    u.col[e].resize(size_t(n));
+    for (int t = 0; t < n; ++t, ++j) {
       const int len = std::min(context, t + 1);
-      for (int tau = 0; tau < len; ++tau) u.x.col(int64_t(tau) * u.B + j) = s.col(t - len + 1 + tau);
+      for (int tau = 0; tau < len; ++tau)
+        u.gather[size_t(tau) * size_t(u.B) + size_t(j)] = first[e] + t - len + 1 + tau;
       u.col[e][size_t(t)] = int64_t(len - 1) * u.B + j;
     }
   }
 }
 
-double TrainMacsPerColumn(const nn::SequenceModel& m, int T) {
-  const double D = m.in_dim(), H = m.out_dim();
-  if (m.Kind() == "lstm") return 4 * H * (D + H) + 4 * H * D + 8 * H * H;  // fwd + dWx, dWh, dh
-  if (m.Kind() == "gru") return 3 * H * (D + H) + 3 * H * D + 6 * H * H;
-  return 3 * m.ForwardMacsPerStep(T);
+// Multiply-adds of one training step of the sequence model's GEMMs, forward + backward: the
+// LSTM and GRU project (and take dWx of) each distinct window once, and run the recurrence
+// (forward, dWh, dh) on every column of the unrolled batch.
+double TrainMacs(const nn::SequenceModel& m, const Unrolled& u) {
+  const double D = m.in_dim(), H = m.out_dim(), cols = double(u.T) * u.B, distinct = double(u.x.cols());
+  if (m.Kind() == "lstm") return 8 * H * D * distinct + 12 * H * H * cols;
+  if (m.Kind() == "gru") return 6 * H * D * distinct + 9 * H * H * cols;
+  return 3 * m.ForwardMacsPerStep(u.T) * cols;
 }
 
 }  // namespace
@@ -423,7 +438,7 @@ void HideAndSeek::FitWindows(const std::vector<core::MatrixF>& windows, const st
         bonset.push_back(onset_windows.empty() ? -1 : onset_windows[size_t(idx)]);
       }
       Unroll(batch, EffectiveContext(config_), u);
-      backbone_->Forward(params_.data(), u.x, u.T, u.B, y, cache);
+      backbone_->ForwardGathered(params_.data(), u.x, u.gather, u.T, u.B, y, cache);
       head_->Forward(params_.data(), y, s);
       // gather each episode's curve, time-major over the episodes of the batch
       const int E = int(batch.size());
@@ -438,9 +453,9 @@ void HideAndSeek::FitWindows(const std::vector<core::MatrixF>& windows, const st
         for (int t = 0; t < lengths[size_t(e)]; ++t) ds(0, u.col[size_t(e)][size_t(t)]) = ds_ep(0, int64_t(t) * E + e);
       std::fill(grad.begin(), grad.end(), 0.f);
       head_->Backward(params_.data(), y, s, ds, grad.data(), &dy, scratch);
-      backbone_->Backward(params_.data(), u.x, dy, u.T, u.B, cache, grad.data(), nullptr);
+      backbone_->BackwardGathered(params_.data(), u.x, u.gather, dy, u.T, u.B, cache, grad.data());
       opt.Step(params_.data(), grad.data());
-      stats_.flops += 2.0 * TrainMacsPerColumn(*backbone_, u.T) * double(u.x.cols());
+      stats_.flops += 2.0 * TrainMacs(*backbone_, u);
     }
     stats_.epoch_loss.push_back(epoch_loss / batches);
     bar.Tick();
@@ -463,7 +478,7 @@ std::vector<float> HideAndSeek::ScoreWindows(const core::MatrixF& windows) const
   Unroll(one, EffectiveContext(config_), u);
   nn::SeqCache cache;
   nn::Mat y, s;
-  backbone_->Forward(params_.data(), u.x, u.T, u.B, y, cache);
+  backbone_->ForwardGathered(params_.data(), u.x, u.gather, u.T, u.B, y, cache);
   head_->Forward(params_.data(), y, s);
   std::vector<float> out(size_t(seq.cols()));
   for (size_t t = 0; t < out.size(); ++t) out[t] = s(0, u.col[0][t]);

@@ -1,11 +1,13 @@
 #include "nn/dense.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
 #include "nn/gru.h"
 #include "nn/init.h"
 #include "nn/lstm.h"
+#include "nn/threads.h"
 #include "nn/transformer.h"
 
 namespace fdb::nn {
@@ -126,6 +128,43 @@ void MlpBackbone::Step(const float* p, const float* x, StreamState& s, float* yp
   y += ViewVec(p, dense_.b());
   y = y.cwiseMax(0.f);
   ++s.t;
+}
+
+void GatherColumns(const Mat& x, const std::vector<int64_t>& gather, Mat& out) {
+  out.resize(x.rows(), int64_t(gather.size()));
+  const int64_t n = int64_t(gather.size());
+#pragma omp parallel for schedule(static) num_threads(Threads())
+  for (int64_t c = 0; c < n; ++c) {
+    if (gather[size_t(c)] >= 0) out.col(c) = x.col(gather[size_t(c)]);
+    else out.col(c).setZero();
+  }
+}
+
+void ScatterAddColumns(const Mat& d, const std::vector<int64_t>& gather, int64_t n, Mat& acc) {
+  FDB_CHECK(d.cols() == int64_t(gather.size()));
+  acc.setZero(d.rows(), n);
+  const int64_t rows = d.rows(), block = 64;
+  const int64_t blocks = (rows + block - 1) / block;
+#pragma omp parallel for schedule(static) num_threads(Threads())
+  for (int64_t r = 0; r < blocks; ++r) {
+    const int64_t r0 = r * block, nr = std::min(block, rows - r0);
+    for (size_t c = 0; c < gather.size(); ++c)
+      if (gather[c] >= 0) acc.col(gather[c]).segment(r0, nr) += d.col(int64_t(c)).segment(r0, nr);
+  }
+}
+
+void SequenceModel::ForwardGathered(const float* params, const Mat& x, const std::vector<int64_t>& gather,
+                                    int T, int B, Mat& y, SeqCache& cache) const {
+  FDB_CHECK(int64_t(gather.size()) == int64_t(T) * B);
+  Mat& full = cache.at(SeqCache::kSlots - 1);
+  GatherColumns(x, gather, full);
+  Forward(params, full, T, B, y, cache);
+}
+
+void SequenceModel::BackwardGathered(const float* params, const Mat&, const std::vector<int64_t>& gather,
+                                     const Mat& dy, int T, int B, SeqCache& cache, float* grad) const {
+  FDB_CHECK(int64_t(gather.size()) == int64_t(T) * B);
+  Backward(params, cache.at(SeqCache::kSlots - 1), dy, T, B, cache, grad, nullptr);
 }
 
 std::unique_ptr<SequenceModel> MakeSequenceModel(const std::string& kind, int in_dim, int hidden) {

@@ -23,20 +23,34 @@ void Gru::Init(float* p, core::Rng& rng) const {
 
 // cache: 0 = x-part pre-activations, then activations [r; z; n] [3H, TB],
 //        1 = h-part Wh h + bh [3H, TB], 2 = dGx [3H, TB], 3 = dGh [3H, TB], 4 = dh [H, B],
-//        5 = h_{t-1} copy for dWh [H, (T-1)B]
+//        5 = h_{t-1} copy for dWh [H, (T-1)B], 6 = Wx x of the distinct inputs (gathered),
+//        7 = dGx summed per distinct input
 void Gru::Forward(const float* p, const Mat& x, int T, int B, Mat& y, SeqCache& cache) const {
   FDB_CHECK(x.rows() == d_ && x.cols() == int64_t(T) * B);
+  cache.at(0).noalias() = View(p, wx_) * x;
+  Recur(p, T, B, y, cache);
+}
+
+void Gru::ForwardGathered(const float* p, const Mat& x, const std::vector<int64_t>& gather, int T,
+                          int B, Mat& y, SeqCache& cache) const {
+  FDB_CHECK(x.rows() == d_ && int64_t(gather.size()) == int64_t(T) * B);
+  Mat& proj = cache.at(6);
+  proj.noalias() = View(p, wx_) * x;  // once per distinct input
+  GatherColumns(proj, gather, cache.at(0));
+  Recur(p, T, B, y, cache);
+}
+
+// cache 0 holds Wx x of every column on entry
+void Gru::Recur(const float* p, int T, int B, Mat& y, SeqCache& cache) const {
   const int H = h_;
-  const auto wx = View(p, wx_);
   const auto wh = View(p, wh_);
   const auto bx = ViewVec(p, bx_);
   const auto bh = ViewVec(p, bh_);
   Mat& a = cache.at(0);
   Mat& gh = cache.at(1);
-  a.resize(3 * H, x.cols());
-  gh.resize(3 * H, x.cols());
-  y.resize(H, x.cols());
-  a.noalias() = wx * x;
+  FDB_CHECK(a.rows() == 3 * H && a.cols() == int64_t(T) * B);
+  gh.resize(3 * H, a.cols());
+  y.resize(H, a.cols());
   a.colwise() += bx;
   for (int t = 0; t < T; ++t) {
     const int64_t col = int64_t(t) * B;
@@ -65,8 +79,23 @@ void Gru::Forward(const float* p, const Mat& x, int T, int B, Mat& y, SeqCache& 
 
 void Gru::Backward(const float* p, const Mat& x, const Mat& dy, int T, int B, SeqCache& cache,
                    float* grad, Mat* dx) const {
+  BackRecur(p, dy, T, B, cache, grad);
+  const Mat& dgx = cache.at(2);
+  View(grad, wx_).noalias() += dgx * x.transpose();
+  if (dx) dx->noalias() = View(p, wx_).transpose() * dgx;
+}
+
+void Gru::BackwardGathered(const float* p, const Mat& x, const std::vector<int64_t>& gather,
+                           const Mat& dy, int T, int B, SeqCache& cache, float* grad) const {
+  BackRecur(p, dy, T, B, cache, grad);
+  Mat& acc = cache.at(7);
+  ScatterAddColumns(cache.at(2), gather, x.cols(), acc);  // dGx summed over each input's copies
+  View(grad, wx_).noalias() += acc * x.transpose();
+}
+
+// fills cache 2 with dGx and accumulates the recurrent weight and both bias gradients
+void Gru::BackRecur(const float* p, const Mat& dy, int T, int B, SeqCache& cache, float* grad) const {
   const int H = h_;
-  const auto wx = View(p, wx_);
   const auto wh = View(p, wh_);
   const auto bh = ViewVec(p, bh_);
   Mat& a = cache.at(0);
@@ -120,15 +149,12 @@ void Gru::Backward(const float* p, const Mat& x, const Mat& dy, int T, int B, Se
     }
   }
   (void)bh;
-  auto gwx = View(grad, wx_);
   auto gwh = View(grad, wh_);
-  gwx.noalias() += dgx * x.transpose();
   if (T > 1) {
     gwh.noalias() += dgh.rightCols(int64_t(T - 1) * B) * hprev.leftCols(int64_t(T - 1) * B).transpose();
   }
   ViewVec(grad, bx_) += dgx.rowwise().sum();
   ViewVec(grad, bh_) += dgh.rowwise().sum();
-  if (dx) dx->noalias() = wx.transpose() * dgx;
 }
 
 StreamState Gru::NewStream(int capacity) const {

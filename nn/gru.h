@@ -19,11 +19,17 @@ class Gru : public SequenceModel {
                SeqCache& cache) const override;
   void Backward(const float* params, const Mat& x, const Mat& dy, int T, int B, SeqCache& cache,
                 float* grad, Mat* dx) const override;
+  void ForwardGathered(const float* params, const Mat& x, const std::vector<int64_t>& gather, int T,
+                       int B, Mat& y, SeqCache& cache) const override;
+  void BackwardGathered(const float* params, const Mat& x, const std::vector<int64_t>& gather,
+                        const Mat& dy, int T, int B, SeqCache& cache, float* grad) const override;
   StreamState NewStream(int capacity) const override;
   void Step(const float* params, const float* x, StreamState& state, float* y) const override;
   double ForwardMacsPerStep(int) const override { return 3.0 * h_ * (d_ + h_); }
 
  private:
+  void Recur(const float* params, int T, int B, Mat& y, SeqCache& cache) const;
+  void BackRecur(const float* params, const Mat& dy, int T, int B, SeqCache& cache, float* grad) const;
   int d_, h_;
   Slot wx_, wh_, bx_, bh_;
 };

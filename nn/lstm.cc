@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "nn/init.h"
+#include "nn/threads.h"
 
 namespace fdb::nn {
 
@@ -25,46 +26,80 @@ void Lstm::Init(float* p, core::Rng& rng) const {
 }
 
 // cache: 0 = gate activations [4H, TB], 1 = c [H, TB], 2 = tanh(c) [H, TB],
-//        3 = dG [4H, TB], 4 = dh [H, B], 5 = dc [H, B]
+//        3 = dG [4H, TB], 4 = dh [H, B], 5 = dc [H, B], 6 = h_{t-1} for dWh,
+//        7 = Wx x of the distinct inputs (gathered), 8 = dG summed per distinct input
 void Lstm::Forward(const float* p, const Mat& x, int T, int B, Mat& y, SeqCache& cache) const {
   FDB_CHECK(x.rows() == d_ && x.cols() == int64_t(T) * B);
+  Mat& g = cache.at(0);
+  // input projection of every step in one GEMM
+  g.noalias() = View(p, wx_) * x;
+  Recur(p, T, B, y, cache);
+}
+
+void Lstm::ForwardGathered(const float* p, const Mat& x, const std::vector<int64_t>& gather, int T,
+                           int B, Mat& y, SeqCache& cache) const {
+  FDB_CHECK(x.rows() == d_ && int64_t(gather.size()) == int64_t(T) * B);
+  Mat& proj = cache.at(7);
+  proj.noalias() = View(p, wx_) * x;  // once per distinct input
+  GatherColumns(proj, gather, cache.at(0));
+  Recur(p, T, B, y, cache);
+}
+
+// cache 0 holds Wx x of every column on entry and the gate activations on return
+void Lstm::Recur(const float* p, int T, int B, Mat& y, SeqCache& cache) const {
   const int H = h_;
-  const auto wx = View(p, wx_);
   const auto wh = View(p, wh_);
   const auto b = ViewVec(p, b_);
   Mat& g = cache.at(0);
   Mat& c = cache.at(1);
   Mat& tc = cache.at(2);
-  g.resize(4 * H, x.cols());
-  c.resize(H, x.cols());
-  tc.resize(H, x.cols());
-  y.resize(H, x.cols());
-  // input projection of every step in one GEMM
-  g.noalias() = wx * x;
+  FDB_CHECK(g.rows() == 4 * H && g.cols() == int64_t(T) * B);
+  c.resize(H, g.cols());
+  tc.resize(H, g.cols());
+  y.resize(H, g.cols());
   g.colwise() += b;
   for (int t = 0; t < T; ++t) {
-    auto gt = g.middleCols(int64_t(t) * B, B);
-    if (t > 0) gt.noalias() += wh * y.middleCols(int64_t(t - 1) * B, B);
-    SigmoidInPlace(gt.topRows(2 * H));
-    TanhInPlace(gt.middleRows(2 * H, H));
-    SigmoidInPlace(gt.bottomRows(H));
-    auto ct = c.middleCols(int64_t(t) * B, B);
-    if (t > 0) {
-      ct.array() = gt.middleRows(H, H).array() * c.middleCols(int64_t(t - 1) * B, B).array() +
-                   gt.topRows(H).array() * gt.middleRows(2 * H, H).array();
-    } else {
-      ct.array() = gt.topRows(H).array() * gt.middleRows(2 * H, H).array();
-    }
-    auto tct = tc.middleCols(int64_t(t) * B, B);
-    tct.array() = ct.array().tanh();
-    y.middleCols(int64_t(t) * B, B).array() = gt.bottomRows(H).array() * tct.array();
+    const int64_t col = int64_t(t) * B;
+    if (t > 0) g.middleCols(col, B).noalias() += wh * y.middleCols(col - B, B);
+    ForColumnChunks(B, [&](int64_t j0, int64_t nb) {
+      auto gt = g.middleCols(col + j0, nb);
+      SigmoidInPlace(gt.topRows(2 * H));
+      TanhInPlace(gt.middleRows(2 * H, H));
+      SigmoidInPlace(gt.bottomRows(H));
+      auto ct = c.middleCols(col + j0, nb);
+      if (t > 0) {
+        ct.array() = gt.middleRows(H, H).array() * c.middleCols(col - B + j0, nb).array() +
+                     gt.topRows(H).array() * gt.middleRows(2 * H, H).array();
+      } else {
+        ct.array() = gt.topRows(H).array() * gt.middleRows(2 * H, H).array();
+      }
+      auto tct = tc.middleCols(col + j0, nb);
+      tct.array() = ct.array().tanh();
+      y.middleCols(col + j0, nb).array() = gt.bottomRows(H).array() * tct.array();
+    });
   }
 }
 
 void Lstm::Backward(const float* p, const Mat& x, const Mat& dy, int T, int B, SeqCache& cache,
                     float* grad, Mat* dx) const {
+  BackRecur(p, dy, T, B, cache, grad);
+  const Mat& dg = cache.at(3);
+  // the input weight gradient of all steps as one GEMM
+  View(grad, wx_).noalias() += dg * x.transpose();
+  if (dx) dx->noalias() = View(p, wx_).transpose() * dg;
+}
+
+void Lstm::BackwardGathered(const float* p, const Mat& x, const std::vector<int64_t>& gather,
+                            const Mat& dy, int T, int B, SeqCache& cache, float* grad) const {
+  BackRecur(p, dy, T, B, cache, grad);
+  Mat& acc = cache.at(8);
+  ScatterAddColumns(cache.at(3), gather, x.cols(), acc);  // dG summed over each input's copies
+  View(grad, wx_).noalias() += acc * x.transpose();
+}
+
+// fills cache 3 with dG and accumulates the recurrent weight and bias gradients
+void Lstm::BackRecur(const float* p, const Mat& dy, int T, int B, SeqCache& cache, float* grad) const {
   const int H = h_;
-  const auto wx = View(p, wx_);
   const auto wh = View(p, wh_);
   Mat& g = cache.at(0);
   Mat& c = cache.at(1);
@@ -78,44 +113,45 @@ void Lstm::Backward(const float* p, const Mat& x, const Mat& dy, int T, int B, S
   dc.setZero(H, B);
   for (int t = T - 1; t >= 0; --t) {
     const int64_t col = int64_t(t) * B;
-    auto gt = g.middleCols(col, B);
-    auto dgt = dg.middleCols(col, B);
-    dh += dy.middleCols(col, B);
-    const auto i = gt.topRows(H).array();
-    const auto f = gt.middleRows(H, H).array();
-    const auto gg = gt.middleRows(2 * H, H).array();
-    const auto o = gt.bottomRows(H).array();
-    const auto tct = tc.middleCols(col, B).array();
-    // through h_t = o * tanh(c_t)
-    dgt.bottomRows(H).array() = dh.array() * tct * o * (1.f - o);
-    dc.array() += dh.array() * o * (1.f - tct.square());
-    // through c_t = f * c_{t-1} + i * g
-    dgt.topRows(H).array() = dc.array() * gg * i * (1.f - i);
-    dgt.middleRows(2 * H, H).array() = dc.array() * i * (1.f - gg.square());
-    if (t > 0) {
-      dgt.middleRows(H, H).array() = dc.array() * c.middleCols(col - B, B).array() * f * (1.f - f);
-    } else {
-      dgt.middleRows(H, H).setZero();
-    }
-    dc.array() *= f;
-    if (t > 0) dh.noalias() = wh.transpose() * dgt;
+    ForColumnChunks(B, [&](int64_t j0, int64_t nb) {
+      auto gt = g.middleCols(col + j0, nb);
+      auto dgt = dg.middleCols(col + j0, nb);
+      auto dht = dh.middleCols(j0, nb);
+      auto dct = dc.middleCols(j0, nb);
+      dht += dy.middleCols(col + j0, nb);
+      const auto i = gt.topRows(H).array();
+      const auto f = gt.middleRows(H, H).array();
+      const auto gg = gt.middleRows(2 * H, H).array();
+      const auto o = gt.bottomRows(H).array();
+      const auto tct = tc.middleCols(col + j0, nb).array();
+      // through h_t = o * tanh(c_t)
+      dgt.bottomRows(H).array() = dht.array() * tct * o * (1.f - o);
+      dct.array() += dht.array() * o * (1.f - tct.square());
+      // through c_t = f * c_{t-1} + i * g
+      dgt.topRows(H).array() = dct.array() * gg * i * (1.f - i);
+      dgt.middleRows(2 * H, H).array() = dct.array() * i * (1.f - gg.square());
+      if (t > 0) {
+        dgt.middleRows(H, H).array() = dct.array() * c.middleCols(col - B + j0, nb).array() * f * (1.f - f);
+      } else {
+        dgt.middleRows(H, H).setZero();
+      }
+      dct.array() *= f;
+    });
+    if (t > 0) dh.noalias() = wh.transpose() * dg.middleCols(col, B);
   }
-  auto gwx = View(grad, wx_);
   auto gwh = View(grad, wh_);
   auto gb = ViewVec(grad, b_);
-  // weight gradients of all steps as single GEMMs
-  gwx.noalias() += dg * x.transpose();
   if (T > 1) {
     // h_{t-1} for t >= 1 is the forward output y, which Backward does not receive; it is
     // o * tanh(c), recomputed here into dh-sized blocks is wasteful, so rebuild it once.
     Mat& hprev = cache.at(6);
     hprev.resize(H, int64_t(T - 1) * B);
-    hprev.array() = g.bottomRows(H).leftCols(int64_t(T - 1) * B).array() *
-                    tc.leftCols(int64_t(T - 1) * B).array();
+    ForColumnChunks(int64_t(T - 1) * B, [&](int64_t j0, int64_t n) {
+      hprev.middleCols(j0, n).array() = g.bottomRows(H).middleCols(j0, n).array() * tc.middleCols(j0, n).array();
+    });
     gwh.noalias() += dg.rightCols(int64_t(T - 1) * B) * hprev.transpose();
   }
   gb += dg.rowwise().sum();
-  if (dx) dx->noalias() = wx.transpose() * dg;
 }
 
 StreamState Lstm::NewStream(int capacity) const {

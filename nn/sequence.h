@@ -19,7 +19,7 @@ namespace fdb::nn {
 // Activations a backbone keeps between Forward and Backward; reused across calls so that a
 // training loop stops allocating after the first step.
 struct SeqCache {
-  static constexpr size_t kSlots = 24;
+  static constexpr size_t kSlots = 24;  // the last one is SequenceModel's gathered batch
   std::vector<Mat> m = std::vector<Mat>(kSlots);  // fixed size: references stay valid
   Mat& at(size_t i) { return m.at(i); }
 };
@@ -53,12 +53,28 @@ class SequenceModel {
   // Must follow the Forward call that filled `cache` with the same x.
   virtual void Backward(const float* params, const Mat& x, const Mat& dy, int T, int B,
                         SeqCache& cache, float* grad, Mat* dx) const = 0;
+  // A batch whose columns repeat a smaller set of distinct inputs (sliding causal contexts
+  // share windows): column c of the [D, T * B] batch is x.col(gather[c]), or a zero input where
+  // gather[c] < 0. Same outputs and gradients as Forward / Backward on that batch (no dx). The
+  // default materialises the batch; the LSTM and GRU project each distinct input once and sum
+  // the gradients of its copies before the weight GEMM, so their input-side cost no longer
+  // grows with T.
+  virtual void ForwardGathered(const float* params, const Mat& x, const std::vector<int64_t>& gather,
+                               int T, int B, Mat& y, SeqCache& cache) const;
+  virtual void BackwardGathered(const float* params, const Mat& x, const std::vector<int64_t>& gather,
+                                const Mat& dy, int T, int B, SeqCache& cache, float* grad) const;
   // Streaming: one step of one sequence, no allocation after NewStream.
   virtual StreamState NewStream(int capacity) const = 0;
   virtual void Step(const float* params, const float* x, StreamState& state, float* y) const = 0;
   // Multiply-adds per step per sequence, for FLOP accounting in benchmarks (forward only).
   virtual double ForwardMacsPerStep(int T) const = 0;
 };
+
+// The gather of ForwardGathered: out = [x.rows(), gather.size()], zero columns for gather < 0.
+void GatherColumns(const Mat& x, const std::vector<int64_t>& gather, Mat& out);
+// Its adjoint: acc = [rows, n] zeroed, then acc.col(gather[c]) += d.col(c) (deterministic for
+// any thread count: threads split the rows).
+void ScatterAddColumns(const Mat& d, const std::vector<int64_t>& gather, int64_t n, Mat& acc);
 
 // "lstm", "gru", "transformer", "mlp"; throws fdb::Error on unknown kinds.
 std::unique_ptr<SequenceModel> MakeSequenceModel(const std::string& kind, int in_dim, int hidden);

@@ -1,5 +1,6 @@
 // Monitor latency per window update (one core, hidden 256, context "all") at d = 256 and 4096,
-// and the paper-scale training run (210 episodes, d = 256, 130 windows, hidden 256, 300 epochs).
+// the paper-scale training run (210 episodes, d = 256, 130 windows, hidden 256, 300 epochs),
+// and one training step with the presets' causal context of 16 windows.
 #include <benchmark/benchmark.h>
 
 #include "detector/monitor.h"
@@ -75,6 +76,37 @@ void BM_PaperScaleTraining(benchmark::State& state) {
 }
 // {threads, epochs}: the full run, and a 10-epoch slice for quick checks
 BENCHMARK(BM_PaperScaleTraining)->Args({2, 300})->Args({2, 10})->Args({1, 10})->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+
+// One training step (a balanced batch of 64 episodes x 130 windows, hidden 256) with context
+// 16: every window is scored from its own 16-window LSTM context, 8,320 sequences of 16 steps.
+// {input dim, threads}; time per step, achieved GFLOP/s of the useful GEMM work.
+void BM_ContextTrainStep(benchmark::State& state) {
+  SyntheticOptions o;
+  o.episodes = 64;
+  o.dim = int(state.range(0));
+  o.min_steps = o.max_steps = 130;
+  auto data = MakeSyntheticEpisodes(o);
+  HnsConfig c;
+  c.context = 16;
+  c.hidden = 256;
+  c.window = 1;
+  c.epochs = 5;  // one batch per epoch (64 episodes)
+  c.warmup_epochs = 0;
+  FitOptions fo;
+  fo.window = 1;
+  fo.threads = int(state.range(1));
+  fo.quiet = true;
+  double seconds = 0, flops = 0;
+  for (auto _ : state) {
+    HideAndSeek det(c);
+    det.Fit(Ptrs(data), fo);
+    seconds = det.stats().seconds;
+    flops = det.stats().flops;
+  }
+  state.counters["step_s"] = seconds / c.epochs;
+  state.counters["GFLOP/s"] = flops / seconds / 1e9;
+}
+BENCHMARK(BM_ContextTrainStep)->Args({256, 2})->Args({4096, 2})->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 }  // namespace
 }  // namespace fdb::detector

@@ -212,6 +212,29 @@ TEST(HideAndSeek, TrainingIsDeterministicAndLossDecreases) {
   EXPECT_GT(a.stats().flops, 0);
 }
 
+TEST(HideAndSeek, SameBitsOnOneAndTwoThreads) {
+  // context 16 over 16 x ~20 windows unrolls to > 512 sequences, so the column-chunked
+  // element-wise loops and the gathered projection run split over threads
+  for (const std::string backbone : {"lstm", "gru"}) {
+    const auto data = TinyData(16, 6, 3);
+    HnsConfig c = TinyConfig(backbone, 16);
+    c.window = 1;
+    c.hidden = 24;
+    c.epochs = 4;
+    c.batch_size = 16;
+    FitOptions o;
+    o.seed = 2;
+    o.window = 1;
+    HideAndSeek a(c), b(c);
+    o.threads = 1;
+    a.Fit(Ptrs(data), o);
+    o.threads = 2;
+    b.Fit(Ptrs(data), o);
+    EXPECT_EQ(a.params(), b.params()) << backbone;
+    EXPECT_EQ(a.Score(data[0]), b.Score(data[0])) << backbone;
+  }
+}
+
 std::string TempPath(const std::string& name) {
   return (std::filesystem::temp_directory_path() / ("fdb_det_" + name)).string();
 }

@@ -153,6 +153,49 @@ TEST_P(SequenceGradTest, PaddingDoesNotChangeValidOutputsAndStepMatchesForward) 
   }
 }
 
+TEST_P(SequenceGradTest, GatheredBatchMatchesMaterialisedAndFiniteDifferences) {
+  // 7 distinct inputs reused by a T = 4, B = 6 batch (sliding contexts, repeats, padding)
+  auto m = MakeSequenceModel(GetParam(), 5, 8);
+  ParamLayout layout;
+  m->Register(layout);
+  std::vector<float> p(size_t(layout.size()));
+  core::Rng rng(5, "init");
+  m->Init(p.data(), rng);
+  const int T = 4, B = 6;
+  const Mat x = RandomMat(5, 7, 21);
+  std::vector<int64_t> gather(size_t(T * B), -1);
+  for (int b = 0; b < B; ++b)
+    for (int t = 0; t < T; ++t)
+      if (t <= b % 5) gather[size_t(t * B + b)] = (b + t) % 7;
+  Mat full(5, T * B);
+  for (int c = 0; c < T * B; ++c)
+    full.col(c) = gather[size_t(c)] >= 0 ? Vec(x.col(gather[size_t(c)])) : Vec::Zero(5);
+  const Mat w = RandomMat(8, T * B, 22);
+  SeqCache c1, c2;
+  Mat y1, y2;
+  m->Forward(p.data(), full, T, B, y1, c1);
+  m->ForwardGathered(p.data(), x, gather, T, B, y2, c2);
+  EXPECT_LT((y1 - y2).cwiseAbs().maxCoeff(), 1e-5);
+  std::vector<float> g1(p.size(), 0.f), g2(p.size(), 0.f);
+  m->Backward(p.data(), full, w, T, B, c1, g1.data(), nullptr);
+  m->BackwardGathered(p.data(), x, gather, w, T, B, c2, g2.data());
+  double diff = 0, norm = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    diff = std::max(diff, double(std::abs(g1[i] - g2[i])));
+    norm = std::max(norm, double(std::abs(g1[i])));
+  }
+  EXPECT_GT(norm, 0.0);
+  EXPECT_LT(diff, 1e-5 * std::max(1.0, norm)) << GetParam();
+  std::shared_ptr<SequenceModel> sm(std::move(m));
+  auto loss = [&](const std::vector<float>& q) {
+    SeqCache c;
+    Mat yy;
+    sm->ForwardGathered(q.data(), x, gather, T, B, yy, c);
+    return WeightedSum(yy, w);
+  };
+  EXPECT_LT(CheckGradient(loss, p, g2, 400).rel_error, kTol) << GetParam();
+}
+
 INSTANTIATE_TEST_SUITE_P(AllBackbones, SequenceGradTest,
                          ::testing::Values("lstm", "gru", "transformer", "mlp"));
 
