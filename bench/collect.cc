@@ -14,16 +14,38 @@
 #include "bench/provenance.h"
 #include "bench/rollout.h"
 #include "core/error.h"
+#include "core/files.h"
 #include "core/progress.h"
 #include "core/random.h"
 #include "core/thread_pool.h"
 #include "policies/policy.h"
+#include "sim/init_states.h"
 #include "sim/registry.h"
 
 namespace fdb::bench {
 
 uint64_t EpisodeSeed(uint64_t seed, const std::string& suite, const std::string& task, int k) {
   return core::StreamKey(seed, "episode/" + suite + "/" + task, static_cast<uint64_t>(k));
+}
+
+std::vector<std::string> WriteInitStates(const std::vector<std::string>& suites, int count,
+                                         uint64_t seed, const std::string& out_dir) {
+  if (count < 1) throw Error("init-states: --count must be >= 1");
+  std::vector<std::string> written;
+  for (const std::string& suite : suites) {
+    for (const auto& task : sim::SuiteTasks(suite)) {
+      const sim::Scene scene(*task);
+      std::vector<uint64_t> seeds;
+      for (int k = 0; k < count; ++k) seeds.push_back(EpisodeSeed(seed, suite, task->Name(), k));
+      sim::InitStates states = sim::SampleInitStates(scene, seeds);
+      states.seed = seed;
+      const std::string path = out_dir + "/" + sim::InitStatesFile(*task);
+      std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+      core::WriteFileAtomic(path, sim::InitStatesToJson(states, *task));
+      written.push_back(path);
+    }
+  }
+  return written;
 }
 
 namespace {
@@ -127,7 +149,7 @@ CollectSummary Collect(const CollectConfig& config) {
       options.renderer = r.get();
       options.video = video.get();
     }
-    core::Episode e = RunEpisode(*env, *ws.policy, job.id, seed, options);
+    core::Episode e = RunEpisode(*env, *ws.policy, job.id, seed, options, job.k);  // stored start k
     if (video) {
       video->Close();
       e.video = video_rel;

@@ -43,6 +43,13 @@ CollectSummary Collect(const CollectConfig& config);
 // The seed of episode k of a task, as Collect assigns it.
 uint64_t EpisodeSeed(uint64_t seed, const std::string& suite, const std::string& task, int k);
 
+// `fdbench init-states`: samples `count` initial states per task of each suite from collection
+// seed `seed` (state k = what Env::Reset samples for EpisodeSeed(seed, suite, task, k)) and
+// writes them to out_dir/init_states/<suite>/<task>.json (sim/init_states.h), each file
+// atomically. Returns the files written.
+std::vector<std::string> WriteInitStates(const std::vector<std::string>& suites, int count,
+                                         uint64_t seed, const std::string& out_dir);
+
 // Per-task counts, success rate, lengths and dimensions of a dataset, as a text table.
 void PrintInfo(const core::Dataset& ds, std::ostream& out);
 

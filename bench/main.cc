@@ -8,6 +8,8 @@
 #include "core/dataset.h"
 #include "core/error.h"
 #include "detector/hide_and_seek.h"
+#include "sim/registry.h"
+#include "sim/world.h"
 
 namespace {
 
@@ -63,6 +65,14 @@ int Info(int argc, char** argv) {
   fdb::bench::PrintInfo(ds, std::cout);
   return 0;
 }
+
+const std::vector<OptionSpec> kInitStatesOptions = {
+    {"suite", true, "suites, comma separated (default: every suite)"},
+    {"count", true, "states per task (default 50)"},
+    {"seed", true, "collection seed the states are sampled from (default 0)"},
+    {"out", true, "folder that receives init_states/<suite>/<task>.json (default: the assets folder)"},
+};
+
 
 const std::vector<OptionSpec> kPaperOptions = {
     {"preset", true, "tiny (CI), quick (the README's main job) or full (paper scale); default quick"},
@@ -142,6 +152,17 @@ int Eval(int argc, char** argv) {
   return s.errors ? 3 : 0;
 }
 
+int InitStates(int argc, char** argv) {
+  Args args("init-states", kInitStatesOptions, argc, argv, 2);
+  if (!args.positional().empty()) throw fdb::Error("init-states takes no positional argument '" + args.positional()[0] + "'");
+  std::vector<std::string> suites = StrList(args.Str("suite", ""));
+  if (suites.empty()) suites = fdb::sim::Suites();
+  const auto files = fdb::bench::WriteInitStates(suites, args.Int("count", 50), args.U64("seed", 0),
+                                                 args.Str("out", fdb::sim::AssetsDir()));
+  std::printf("wrote %zu initial-state files\n", files.size());
+  return 0;
+}
+
 void PrintHelp() {
   std::puts(
       "fdbench: failure detection benchmark for VLA policies\n\n"
@@ -150,7 +171,8 @@ void PrintHelp() {
       "  info DIR  per-task counts, success rate, lengths and dimensions of a dataset\n"
       "  paper     the paper's protocol end to end: rollouts, every method, tables, figures,\n"
       "            report (cached: a rerun resumes and regenerates the outputs)\n"
-      "  eval      the protocol on one dataset (--data DIR), e.g. converted real rollouts\n\n"
+      "  eval      the protocol on one dataset (--data DIR), e.g. converted real rollouts\n"
+      "  init-states  regenerate the stored initial states of every task (assets/init_states/)\n\n"
       "run 'fdbench COMMAND --help' for a command's options");
 }
 
@@ -168,12 +190,14 @@ int main(int argc, char** argv) {
       else if (cmd == "info") std::cout << "usage: fdbench info DIR\n";
       else if (cmd == "paper") std::cout << fdb::bench::Usage("paper", kPaperOptions);
       else if (cmd == "eval") std::cout << fdb::bench::Usage("eval", kEvalOptions);
+      else if (cmd == "init-states") std::cout << fdb::bench::Usage("init-states", kInitStatesOptions);
       return 0;
     }
     if (cmd == "collect") return Collect(argc, argv);
     if (cmd == "info") return Info(argc, argv);
     if (cmd == "paper") return Paper(argc, argv);
     if (cmd == "eval") return Eval(argc, argv);
+    if (cmd == "init-states") return InitStates(argc, argv);
     std::fprintf(stderr, "fdbench: unknown command '%s'\n", cmd.c_str());
     PrintHelp();
     return 2;

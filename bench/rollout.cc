@@ -9,9 +9,9 @@
 namespace fdb::bench {
 
 core::Episode RunEpisode(sim::Env& env, policies::Policy& policy, int episode_id,
-                         uint64_t seed, const RolloutOptions& options) {
+                         uint64_t seed, const RolloutOptions& options, int init_index) {
   const sim::Task& task = env.scene().task();
-  env.Reset(seed);
+  env.Reset(seed, init_index);
   // the policy sees the episode's variant: its instruction and plan
   const sim::VariantTask episode_task(task, env.variant());
   policy.Reset(episode_task, seed);

@@ -20,8 +20,9 @@ struct RolloutOptions {
   std::vector<double>* ctrl_log = nullptr;  // benchmarks: every substep's ctrl, appended
 };
 
-// Runs one episode from (seed) and returns it with id / task filled from the arguments.
+// Runs one episode from (seed), starting from the task's stored initial state `init_index`
+// (sim::Env::Reset), and returns it with id / task filled from the arguments.
 core::Episode RunEpisode(sim::Env& env, policies::Policy& policy, int episode_id,
-                         uint64_t seed, const RolloutOptions& options = {});
+                         uint64_t seed, const RolloutOptions& options = {}, int init_index = -1);
 
 }  // namespace fdb::bench

@@ -9,7 +9,7 @@ find_library(OSMESA_LIBRARY OSMesa REQUIRED)
 # one line in its suite's registry.cc lists it
 file(GLOB FDB_TASK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tasks/*/*.cc)
 add_library(fdb_sim STATIC
-  world.cc controller.cc scene.cc task.cc predicates.cc env.cc registry.cc failure.cc
+  world.cc controller.cc scene.cc task.cc predicates.cc env.cc init_states.cc registry.cc failure.cc
   render.cc video.cc
   ${FDB_TASK_SOURCES})
 add_library(fdb::sim ALIAS fdb_sim)

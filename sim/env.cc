@@ -44,11 +44,20 @@ Env::Env(const Scene& scene, EnvConfig config)
       data_(MakeData(scene.model())),
       controller_(scene.model(), scene.panda(), config.osc) {
   controller_.SetPosture(scene.task().HomeJoints());
+  init_states_ = LoadInitStates(scene);
 }
 
-void Env::Reset(uint64_t seed) {
-  core::Rng rng(seed, "init/" + scene_.task().Suite() + "/" + scene_.task().Name());
-  SampleInitialState(scene_, data_.get(), rng);
+core::Rng InitStateRng(const Task& task, uint64_t seed) {
+  return core::Rng(seed, "init/" + task.Suite() + "/" + task.Name());
+}
+
+void Env::Reset(uint64_t seed, int init_index) {
+  if (init_states_ && init_index >= 0 && init_index < init_states_->count()) {
+    ApplyInitState(scene_, data_.get(), *init_states_, init_index);
+  } else {
+    core::Rng rng = InitStateRng(scene_.task(), seed);
+    SampleInitialState(scene_, data_.get(), rng);
+  }
   step_ = 0;
   state_ = EpisodeState();
   state_.variant = EpisodeVariant(scene_.task(), seed);

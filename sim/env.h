@@ -3,10 +3,13 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "core/random.h"
 #include "sim/controller.h"
+#include "sim/init_states.h"
 #include "sim/observation.h"
 #include "sim/scene.h"
 #include "sim/task.h"
@@ -23,9 +26,12 @@ class Env {
  public:
   explicit Env(const Scene& scene, EnvConfig config = {});
 
-  // Draws the episode's variant (EpisodeVariant), samples the initial state from (seed, task)
-  // and lets the objects settle.
-  void Reset(uint64_t seed);
+  // Draws the episode's variant (EpisodeVariant), starts from stored initial state
+  // `init_index` of the task (sim/init_states.h) or, for init_index < 0, past the stored count
+  // or without a stored file, samples it from (seed, task); then lets the objects settle.
+  void Reset(uint64_t seed, int init_index = -1);
+  // the stored initial states of the task (null without a file); loaded once per Env
+  const InitStates* init_states() const { return init_states_ ? &*init_states_ : nullptr; }
   // One control step: the action sets the pose goal, then `substeps` physics steps.
   void Step(const Action& action);
   // The same, appending every substep's ctrl vector to ctrl_log (benchmarks replay it).
@@ -55,6 +61,10 @@ class Env {
   int step_ = 0;
   EpisodeState state_;
   std::string instruction_;
+  std::optional<InitStates> init_states_;
 };
+
+// The random stream Env::Reset samples an episode's initial state from.
+core::Rng InitStateRng(const Task& task, uint64_t seed);
 
 }  // namespace fdb::sim

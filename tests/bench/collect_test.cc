@@ -88,14 +88,24 @@ TEST(CollectTest, SameSeedGivesByteIdenticalArraysWithOneOrTwoJobs) {
       EXPECT_EQ(ReadBytes(pa), ReadBytes(pb)) << pa;
     }
   }
-  // a different seed gives different rollouts
+  // a different seed starts from the same stored initial state (as LIBERO's init files): the
+  // deterministic expert repeats its rollout, a stochastic stand-in does not
   TempDir c("seed");
   CollectConfig other = Tiny(c.str(), 1, 1);
   other.seed = 99;
   Collect(other);
   core::Dataset dc = core::OpenDataset(c.str());
-  EXPECT_NE(ReadBytes(c / (dc.metas[0].dir + "/actions.npy")),
+  EXPECT_EQ(ReadBytes(c / (dc.metas[0].dir + "/actions.npy")),
             ReadBytes(a / (da.metas[0].dir + "/actions.npy")));
+  TempDir s1("standin1"), s2("standin2");
+  CollectConfig v1 = Tiny(s1.str(), 1, 1), v2 = Tiny(s2.str(), 1, 1);
+  v1.policy = v2.policy = "openvla";
+  v2.seed = 99;
+  Collect(v1);
+  Collect(v2);
+  core::Dataset d1 = core::OpenDataset(s1.str()), d2 = core::OpenDataset(s2.str());
+  EXPECT_NE(ReadBytes(s1 / (d1.metas[0].dir + "/actions.npy")),
+            ReadBytes(s2 / (d2.metas[0].dir + "/actions.npy")));
 }
 
 TEST(CollectTest, RerunResumesAndSkipsCompleteEpisodes) {

@@ -1,5 +1,5 @@
 // Sweep over every registered task of every suite (STYLE.md 3): it loads without MuJoCo
-// warnings, its initial states lie in their regions with the goal false, and the scripted
+// warnings, its 50 stored initial states lie in their regions with the goal false, and the scripted
 // expert reaches the goal, which still holds once the robot lets go and waits.
 #include <gtest/gtest.h>
 
@@ -8,6 +8,7 @@
 #include "bench/collect.h"
 #include "policies/scripted.h"
 #include "sim/env.h"
+#include "sim/init_states.h"
 #include "sim/registry.h"
 #include "sim/world.h"
 
@@ -48,12 +49,37 @@ class TaskSweep : public ::testing::TestWithParam<SweepCase> {
   int warnings_ = 0;
 };
 
+TEST_P(TaskSweep, FiftyStoredInitialStatesAreSeedZerosSamples) {
+  // the suite ships 50 starts per task; they are exactly what sampling with collection seed 0
+  // gives (so `fdbench init-states` regenerates the committed files bit for bit)
+  sim::Env env(*scene_);
+  const sim::InitStates* stored = env.init_states();
+  ASSERT_NE(stored, nullptr) << "no " << sim::InitStatesFile(*task_);
+  ASSERT_EQ(stored->count(), 50);
+  EXPECT_EQ(stored->seed, 0u);
+  std::vector<uint64_t> seeds;
+  for (int k = 0; k < 50; k += 7) seeds.push_back(EpisodeSeed(0, task_->Suite(), task_->Name(), k));
+  const sim::InitStates fresh = sim::SampleInitStates(*scene_, seeds);
+  for (size_t i = 0; i < seeds.size(); ++i) {
+    EXPECT_EQ(fresh.qpos[i], stored->qpos[7 * i]) << "state " << 7 * i;
+    EXPECT_EQ(fresh.ctrl[i], stored->ctrl[7 * i]) << "state " << 7 * i;
+  }
+  // Reset(seed, k) starts from stored state k whatever the seed; past the count it samples
+  env.Reset(12345, 3);
+  sim::Env env2(*scene_);
+  env2.Reset(EpisodeSeed(0, task_->Suite(), task_->Name(), 3));
+  for (int i = 0; i < scene_->model()->nq; ++i) EXPECT_EQ(env.data()->qpos[i], env2.data()->qpos[i]);
+  env.Reset(12345, 50);
+  env2.Reset(12345);
+  for (int i = 0; i < scene_->model()->nq; ++i) EXPECT_EQ(env.data()->qpos[i], env2.data()->qpos[i]);
+}
+
 TEST_P(TaskSweep, InitialStatesAreInTheirRegionsWithTheGoalFalse) {
   sim::Env env(*scene_);
-  for (uint64_t k = 0; k < 10; ++k) {
-    const uint64_t seed = EpisodeSeed(0, task_->Suite(), task_->Name(), static_cast<int>(k));
-    env.Reset(seed);
-    EXPECT_FALSE(env.Success()) << task_->Name() << " episode " << k;
+  ASSERT_NE(env.init_states(), nullptr);
+  for (int k = 0; k < env.init_states()->count(); ++k) {  // every stored start
+    env.Reset(EpisodeSeed(0, task_->Suite(), task_->Name(), k), k);
+    EXPECT_FALSE(env.Success()) << task_->Name() << " stored state " << k;
     sim::MjSceneQuery q(*scene_, env.data());
     for (const sim::Placement& p : task_->Placements()) {
       const Eigen::Vector3d pos = q.BodyPos(p.body);

@@ -4,6 +4,11 @@
 
 #include <set>
 
+#include <gmock/gmock.h>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "sim/init_states.h"
 #include "sim/predicates.h"
 #include "sim/registry.h"
 #include "tests/sim/fixture.h"
@@ -32,6 +37,45 @@ TEST_F(TaskTest, InitialStatesLieInTheirRegionsAndTheGoalIsFalse) {
       EXPECT_LT(pos.z(), q.TableTop() + 0.1) << p.body << " is not resting on the table";
     }
   }
+}
+
+TEST_F(TaskTest, StoredInitialStatesRoundTripAndBadFilesFailNamingTheFile) {
+  const Scene& scene = Libero0Scene();
+  const InitStates s = SampleInitStates(scene, {1, 2, 3});
+  ASSERT_EQ(s.count(), 3);
+  const std::string text = InitStatesToJson(s, Libero0());
+  const InitStates back = InitStatesFromJson(text, scene, "x.json");
+  EXPECT_EQ(back.qpos, s.qpos);  // full-precision doubles survive JSON
+  EXPECT_EQ(back.ctrl, s.ctrl);
+  // applying a stored state gives the sampled state exactly
+  DataPtr d = MakeData(scene.model());
+  ApplyInitState(scene, d.get(), back, 2);
+  for (int i = 0; i < scene.model()->nq; ++i) EXPECT_EQ(d->qpos[i], s.qpos[2][size_t(i)]);
+  auto expect_error = [&](nlohmann::json j, const std::string& what) {
+    try {
+      InitStatesFromJson(j.dump(), scene, "bad.json");
+      ADD_FAILURE() << "accepted: " << what;
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("bad.json")) << what;
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(what));
+    }
+  };
+  const nlohmann::json good = nlohmann::json::parse(text);
+  auto with = [&](const std::string& key, nlohmann::json v) {
+    nlohmann::json j = good;
+    j[key] = v;
+    return j;
+  };
+  expect_error(with("nq", s.nq + 1), "nq");
+  expect_error(with("task", "other_task"), "expected libero10/");
+  expect_error(with("format_version", 9), "format_version");
+  nlohmann::json short_state = good;
+  short_state["qpos"][1].erase(0);
+  expect_error(short_state, "state 1");
+  nlohmann::json missing = good;
+  missing.erase("ctrl");
+  expect_error(missing, "bad field");
+  EXPECT_THROW(InitStatesFromJson("{not json", scene, "bad.json"), Error);
 }
 
 TEST_F(TaskTest, SameSeedSameInitialStateDifferentSeedDifferent) {
