@@ -33,13 +33,13 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 
-# git hash for provenance blocks
-execute_process(COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-  OUTPUT_VARIABLE FDB_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT FDB_GIT_HASH)
-  set(FDB_GIT_HASH "unknown")
-endif()
+# the commit for provenance blocks, refreshed on every build (cmake/git_version.cmake)
+add_custom_target(fdb_git_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/fdb_git_version.h
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/git_version.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/fdb_git_version.h
+  COMMENT "provenance: git commit")
 
 if(FDB_BUILD_TESTS)
   enable_testing()

@@ -4,7 +4,8 @@ add_library(fdb_bench STATIC rollout.cc collect.cc provenance.cc cli.cc
   table.cc plot.cc report.cc protocol.cc experiment.cc paper.cc)
 add_library(fdb::bench ALIAS fdb_bench)
 target_include_directories(fdb_bench PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_compile_definitions(fdb_bench PRIVATE FDB_GIT_HASH="${FDB_GIT_HASH}")
+add_dependencies(fdb_bench fdb_git_version)
+target_include_directories(fdb_bench PRIVATE ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(fdb_bench PUBLIC fdb::baselines fdb::detector fdb::replay fdb::policies fdb::sim fdb::core PRIVATE ${OpenCV_LIBS})
 target_include_directories(fdb_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 

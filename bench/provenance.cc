@@ -6,9 +6,7 @@
 #include <ctime>
 #include <thread>
 
-#ifndef FDB_GIT_HASH
-#define FDB_GIT_HASH "unknown"
-#endif
+#include "fdb_git_version.h"  // FDB_GIT_HASH, written at build time
 
 namespace fdb::bench {
 
