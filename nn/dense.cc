@@ -167,6 +167,37 @@ void SequenceModel::BackwardGathered(const float* params, const Mat&, const std:
   Backward(params, cache.at(SeqCache::kSlots - 1), dy, T, B, cache, grad, nullptr);
 }
 
+void ProjectedRecurrence::Forward(const float* p, const Mat& x, int T, int B, Mat& y, SeqCache& cache) const {
+  FDB_CHECK(x.rows() == in_dim() && x.cols() == int64_t(T) * B);
+  cache.at(kPre).noalias() = View(p, wx_) * x;  // the input projection of every step, one GEMM
+  Recur(p, T, B, y, cache);
+}
+
+void ProjectedRecurrence::ForwardGathered(const float* p, const Mat& x, const std::vector<int64_t>& gather,
+                                          int T, int B, Mat& y, SeqCache& cache) const {
+  FDB_CHECK(x.rows() == in_dim() && int64_t(gather.size()) == int64_t(T) * B);
+  Mat& proj = cache.at(kProj);
+  proj.noalias() = View(p, wx_) * x;  // once per distinct input
+  GatherColumns(proj, gather, cache.at(kPre));
+  Recur(p, T, B, y, cache);
+}
+
+void ProjectedRecurrence::Backward(const float* p, const Mat& x, const Mat& dy, int T, int B,
+                                   SeqCache& cache, float* grad, Mat* dx) const {
+  BackRecur(p, dy, T, B, cache, grad);
+  const Mat& dpre = cache.at(DPreSlot());
+  View(grad, wx_).noalias() += dpre * x.transpose();  // dWx of all steps, one GEMM
+  if (dx) dx->noalias() = View(p, wx_).transpose() * dpre;
+}
+
+void ProjectedRecurrence::BackwardGathered(const float* p, const Mat& x, const std::vector<int64_t>& gather,
+                                           const Mat& dy, int T, int B, SeqCache& cache, float* grad) const {
+  BackRecur(p, dy, T, B, cache, grad);
+  Mat& acc = cache.at(kAcc);
+  ScatterAddColumns(cache.at(DPreSlot()), gather, x.cols(), acc);  // summed over each input's copies
+  View(grad, wx_).noalias() += acc * x.transpose();
+}
+
 std::unique_ptr<SequenceModel> MakeSequenceModel(const std::string& kind, int in_dim, int hidden) {
   if (in_dim <= 0 || hidden <= 0)
     throw Error("sequence model '" + kind + "': dimensions must be positive (input " +

@@ -23,23 +23,8 @@ void Gru::Init(float* p, core::Rng& rng) const {
 
 // cache: 0 = x-part pre-activations, then activations [r; z; n] [3H, TB],
 //        1 = h-part Wh h + bh [3H, TB], 2 = dGx [3H, TB], 3 = dGh [3H, TB], 4 = dh [H, B],
-//        5 = h_{t-1} copy for dWh [H, (T-1)B], 6 = Wx x of the distinct inputs (gathered),
-//        7 = dGx summed per distinct input
-void Gru::Forward(const float* p, const Mat& x, int T, int B, Mat& y, SeqCache& cache) const {
-  FDB_CHECK(x.rows() == d_ && x.cols() == int64_t(T) * B);
-  cache.at(0).noalias() = View(p, wx_) * x;
-  Recur(p, T, B, y, cache);
-}
-
-void Gru::ForwardGathered(const float* p, const Mat& x, const std::vector<int64_t>& gather, int T,
-                          int B, Mat& y, SeqCache& cache) const {
-  FDB_CHECK(x.rows() == d_ && int64_t(gather.size()) == int64_t(T) * B);
-  Mat& proj = cache.at(6);
-  proj.noalias() = View(p, wx_) * x;  // once per distinct input
-  GatherColumns(proj, gather, cache.at(0));
-  Recur(p, T, B, y, cache);
-}
-
+//        5 = h_{t-1} copy for dWh [H, (T-1)B]
+//        (20, 21: ProjectedRecurrence's gathered projection and summed dGx)
 // cache 0 holds Wx x of every column on entry
 void Gru::Recur(const float* p, int T, int B, Mat& y, SeqCache& cache) const {
   const int H = h_;
@@ -75,22 +60,6 @@ void Gru::Recur(const float* p, int T, int B, Mat& y, SeqCache& cache) const {
       yt.array() = (1.f - z) * n;
     }
   }
-}
-
-void Gru::Backward(const float* p, const Mat& x, const Mat& dy, int T, int B, SeqCache& cache,
-                   float* grad, Mat* dx) const {
-  BackRecur(p, dy, T, B, cache, grad);
-  const Mat& dgx = cache.at(2);
-  View(grad, wx_).noalias() += dgx * x.transpose();
-  if (dx) dx->noalias() = View(p, wx_).transpose() * dgx;
-}
-
-void Gru::BackwardGathered(const float* p, const Mat& x, const std::vector<int64_t>& gather,
-                           const Mat& dy, int T, int B, SeqCache& cache, float* grad) const {
-  BackRecur(p, dy, T, B, cache, grad);
-  Mat& acc = cache.at(7);
-  ScatterAddColumns(cache.at(2), gather, x.cols(), acc);  // dGx summed over each input's copies
-  View(grad, wx_).noalias() += acc * x.transpose();
 }
 
 // fills cache 2 with dGx and accumulates the recurrent weight and both bias gradients

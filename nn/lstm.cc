@@ -26,25 +26,8 @@ void Lstm::Init(float* p, core::Rng& rng) const {
 }
 
 // cache: 0 = gate activations [4H, TB], 1 = c [H, TB], 2 = tanh(c) [H, TB],
-//        3 = dG [4H, TB], 4 = dh [H, B], 5 = dc [H, B], 6 = h_{t-1} for dWh,
-//        7 = Wx x of the distinct inputs (gathered), 8 = dG summed per distinct input
-void Lstm::Forward(const float* p, const Mat& x, int T, int B, Mat& y, SeqCache& cache) const {
-  FDB_CHECK(x.rows() == d_ && x.cols() == int64_t(T) * B);
-  Mat& g = cache.at(0);
-  // input projection of every step in one GEMM
-  g.noalias() = View(p, wx_) * x;
-  Recur(p, T, B, y, cache);
-}
-
-void Lstm::ForwardGathered(const float* p, const Mat& x, const std::vector<int64_t>& gather, int T,
-                           int B, Mat& y, SeqCache& cache) const {
-  FDB_CHECK(x.rows() == d_ && int64_t(gather.size()) == int64_t(T) * B);
-  Mat& proj = cache.at(7);
-  proj.noalias() = View(p, wx_) * x;  // once per distinct input
-  GatherColumns(proj, gather, cache.at(0));
-  Recur(p, T, B, y, cache);
-}
-
+//        3 = dG [4H, TB], 4 = dh [H, B], 5 = dc [H, B], 6 = h_{t-1} for dWh
+//        (20, 21: ProjectedRecurrence's gathered projection and summed dG)
 // cache 0 holds Wx x of every column on entry and the gate activations on return
 void Lstm::Recur(const float* p, int T, int B, Mat& y, SeqCache& cache) const {
   const int H = h_;
@@ -78,23 +61,6 @@ void Lstm::Recur(const float* p, int T, int B, Mat& y, SeqCache& cache) const {
       y.middleCols(col + j0, nb).array() = gt.bottomRows(H).array() * tct.array();
     });
   }
-}
-
-void Lstm::Backward(const float* p, const Mat& x, const Mat& dy, int T, int B, SeqCache& cache,
-                    float* grad, Mat* dx) const {
-  BackRecur(p, dy, T, B, cache, grad);
-  const Mat& dg = cache.at(3);
-  // the input weight gradient of all steps as one GEMM
-  View(grad, wx_).noalias() += dg * x.transpose();
-  if (dx) dx->noalias() = View(p, wx_).transpose() * dg;
-}
-
-void Lstm::BackwardGathered(const float* p, const Mat& x, const std::vector<int64_t>& gather,
-                            const Mat& dy, int T, int B, SeqCache& cache, float* grad) const {
-  BackRecur(p, dy, T, B, cache, grad);
-  Mat& acc = cache.at(8);
-  ScatterAddColumns(cache.at(3), gather, x.cols(), acc);  // dG summed over each input's copies
-  View(grad, wx_).noalias() += acc * x.transpose();
 }
 
 // fills cache 3 with dG and accumulates the recurrent weight and bias gradients

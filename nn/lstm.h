@@ -9,7 +9,7 @@
 
 namespace fdb::nn {
 
-class Lstm : public SequenceModel {
+class Lstm : public ProjectedRecurrence {
  public:
   Lstm(int in_dim, int hidden);
   std::string Kind() const override { return "lstm"; }
@@ -17,23 +17,17 @@ class Lstm : public SequenceModel {
   int out_dim() const override { return h_; }
   void Register(ParamLayout& layout) override;
   void Init(float* params, core::Rng& rng) const override;
-  void Forward(const float* params, const Mat& x, int T, int B, Mat& y,
-               SeqCache& cache) const override;
-  void Backward(const float* params, const Mat& x, const Mat& dy, int T, int B, SeqCache& cache,
-                float* grad, Mat* dx) const override;
-  void ForwardGathered(const float* params, const Mat& x, const std::vector<int64_t>& gather, int T,
-                       int B, Mat& y, SeqCache& cache) const override;
-  void BackwardGathered(const float* params, const Mat& x, const std::vector<int64_t>& gather,
-                        const Mat& dy, int T, int B, SeqCache& cache, float* grad) const override;
   StreamState NewStream(int capacity) const override;
   void Step(const float* params, const float* x, StreamState& state, float* y) const override;
   double ForwardMacsPerStep(int) const override { return 4.0 * h_ * (d_ + h_); }
 
  private:
-  void Recur(const float* params, int T, int B, Mat& y, SeqCache& cache) const;
-  void BackRecur(const float* params, const Mat& dy, int T, int B, SeqCache& cache, float* grad) const;
+  void Recur(const float* params, int T, int B, Mat& y, SeqCache& cache) const override;
+  void BackRecur(const float* params, const Mat& dy, int T, int B, SeqCache& cache,
+                 float* grad) const override;
+  size_t DPreSlot() const override { return 3; }
   int d_, h_;
-  Slot wx_, wh_, b_;
+  Slot wh_, b_;
 };
 
 }  // namespace fdb::nn

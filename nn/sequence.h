@@ -70,6 +70,31 @@ class SequenceModel {
   virtual double ForwardMacsPerStep(int T) const = 0;
 };
 
+// A recurrent backbone whose input enters only through one projection Wx x per step (LSTM,
+// GRU). Forward / Backward and their gathered forms are written once here around the
+// subclass's recurrence: Forward puts Wx x of every column in cache slot kPre (the gathered
+// form projects each distinct input once and gathers), Recur runs the recurrence from there;
+// BackRecur leaves dL/d(Wx x) in slot DPreSlot(), from which dWx is one GEMM (the gathered form
+// first sums the copies of each distinct input).
+class ProjectedRecurrence : public SequenceModel {
+ public:
+  void Forward(const float* params, const Mat& x, int T, int B, Mat& y, SeqCache& cache) const final;
+  void Backward(const float* params, const Mat& x, const Mat& dy, int T, int B, SeqCache& cache,
+                float* grad, Mat* dx) const final;
+  void ForwardGathered(const float* params, const Mat& x, const std::vector<int64_t>& gather, int T,
+                       int B, Mat& y, SeqCache& cache) const final;
+  void BackwardGathered(const float* params, const Mat& x, const std::vector<int64_t>& gather,
+                        const Mat& dy, int T, int B, SeqCache& cache, float* grad) const final;
+
+ protected:
+  static constexpr size_t kPre = 0, kProj = 20, kAcc = 21;  // cache slots used here
+  virtual void Recur(const float* params, int T, int B, Mat& y, SeqCache& cache) const = 0;
+  virtual void BackRecur(const float* params, const Mat& dy, int T, int B, SeqCache& cache,
+                         float* grad) const = 0;
+  virtual size_t DPreSlot() const = 0;
+  Slot wx_;  // the input projection [gates * H, D], registered by the subclass
+};
+
 // The gather of ForwardGathered: out = [x.rows(), gather.size()], zero columns for gather < 0.
 void GatherColumns(const Mat& x, const std::vector<int64_t>& gather, Mat& out);
 // Its adjoint: acc = [rows, n] zeroed, then acc.col(gather[c]) += d.col(c) (deterministic for
