@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "core/progress.h"
 #include "core/random.h"
 #include "nn/adamw.h"
@@ -237,6 +240,79 @@ LossValue HnsLoss(const nn::Mat& s, int T, int B, const std::vector<int>& length
   return out;
 }
 
+// ---- files ----------------------------------------------------------------------------------
+
+namespace {
+
+uint64_t Fnv1a(const char* p, size_t n) {
+  uint64_t h = 1469598103934665603ull;
+  for (size_t i = 0; i < n; ++i) h = (h ^ uint8_t(p[i])) * 1099511628211ull;
+  return h;
+}
+
+// A magic line, the JSON header's length, the header, a newline, then binary float32 payload;
+// the header records the payload's size and FNV-1a checksum. Written atomically.
+void WriteFramed(const std::string& path, const char* magic, json header, const std::string& bin) {
+  header["binary_bytes"] = bin.size();
+  header["checksum_fnv1a64"] = std::to_string(Fnv1a(bin.data(), bin.size()));
+  const std::string h = header.dump();
+  core::WriteFileAtomic(path, magic + std::to_string(h.size()) + "\n" + h + "\n" + bin);
+}
+
+struct Framed {
+  json header;
+  std::string all;
+  size_t offset = 0;  // of the payload in `all`
+};
+
+// Reads and checks a framed file; `fail` throws with the file's name and the reason.
+template <typename Fail>
+Framed ReadFramed(const std::string& path, const char* magic, const char* what, Fail fail) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(std::string("cannot open ") + what + " " + path);
+  Framed f;
+  f.all.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  const std::string& all = f.all;
+  const size_t ml = std::strlen(magic);
+  if (all.compare(0, ml, magic) != 0) fail(std::string("not a ") + what + " (bad magic)");
+  const size_t nl = all.find('\n', ml);
+  if (nl == std::string::npos) fail("truncated header");
+  size_t hlen = 0;
+  try {
+    hlen = std::stoull(all.substr(ml, nl - ml));
+  } catch (...) {
+    fail("bad header length");
+  }
+  if (nl + 1 + hlen + 1 > all.size()) fail("truncated header");
+  try {
+    f.header = json::parse(all.substr(nl + 1, hlen));
+    f.offset = nl + 1 + hlen + 1;
+    const size_t bytes = f.header.at("binary_bytes").get<size_t>();
+    if (all.size() != f.offset + bytes)
+      fail("payload is " + std::to_string(all.size() - f.offset) + " bytes, expected " + std::to_string(bytes) +
+           " (truncated or corrupted)");
+    if (f.header.at("checksum_fnv1a64").get<std::string>() != std::to_string(Fnv1a(all.data() + f.offset, bytes)))
+      fail("checksum mismatch (corrupted weights)");
+  } catch (const json::exception& e) {
+    fail(std::string("corrupt JSON header: ") + e.what());
+  }
+  return f;
+}
+
+// Copies n floats of a framed payload (which may be unaligned) starting at float index i.
+void TakeFloats(const Framed& f, size_t i, size_t n, float* out) {
+  std::memcpy(out, f.all.data() + f.offset + i * sizeof(float), n * sizeof(float));
+}
+
+void PutFloats(std::string& bin, const float* p, size_t n) {
+  bin.append(reinterpret_cast<const char*>(p), n * sizeof(float));
+}
+
+constexpr char kMagic[] = "FDBENCH-HIDE-AND-SEEK\n";
+constexpr char kCheckpointMagic[] = "FDBENCH-HIDE-AND-SEEK-CHECKPOINT\n";
+constexpr int kCheckpointVersion = 1;
+}  // namespace
+
 // ---- model ----------------------------------------------------------------------------------
 
 namespace {
@@ -303,11 +379,45 @@ void Unroll(const std::vector<const nn::Mat*>& seqs, int context, Unrolled& u) {
 // Multiply-adds of one training step of the sequence model's GEMMs, forward + backward: the
 // LSTM and GRU project (and take dWx of) each distinct window once, and run the recurrence
 // (forward, dWh, dh) on every column of the unrolled batch.
-double TrainMacs(const nn::SequenceModel& m, const Unrolled& u) {
+// Multiply-adds of one training step whose backward ran over `kept` of the u.B sequences.
+double TrainMacs(const nn::SequenceModel& m, const Unrolled& u, int kept) {
   const double D = m.in_dim(), H = m.out_dim(), cols = double(u.T) * u.B, distinct = double(u.x.cols());
-  if (m.Kind() == "lstm") return 8 * H * D * distinct + 12 * H * H * cols;
-  if (m.Kind() == "gru") return 6 * H * D * distinct + 9 * H * H * cols;
-  return 3 * m.ForwardMacsPerStep(u.T) * cols;
+  const double back = double(u.T) * kept;
+  if (m.Kind() == "lstm") return 4 * H * D * distinct * (kept ? 2 : 1) + 4 * H * H * cols + 8 * H * H * back;
+  if (m.Kind() == "gru") return 3 * H * D * distinct * (kept ? 2 : 1) + 3 * H * H * cols + 6 * H * H * back;
+  return m.ForwardMacsPerStep(u.T) * (cols + 2 * back);
+}
+
+// The backward pass of a training step over only the sequences whose score has a gradient:
+// the max-over-steps losses give one window per success and, in warmup, one per failure, so
+// most sliding contexts carry none. Returns how many sequences went through it.
+int BackwardKept(const nn::SequenceModel& m, const float* params, const Unrolled& u, const nn::Mat& ds,
+                 const nn::Mat& dy, nn::SeqCache& cache, float* grad, std::vector<int>& keep,
+                 std::vector<int64_t>& cols, std::vector<int64_t>& gather, nn::Mat& dy_kept) {
+  keep.clear();
+  for (int b = 0; b < u.B; ++b)
+    for (int t = 0; t < u.T; ++t)
+      if (ds(0, int64_t(t) * u.B + b) != 0.f) {
+        keep.push_back(b);
+        break;
+      }
+  if (keep.empty()) return 0;  // zero loss: every gradient is exactly zero
+  if (int(keep.size()) == u.B || !m.KeepSequences(keep, u.T, u.B, cache)) {
+    m.BackwardGathered(params, u.x, u.gather, dy, u.T, u.B, cache, grad);
+    return u.B;
+  }
+  const int nk = int(keep.size());
+  cols.resize(size_t(u.T) * size_t(nk));
+  gather.resize(cols.size());
+  for (int t = 0; t < u.T; ++t)
+    for (int j = 0; j < nk; ++j) {
+      const size_t c = size_t(t) * size_t(nk) + size_t(j);
+      cols[c] = int64_t(t) * u.B + keep[size_t(j)];
+      gather[c] = u.gather[size_t(cols[c])];
+    }
+  nn::GatherColumns(dy, cols, dy_kept);
+  m.BackwardGathered(params, u.x, gather, dy_kept, u.T, nk, cache, grad);
+  return nk;
 }
 
 }  // namespace
@@ -413,30 +523,50 @@ void HideAndSeek::FitWindows(const std::vector<core::MatrixF>& windows, const st
   };
   const int half = config_.batch_size / 2;
   const int batches = std::max(1, int((windows.size() + size_t(config_.batch_size) - 1) / size_t(config_.batch_size)));
+  std::vector<const nn::Mat*> batch;
+  std::vector<int> lengths, bonset, keep;
+  std::vector<bool> bfailed;
+  // a balanced minibatch: `half` failures then `half` successes, each class drawn without
+  // replacement from a reshuffled pool
+  auto draw_batch = [&] {
+    batch.clear();
+    lengths.clear();
+    bfailed.clear();
+    bonset.clear();
+    for (int k = 0; k < 2 * half; ++k) {
+      const bool f = k < half;
+      const int idx = f ? draw(fs, fpool, fpos) : draw(ss, spool, spos);
+      batch.push_back(&seqs[size_t(idx)]);
+      lengths.push_back(int(seqs[size_t(idx)].cols()));
+      bfailed.push_back(f);
+      bonset.push_back(onset_windows.empty() ? -1 : onset_windows[size_t(idx)]);
+    }
+  };
+  stats_ = TrainStats();
+
+  // resume: parameters, optimiser and statistics from the checkpoint; the sampler's draws of
+  // the finished epochs are replayed (they depend on nothing else)
+  const std::string fit_key = FitKey(failed, onset_windows, seqs, options.seed);
+  int first_epoch = 0;
+  if (!options.checkpoint.empty()) first_epoch = ResumeCheckpoint(options.checkpoint, fit_key, opt);
+  for (int e = 0; e < first_epoch; ++e)
+    for (int bi = 0; bi < batches; ++bi) draw_batch();
+  const double seconds_before = stats_.seconds;
+  auto last_save = std::chrono::steady_clock::now();
+
   Unrolled u;
   nn::SeqCache cache;
-  nn::Mat y, s, ds_ep, ds, dy, scratch, s_ep;
-  std::vector<const nn::Mat*> batch;
-  std::vector<int> lengths, bonset;
-  std::vector<bool> bfailed;
-  stats_ = TrainStats();
-  core::ProgressBar bar("hide-and-seek", size_t(config_.epochs), options.quiet);
-  for (int epoch = 0; epoch < config_.epochs; ++epoch) {
+  nn::Mat y, s, ds_ep, ds, dy, scratch, s_ep, dy_kept;
+  std::vector<int64_t> keep_cols, keep_gather;
+  core::ProgressBar bar(first_epoch ? "hide-and-seek (resumed at epoch " + std::to_string(first_epoch) + ")"
+                                    : std::string("hide-and-seek"),
+                        size_t(config_.epochs - first_epoch), options.quiet);
+  auto epoch_start = std::chrono::steady_clock::now();
+  for (int epoch = first_epoch; epoch < config_.epochs; ++epoch) {
     const bool intra_on = epoch >= config_.warmup_epochs;
     double epoch_loss = 0;
     for (int bi = 0; bi < batches; ++bi) {
-      batch.clear();
-      lengths.clear();
-      bfailed.clear();
-      bonset.clear();
-      for (int k = 0; k < 2 * half; ++k) {
-        const bool f = k < half;
-        const int idx = f ? draw(fs, fpool, fpos) : draw(ss, spool, spos);
-        batch.push_back(&seqs[size_t(idx)]);
-        lengths.push_back(int(seqs[size_t(idx)].cols()));
-        bfailed.push_back(f);
-        bonset.push_back(onset_windows.empty() ? -1 : onset_windows[size_t(idx)]);
-      }
+      draw_batch();
       Unroll(batch, EffectiveContext(config_), u);
       backbone_->ForwardGathered(params_.data(), u.x, u.gather, u.T, u.B, y, cache);
       head_->Forward(params_.data(), y, s);
@@ -453,15 +583,119 @@ void HideAndSeek::FitWindows(const std::vector<core::MatrixF>& windows, const st
         for (int t = 0; t < lengths[size_t(e)]; ++t) ds(0, u.col[size_t(e)][size_t(t)]) = ds_ep(0, int64_t(t) * E + e);
       std::fill(grad.begin(), grad.end(), 0.f);
       head_->Backward(params_.data(), y, s, ds, grad.data(), &dy, scratch);
-      backbone_->BackwardGathered(params_.data(), u.x, u.gather, dy, u.T, u.B, cache, grad.data());
+      const int kept = BackwardKept(*backbone_, params_.data(), u, ds, dy, cache, grad.data(), keep,
+                                    keep_cols, keep_gather, dy_kept);
       opt.Step(params_.data(), grad.data());
-      stats_.flops += 2.0 * TrainMacs(*backbone_, u);
+      stats_.flops += 2.0 * TrainMacs(*backbone_, u, kept);
+      stats_.sequences += u.B;
+      stats_.sequences_backward += kept;
     }
     stats_.epoch_loss.push_back(epoch_loss / batches);
     bar.Tick();
+    const auto now = std::chrono::steady_clock::now();
+    stats_.epoch_seconds.push_back(std::chrono::duration<double>(now - epoch_start).count());
+    epoch_start = now;
+    stats_.seconds = seconds_before + std::chrono::duration<double>(now - start).count();
+    const bool stop = options.stop_after_epochs > 0 && epoch + 1 - first_epoch >= options.stop_after_epochs &&
+                      epoch + 1 < config_.epochs;
+    if (!options.checkpoint.empty() && epoch + 1 < config_.epochs &&
+        (stop || std::chrono::duration<double>(now - last_save).count() >= options.checkpoint_seconds)) {
+      SaveCheckpoint(options.checkpoint, fit_key, epoch + 1, opt);
+      last_save = now;
+    }
+    if (stop) {
+      nn::SetThreads(old_threads);
+      d_ = 0;  // not fitted
+      throw Error("hide-and-seek: stopped after epoch " + std::to_string(epoch + 1) + " of " +
+                  std::to_string(config_.epochs) +
+                  (options.checkpoint.empty() ? std::string() : "; progress saved in " + options.checkpoint));
+    }
   }
-  stats_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stats_.seconds = seconds_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   nn::SetThreads(old_threads);
+  if (!options.checkpoint.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(options.checkpoint, ec);  // the finished fit supersedes it
+  }
+}
+
+// A fingerprint of one fit's inputs: its data (labels, lengths, onsets, the standardisation
+// statistics of every training window and a few values of each sequence) and seed.
+std::string HideAndSeek::FitKey(const std::vector<bool>& failed, const std::vector<int>& onsets,
+                                const std::vector<nn::Mat>& seqs, uint64_t seed) const {
+  std::string k = "seed " + std::to_string(seed) + " n " + std::to_string(seqs.size()) + "\n";
+  for (size_t i = 0; i < seqs.size(); ++i) {
+    k += std::to_string(failed[i]) + ":" + std::to_string(seqs[i].cols()) + ":" +
+         std::to_string(onsets.empty() ? -1 : onsets[i]) + ",";
+    PutFloats(k, seqs[i].data(), size_t(std::min<int64_t>(seqs[i].size(), 8)));
+  }
+  PutFloats(k, mean_.data(), mean_.size());
+  PutFloats(k, inv_std_.data(), inv_std_.size());
+  return core::HashHex(k);
+}
+
+void HideAndSeek::SaveCheckpoint(const std::string& path, const std::string& fit_key, int epochs_done,
+                                 const nn::AdamW& opt) const {
+  std::string bin;
+  PutFloats(bin, params_.data(), params_.size());
+  PutFloats(bin, opt.first_moment().data(), size_t(opt.first_moment().size()));
+  PutFloats(bin, opt.second_moment().data(), size_t(opt.second_moment().size()));
+  json h = {{"format_version", kCheckpointVersion},
+            {"config", ToJson(config_)},
+            {"input_dim", d_},
+            {"window", window_},
+            {"param_count", params_.size()},
+            {"fit_key", fit_key},
+            {"epochs_done", epochs_done},
+            {"optimizer_steps", opt.steps()},
+            {"epoch_loss", stats_.epoch_loss},
+            {"epoch_seconds", stats_.epoch_seconds},
+            {"seconds", stats_.seconds},
+            {"flops", stats_.flops},
+            {"sequences", stats_.sequences},
+            {"sequences_backward", stats_.sequences_backward}};
+  WriteFramed(path, kCheckpointMagic, std::move(h), bin);
+}
+
+int HideAndSeek::ResumeCheckpoint(const std::string& path, const std::string& fit_key, nn::AdamW& opt) {
+  if (!std::filesystem::exists(path)) return 0;
+  try {
+    auto fail = [&](const std::string& why) -> void { throw Error(why); };
+    const Framed f = ReadFramed(path, kCheckpointMagic, "checkpoint", fail);
+    const json& h = f.header;
+    const size_t pc = params_.size();
+    if (h.at("format_version").get<int>() != kCheckpointVersion) fail("another format version");
+    if (h.at("config") != ToJson(config_)) fail("written by a fit with another configuration");
+    if (h.at("fit_key").get<std::string>() != fit_key) fail("written by a fit on other data or with another seed");
+    if (h.at("input_dim").get<int>() != d_ || h.at("window").get<int>() != window_ ||
+        h.at("param_count").get<size_t>() != pc || h.at("binary_bytes").get<size_t>() != 3 * pc * sizeof(float))
+      fail("dimensions differ");
+    const int done = h.at("epochs_done").get<int>();
+    const auto loss = h.at("epoch_loss").get<std::vector<double>>();
+    const int64_t steps = h.at("optimizer_steps").get<int64_t>();
+    TrainStats st;
+    st.epoch_loss = loss;
+    st.epoch_seconds = h.at("epoch_seconds").get<std::vector<double>>();
+    st.seconds = h.at("seconds").get<double>();
+    st.flops = h.at("flops").get<double>();
+    st.sequences = h.at("sequences").get<int64_t>();
+    st.sequences_backward = h.at("sequences_backward").get<int64_t>();
+    if (done < 1 || done >= config_.epochs || loss.size() != size_t(done) ||
+        st.epoch_seconds.size() != size_t(done) || steps < 0)
+      fail("bad epoch count");
+    // every check passed: only now overwrite the freshly initialised state
+    nn::Vec m(static_cast<Eigen::Index>(pc)), v(static_cast<Eigen::Index>(pc));
+    TakeFloats(f, 0, pc, params_.data());
+    TakeFloats(f, pc, pc, m.data());
+    TakeFloats(f, 2 * pc, pc, v.data());
+    opt.Restore(m, v, steps);
+    stats_ = st;
+    return done;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "warning: hide-and-seek: ignoring checkpoint %s (%s); training from the start\n",
+                 path.c_str(), e.what());
+    return 0;
+  }
 }
 
 std::vector<float> HideAndSeek::ScoreWindows(const core::MatrixF& windows) const {
@@ -501,16 +735,6 @@ std::vector<float> HideAndSeek::Score(const core::Episode& episode) const {
 
 // ---- save / load ----------------------------------------------------------------------------
 
-namespace {
-constexpr char kMagic[] = "FDBENCH-HIDE-AND-SEEK\n";
-
-uint64_t Fnv1a(const char* p, size_t n) {
-  uint64_t h = 1469598103934665603ull;
-  for (size_t i = 0; i < n; ++i) h = (h ^ uint8_t(p[i])) * 1099511628211ull;
-  return h;
-}
-}  // namespace
-
 json BandToJson(const Band& b) {
   json j = {{"method", b.method}, {"alpha", b.alpha}, {"mu", b.mu}, {"sigma", b.sigma}};
   j["h"] = std::isfinite(b.h) ? json(b.h) : json(nullptr);  // null = +inf (never alarms)
@@ -535,54 +759,22 @@ Band BandFromJson(const json& j) {
 void HideAndSeek::Save(const std::string& path, const std::optional<Band>& band) const {
   if (!fitted()) throw Error("hide-and-seek: Save called before Fit");
   std::string bin;
-  auto put = [&](const auto& v) {
-    bin.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float));
-  };
-  put(params_);
-  put(mean_);
-  put(inv_std_);
+  PutFloats(bin, params_.data(), params_.size());
+  PutFloats(bin, mean_.data(), mean_.size());
+  PutFloats(bin, inv_std_.data(), inv_std_.size());
   json h = {{"format_version", kFormatVersion},
             {"config", ToJson(config_)},
             {"input_dim", d_},
             {"window", window_},
-            {"param_count", params_.size()},
-            {"binary_bytes", bin.size()},
-            {"checksum_fnv1a64", std::to_string(Fnv1a(bin.data(), bin.size()))}};
+            {"param_count", params_.size()}};
   if (band) h["band"] = BandToJson(*band);
-  const std::string header = h.dump();
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw Error("cannot write detector file " + tmp);
-    out << kMagic << header.size() << "\n" << header << "\n";
-    out.write(bin.data(), std::streamsize(bin.size()));
-    if (!out) throw Error("write failed: " + tmp);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw Error("cannot rename " + tmp + " to " + path);
+  WriteFramed(path, kMagic, std::move(h), bin);
 }
 
 HideAndSeek::Loaded HideAndSeek::Load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error("cannot open detector file " + path);
-  std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   auto fail = [&](const std::string& why) -> void { throw Error("detector file " + path + ": " + why); };
-  const size_t ml = std::strlen(kMagic);
-  if (all.compare(0, ml, kMagic) != 0) fail("not a Hide-and-Seek detector (bad magic)");
-  const size_t nl = all.find('\n', ml);
-  if (nl == std::string::npos) fail("truncated header");
-  size_t hlen = 0;
-  try {
-    hlen = std::stoull(all.substr(ml, nl - ml));
-  } catch (...) {
-    fail("bad header length");
-  }
-  if (nl + 1 + hlen + 1 > all.size()) fail("truncated header");
-  json h;
-  try {
-    h = json::parse(all.substr(nl + 1, hlen));
-  } catch (const json::exception& e) {
-    fail(std::string("corrupt JSON header: ") + e.what());
-  }
+  const Framed f = ReadFramed(path, kMagic, "detector file", fail);
+  const json& h = f.header;
   Loaded out;
   try {
     const int version = h.at("format_version").get<int>();
@@ -599,18 +791,13 @@ HideAndSeek::Loaded HideAndSeek::Load(const std::string& path) {
       fail("param_count " + std::to_string(pc) + " does not match the configured network (" +
            std::to_string(det->params_.size()) + " for input " + std::to_string(d) + ", hidden " +
            std::to_string(det->config_.hidden) + ")");
-    const size_t bytes = (pc + 2 * size_t(d)) * sizeof(float);
-    if (h.at("binary_bytes").get<size_t>() != bytes) fail("binary_bytes disagrees with the dimensions");
-    const size_t off = nl + 1 + hlen + 1;
-    if (all.size() != off + bytes)
-      fail("weights are " + std::to_string(all.size() - off) + " bytes, expected " + std::to_string(bytes) + " (truncated or corrupted)");
-    if (h.at("checksum_fnv1a64").get<std::string>() != std::to_string(Fnv1a(all.data() + off, bytes)))
-      fail("checksum mismatch (corrupted weights)");
-    std::vector<float> f(pc + 2 * size_t(d));
-    std::memcpy(f.data(), all.data() + off, bytes);  // the payload may be unaligned
-    det->params_.assign(f.begin(), f.begin() + std::ptrdiff_t(pc));
-    det->mean_.assign(f.begin() + std::ptrdiff_t(pc), f.begin() + std::ptrdiff_t(pc + size_t(d)));
-    det->inv_std_.assign(f.begin() + std::ptrdiff_t(pc + size_t(d)), f.end());
+    if (h.at("binary_bytes").get<size_t>() != (pc + 2 * size_t(d)) * sizeof(float))
+      fail("binary_bytes disagrees with the dimensions");
+    TakeFloats(f, 0, pc, det->params_.data());
+    det->mean_.resize(size_t(d));
+    det->inv_std_.resize(size_t(d));
+    TakeFloats(f, pc, size_t(d), det->mean_.data());
+    TakeFloats(f, pc + size_t(d), size_t(d), det->inv_std_.data());
     out.detector = std::move(det);
     if (h.contains("band")) out.band = BandFromJson(h.at("band"));
   } catch (const json::exception& e) {

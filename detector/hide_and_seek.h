@@ -11,6 +11,7 @@
 
 #include "detector/conformal.h"
 #include "detector/scorer.h"
+#include "nn/adamw.h"
 #include "nn/dense.h"
 #include "nn/sequence.h"
 
@@ -69,8 +70,12 @@ LossValue HnsLoss(const nn::Mat& s, int T, int B, const std::vector<int>& length
 
 struct TrainStats {
   std::vector<double> epoch_loss;
+  std::vector<double> epoch_seconds;  // wall time of each epoch (the first one allocates the batch)
   double seconds = 0;
   double flops = 0;  // multiply-adds x 2 of the sequence model's GEMMs, forward + backward
+  // unrolled sequences seen by the forward passes, and those the backward passes ran over
+  // (only sequences whose score carries a gradient go through the backward)
+  int64_t sequences = 0, sequences_backward = 0;
 };
 
 class HideAndSeek : public FailureScorer {
@@ -106,6 +111,13 @@ class HideAndSeek : public FailureScorer {
 
  private:
   void Build(int input_dim);
+  // Training checkpoints (FitOptions::checkpoint): the key fingerprints the fit's data and seed;
+  // Resume returns the epochs already done (0 when the file is absent or does not match).
+  std::string FitKey(const std::vector<bool>& failed, const std::vector<int>& onsets,
+                     const std::vector<nn::Mat>& seqs, uint64_t seed) const;
+  void SaveCheckpoint(const std::string& path, const std::string& fit_key, int epochs_done,
+                      const nn::AdamW& opt) const;
+  int ResumeCheckpoint(const std::string& path, const std::string& fit_key, nn::AdamW& opt);
   // runs the backbone + head over a set of window sequences; fills scores [1, cols]
   HnsConfig config_;
   int window_ = 0, d_ = 0;

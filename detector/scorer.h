@@ -22,6 +22,13 @@ struct FitOptions {
   uint64_t seed = 0;    // every random draw of Fit derives from this seed
   int threads = 1;      // threads Fit may use (results do not depend on it)
   bool quiet = true;    // progress bar off
+  // Hide-and-Seek (other scorers ignore these): a file for training progress. Fit saves its
+  // state there every checkpoint_seconds, resumes from it when it was written by the same fit
+  // (config, seed, training data; anything else is ignored with a warning), and removes it when
+  // done, so a killed fit continues with the same bits as an uninterrupted one.
+  std::string checkpoint;
+  double checkpoint_seconds = 300;
+  int stop_after_epochs = 0;  // > 0: save and throw fdb::Error after this many epochs of this call
 };
 
 class FailureScorer {

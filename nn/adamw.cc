@@ -11,6 +11,13 @@ AdamW::AdamW(int64_t size, const AdamWOptions& options)
   FDB_CHECK(size > 0);
 }
 
+void AdamW::Restore(const Vec& m, const Vec& v, int64_t steps) {
+  FDB_CHECK(m.size() == m_.size() && v.size() == v_.size() && steps >= 0);
+  m_ = m;
+  v_ = v;
+  t_ = steps;
+}
+
 void AdamW::Step(float* params, const float* grad) {
   ++t_;
   MapVec p(params, m_.size());

@@ -21,6 +21,11 @@ class AdamW {
   AdamW(int64_t size, const AdamWOptions& options);
   void Step(float* params, const float* grad);
   int64_t steps() const { return t_; }
+  // The moment estimates, for checkpoints: Restore(m, v, steps) continues exactly where the
+  // optimiser that gave them stopped.
+  const Vec& first_moment() const { return m_; }
+  const Vec& second_moment() const { return v_; }
+  void Restore(const Vec& m, const Vec& v, int64_t steps);
   const AdamWOptions& options() const { return opt_; }
 
  private:

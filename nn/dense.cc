@@ -141,7 +141,7 @@ void GatherColumns(const Mat& x, const std::vector<int64_t>& gather, Mat& out) {
 }
 
 void ScatterAddColumns(const Mat& d, const std::vector<int64_t>& gather, int64_t n, Mat& acc) {
-  FDB_CHECK(d.cols() == int64_t(gather.size()));
+  FDB_CHECK(d.cols() >= int64_t(gather.size()));
   acc.setZero(d.rows(), n);
   const int64_t rows = d.rows(), block = 64;
   const int64_t blocks = (rows + block - 1) / block;
@@ -152,6 +152,28 @@ void ScatterAddColumns(const Mat& d, const std::vector<int64_t>& gather, int64_t
       if (gather[c] >= 0) acc.col(gather[c]).segment(r0, nr) += d.col(int64_t(c)).segment(r0, nr);
   }
 }
+
+void KeepColumns(Mat& m, const std::vector<int>& keep, int T, int B) {
+  const int64_t nk = int64_t(keep.size());
+  FDB_CHECK(T >= 0 && B >= 0 && m.cols() >= int64_t(T) * B && nk <= B);
+  for (size_t j = 0; j < keep.size(); ++j)
+    FDB_CHECK(keep[j] >= 0 && keep[j] < B && (j == 0 || keep[j] > keep[j - 1]));
+  // destination t * nk + j never exceeds its source t * B + keep[j], and every later source
+  // lies past it, so one increasing pass per row range reads each source before it is written
+  const int64_t rows = m.rows(), block = 64;
+  const int64_t blocks = (rows + block - 1) / block;
+#pragma omp parallel for schedule(static) num_threads(Threads())
+  for (int64_t r = 0; r < blocks; ++r) {
+    const int64_t r0 = r * block, nr = std::min(block, rows - r0);
+    for (int64_t t = 0; t < T; ++t)
+      for (int64_t j = 0; j < nk; ++j) {
+        const int64_t dst = t * nk + j, src = t * B + keep[size_t(j)];
+        if (dst != src) m.col(dst).segment(r0, nr) = m.col(src).segment(r0, nr);
+      }
+  }
+}
+
+bool SequenceModel::KeepSequences(const std::vector<int>&, int, int, SeqCache&) const { return false; }
 
 void SequenceModel::ForwardGathered(const float* params, const Mat& x, const std::vector<int64_t>& gather,
                                     int T, int B, Mat& y, SeqCache& cache) const {
@@ -170,6 +192,7 @@ void SequenceModel::BackwardGathered(const float* params, const Mat&, const std:
 void ProjectedRecurrence::Forward(const float* p, const Mat& x, int T, int B, Mat& y, SeqCache& cache) const {
   FDB_CHECK(x.rows() == in_dim() && x.cols() == int64_t(T) * B);
   cache.at(kPre).noalias() = View(p, wx_) * x;  // the input projection of every step, one GEMM
+  cache.cols = int64_t(T) * B;
   Recur(p, T, B, y, cache);
 }
 
@@ -179,13 +202,15 @@ void ProjectedRecurrence::ForwardGathered(const float* p, const Mat& x, const st
   Mat& proj = cache.at(kProj);
   proj.noalias() = View(p, wx_) * x;  // once per distinct input
   GatherColumns(proj, gather, cache.at(kPre));
+  cache.cols = int64_t(T) * B;
   Recur(p, T, B, y, cache);
 }
 
 void ProjectedRecurrence::Backward(const float* p, const Mat& x, const Mat& dy, int T, int B,
                                    SeqCache& cache, float* grad, Mat* dx) const {
+  FDB_CHECK(x.cols() == int64_t(T) * B);
   BackRecur(p, dy, T, B, cache, grad);
-  const Mat& dpre = cache.at(DPreSlot());
+  const auto dpre = cache.at(DPreSlot()).leftCols(x.cols());
   View(grad, wx_).noalias() += dpre * x.transpose();  // dWx of all steps, one GEMM
   if (dx) dx->noalias() = View(p, wx_).transpose() * dpre;
 }
@@ -196,6 +221,13 @@ void ProjectedRecurrence::BackwardGathered(const float* p, const Mat& x, const s
   Mat& acc = cache.at(kAcc);
   ScatterAddColumns(cache.at(DPreSlot()), gather, x.cols(), acc);  // summed over each input's copies
   View(grad, wx_).noalias() += acc * x.transpose();
+}
+
+bool ProjectedRecurrence::KeepSequences(const std::vector<int>& keep, int T, int B, SeqCache& cache) const {
+  FDB_CHECK(cache.cols == int64_t(T) * B);
+  for (size_t slot : ColumnSlots()) KeepColumns(cache.at(slot), keep, T, B);
+  cache.cols = int64_t(T) * int64_t(keep.size());
+  return true;
 }
 
 std::unique_ptr<SequenceModel> MakeSequenceModel(const std::string& kind, int in_dim, int hidden) {

@@ -73,7 +73,8 @@ void Gru::BackRecur(const float* p, const Mat& dy, int T, int B, SeqCache& cache
   Mat& dgh = cache.at(3);
   Mat& dh = cache.at(4);
   Mat& hprev = cache.at(5);
-  FDB_CHECK(a.cols() == int64_t(T) * B && dy.rows() == H && dy.cols() == a.cols());
+  const int64_t n = int64_t(T) * B;  // KeepSequences may have narrowed the batch in place
+  FDB_CHECK(cache.cols == n && a.cols() >= n && gh.cols() >= n && dy.rows() == H && dy.cols() == n);
   dgx.resize(3 * H, a.cols());
   dgh.resize(3 * H, a.cols());
   dh.setZero(H, B);
@@ -120,10 +121,10 @@ void Gru::BackRecur(const float* p, const Mat& dy, int T, int B, SeqCache& cache
   (void)bh;
   auto gwh = View(grad, wh_);
   if (T > 1) {
-    gwh.noalias() += dgh.rightCols(int64_t(T - 1) * B) * hprev.leftCols(int64_t(T - 1) * B).transpose();
+    gwh.noalias() += dgh.middleCols(B, int64_t(T - 1) * B) * hprev.leftCols(int64_t(T - 1) * B).transpose();
   }
-  ViewVec(grad, bx_) += dgx.rowwise().sum();
-  ViewVec(grad, bh_) += dgh.rowwise().sum();
+  ViewVec(grad, bx_) += dgx.leftCols(n).rowwise().sum();
+  ViewVec(grad, bh_) += dgh.leftCols(n).rowwise().sum();
 }
 
 StreamState Gru::NewStream(int capacity) const {

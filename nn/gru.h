@@ -24,6 +24,7 @@ class Gru : public ProjectedRecurrence {
   void BackRecur(const float* params, const Mat& dy, int T, int B, SeqCache& cache,
                  float* grad) const override;
   size_t DPreSlot() const override { return 2; }
+  std::vector<size_t> ColumnSlots() const override { return {0, 1}; }
   int d_, h_;
   Slot wh_, bx_, bh_;
 };

@@ -73,7 +73,8 @@ void Lstm::BackRecur(const float* p, const Mat& dy, int T, int B, SeqCache& cach
   Mat& dg = cache.at(3);
   Mat& dh = cache.at(4);
   Mat& dc = cache.at(5);
-  FDB_CHECK(g.cols() == int64_t(T) * B && dy.rows() == H && dy.cols() == g.cols());
+  const int64_t n = int64_t(T) * B;  // KeepSequences may have narrowed the batch in place
+  FDB_CHECK(cache.cols == n && g.cols() >= n && dy.rows() == H && dy.cols() == n);
   dg.resize(4 * H, g.cols());
   dh.setZero(H, B);
   dc.setZero(H, B);
@@ -111,13 +112,14 @@ void Lstm::BackRecur(const float* p, const Mat& dy, int T, int B, SeqCache& cach
     // h_{t-1} for t >= 1 is the forward output y, which Backward does not receive; it is
     // o * tanh(c), recomputed here into dh-sized blocks is wasteful, so rebuild it once.
     Mat& hprev = cache.at(6);
-    hprev.resize(H, int64_t(T - 1) * B);
-    ForColumnChunks(int64_t(T - 1) * B, [&](int64_t j0, int64_t n) {
-      hprev.middleCols(j0, n).array() = g.bottomRows(H).middleCols(j0, n).array() * tc.middleCols(j0, n).array();
+    hprev.resize(H, g.cols());  // the forward batch's width, so that narrower batches reuse it
+    const int64_t np = int64_t(T - 1) * B;
+    ForColumnChunks(np, [&](int64_t j0, int64_t nc) {
+      hprev.middleCols(j0, nc).array() = g.bottomRows(H).middleCols(j0, nc).array() * tc.middleCols(j0, nc).array();
     });
-    gwh.noalias() += dg.rightCols(int64_t(T - 1) * B) * hprev.transpose();
+    gwh.noalias() += dg.middleCols(B, np) * hprev.leftCols(np).transpose();
   }
-  gb += dg.rowwise().sum();
+  gb += dg.leftCols(n).rowwise().sum();
 }
 
 StreamState Lstm::NewStream(int capacity) const {

@@ -26,6 +26,7 @@ class Lstm : public ProjectedRecurrence {
   void BackRecur(const float* params, const Mat& dy, int T, int B, SeqCache& cache,
                  float* grad) const override;
   size_t DPreSlot() const override { return 3; }
+  std::vector<size_t> ColumnSlots() const override { return {0, 1, 2}; }
   int d_, h_;
   Slot wh_, b_;
 };

@@ -21,6 +21,7 @@ namespace fdb::nn {
 struct SeqCache {
   static constexpr size_t kSlots = 24;  // the last one is SequenceModel's gathered batch
   std::vector<Mat> m = std::vector<Mat>(kSlots);  // fixed size: references stay valid
+  int64_t cols = 0;  // batch columns (T * B) the activations describe; matrices may be wider
   Mat& at(size_t i) { return m.at(i); }
 };
 
@@ -63,6 +64,13 @@ class SequenceModel {
                                int T, int B, Mat& y, SeqCache& cache) const;
   virtual void BackwardGathered(const float* params, const Mat& x, const std::vector<int64_t>& gather,
                                 const Mat& dy, int T, int B, SeqCache& cache, float* grad) const;
+  // Restricts the activations of the last Forward / ForwardGathered of a T x B batch to the
+  // sequences `keep` (increasing indices in [0, B)), in place, so that Backward /
+  // BackwardGathered can then run with B' = keep.size() on the batch restricted the same way
+  // (its columns t * B + keep[j], in that order). For losses whose gradient reaches few
+  // sequences: the others contribute exact zeros, so skipping them changes no gradient.
+  // Returns false where a backbone cannot (the default); the caller then runs the whole batch.
+  virtual bool KeepSequences(const std::vector<int>& keep, int T, int B, SeqCache& cache) const;
   // Streaming: one step of one sequence, no allocation after NewStream.
   virtual StreamState NewStream(int capacity) const = 0;
   virtual void Step(const float* params, const float* x, StreamState& state, float* y) const = 0;
@@ -85,21 +93,31 @@ class ProjectedRecurrence : public SequenceModel {
                        int B, Mat& y, SeqCache& cache) const final;
   void BackwardGathered(const float* params, const Mat& x, const std::vector<int64_t>& gather,
                         const Mat& dy, int T, int B, SeqCache& cache, float* grad) const final;
+  bool KeepSequences(const std::vector<int>& keep, int T, int B, SeqCache& cache) const final;
 
  protected:
   static constexpr size_t kPre = 0, kProj = 20, kAcc = 21;  // cache slots used here
+  // Recur and BackRecur read cache.cols (= T * B) columns of their slots, which may be wider
+  // (KeepSequences narrows a batch in place without reallocating).
   virtual void Recur(const float* params, int T, int B, Mat& y, SeqCache& cache) const = 0;
   virtual void BackRecur(const float* params, const Mat& dy, int T, int B, SeqCache& cache,
                          float* grad) const = 0;
   virtual size_t DPreSlot() const = 0;
+  // The slots holding one column per batch column that BackRecur reads (KeepSequences narrows them).
+  virtual std::vector<size_t> ColumnSlots() const = 0;
   Slot wx_;  // the input projection [gates * H, D], registered by the subclass
 };
 
 // The gather of ForwardGathered: out = [x.rows(), gather.size()], zero columns for gather < 0.
 void GatherColumns(const Mat& x, const std::vector<int64_t>& gather, Mat& out);
-// Its adjoint: acc = [rows, n] zeroed, then acc.col(gather[c]) += d.col(c) (deterministic for
-// any thread count: threads split the rows).
+// Its adjoint: acc = [rows, n] zeroed, then acc.col(gather[c]) += d.col(c) for the first
+// gather.size() columns of d (deterministic for any thread count: threads split the rows).
 void ScatterAddColumns(const Mat& d, const std::vector<int64_t>& gather, int64_t n, Mat& acc);
+
+// In place: column t * keep.size() + j of a time-major [rows, >= T * B] matrix becomes its
+// column t * B + keep[j] (keep increasing in [0, B)); columns past T * keep.size() are left as
+// they were. Threads split the rows.
+void KeepColumns(Mat& m, const std::vector<int>& keep, int T, int B);
 
 // "lstm", "gru", "transformer", "mlp"; throws fdb::Error on unknown kinds.
 std::unique_ptr<SequenceModel> MakeSequenceModel(const std::string& kind, int in_dim, int hidden);

@@ -3,6 +3,8 @@
 // and one training step with the presets' causal context of 16 windows.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+
 #include "detector/monitor.h"
 #include "detector/synthetic.h"
 #include "nn/threads.h"
@@ -79,7 +81,11 @@ BENCHMARK(BM_PaperScaleTraining)->Args({2, 300})->Args({2, 10})->Args({1, 10})->
 
 // One training step (a balanced batch of 64 episodes x 130 windows, hidden 256) with context
 // 16: every window is scored from its own 16-window LSTM context, 8,320 sequences of 16 steps.
-// {input dim, threads}; time per step, achieved GFLOP/s of the useful GEMM work.
+// {input dim, threads, warmup}: warmup 0 = L_inter + L_intra from the first step (as after the
+// paper's 50 warmup epochs), 1 = L_inter alone (the warmup epochs). Time per step, achieved
+// GFLOP/s of the GEMM work done, and the share of sequences the backward pass ran over.
+// step_s is the median over the steps after the first (which also allocates the activations,
+// about 0.5 GB at d = 256, and takes several times longer); first_step_s is that first one.
 void BM_ContextTrainStep(benchmark::State& state) {
   SyntheticOptions o;
   o.episodes = 64;
@@ -91,22 +97,37 @@ void BM_ContextTrainStep(benchmark::State& state) {
   c.hidden = 256;
   c.window = 1;
   c.epochs = 5;  // one batch per epoch (64 episodes)
-  c.warmup_epochs = 0;
+  c.warmup_epochs = state.range(2) ? c.epochs : 0;
   FitOptions fo;
   fo.window = 1;
   fo.threads = int(state.range(1));
   fo.quiet = true;
-  double seconds = 0, flops = 0;
+  double seconds = 0, flops = 0, kept = 0, first = 0, median = 0;
   for (auto _ : state) {
     HideAndSeek det(c);
     det.Fit(Ptrs(data), fo);
     seconds = det.stats().seconds;
     flops = det.stats().flops;
+    kept = double(det.stats().sequences_backward) / double(std::max<int64_t>(1, det.stats().sequences));
+    std::vector<double> steps = det.stats().epoch_seconds;
+    first = steps.front();
+    steps.erase(steps.begin());
+    std::nth_element(steps.begin(), steps.begin() + std::ptrdiff_t(steps.size() / 2), steps.end());
+    median = steps[steps.size() / 2];
   }
-  state.counters["step_s"] = seconds / c.epochs;
-  state.counters["GFLOP/s"] = flops / seconds / 1e9;
+  state.counters["step_s"] = median;
+  state.counters["first_step_s"] = first;
+  state.counters["GFLOP/s"] = flops / c.epochs / median / 1e9;  // at the median step
+  state.counters["fit_s"] = seconds;
+  state.counters["backward_share"] = kept;
 }
-BENCHMARK(BM_ContextTrainStep)->Args({256, 2})->Args({4096, 2})->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(BM_ContextTrainStep)
+    ->Args({256, 2, 0})
+    ->Args({256, 2, 1})
+    ->Args({4096, 2, 0})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace fdb::detector

@@ -248,6 +248,70 @@ void WriteAll(const std::string& p, const std::string& s) {
   out << s;
 }
 
+TEST(HideAndSeek, KilledFitResumesFromItsCheckpointWithTheSameBits) {
+  const auto data = TinyData(24);
+  HnsConfig c = TinyConfig("lstm", 4);
+  c.epochs = 6;
+  c.warmup_epochs = 3;
+  FitOptions o;
+  o.seed = 5;
+  HideAndSeek whole(c);
+  whole.Fit(Ptrs(data), o);
+  const std::string ck = TempPath("resume.ckpt");
+  std::filesystem::remove(ck);
+  o.checkpoint = ck;
+  o.checkpoint_seconds = 1e9;  // saved only when stopped
+  o.stop_after_epochs = 2;
+  HideAndSeek a(c);
+  try {
+    a.Fit(Ptrs(data), o);
+    ADD_FAILURE() << "stop_after_epochs did not stop";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(ck), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(a.fitted());
+  ASSERT_TRUE(std::filesystem::exists(ck));
+  // a second interrupted call goes on from epoch 2 to 4, across the end of the warmup
+  HideAndSeek b(c);
+  EXPECT_THROW(b.Fit(Ptrs(data), o), Error);
+  o.stop_after_epochs = 0;
+  const std::string saved = ReadAll(ck);
+  HideAndSeek r(c);
+  r.Fit(Ptrs(data), o);
+  EXPECT_EQ(r.params(), whole.params());
+  EXPECT_EQ(r.stats().epoch_loss, whole.stats().epoch_loss);
+  EXPECT_EQ(r.stats().sequences_backward, whole.stats().sequences_backward);
+  EXPECT_EQ(r.Score(data[0]), whole.Score(data[0]));
+  EXPECT_FALSE(std::filesystem::exists(ck)) << "a finished fit removes its checkpoint";
+  // a checkpoint of another fit (seed) or a corrupted one is ignored: training starts over
+  FitOptions o6 = o;
+  o6.seed = 6;
+  o6.checkpoint.clear();
+  HideAndSeek whole6(c);
+  whole6.Fit(Ptrs(data), o6);
+  ASSERT_NE(whole6.params(), whole.params());
+  WriteAll(ck, saved);
+  o6.checkpoint = ck;
+  HideAndSeek other(c);
+  other.Fit(Ptrs(data), o6);
+  EXPECT_EQ(other.params(), whole6.params());
+  std::string bad = saved;
+  bad[bad.size() - 3] ^= 0x21;
+  WriteAll(ck, bad);
+  HideAndSeek corrupt(c);
+  corrupt.Fit(Ptrs(data), o);
+  EXPECT_EQ(corrupt.params(), whole.params());
+  HnsConfig c7 = c;
+  c7.epochs = 7;
+  WriteAll(ck, saved);
+  HideAndSeek longer(c7), longer_ref(c7);
+  longer.Fit(Ptrs(data), o);
+  o.checkpoint.clear();
+  longer_ref.Fit(Ptrs(data), o);
+  EXPECT_EQ(longer.params(), longer_ref.params()) << "a checkpoint of another configuration must be ignored";
+  std::filesystem::remove(ck);
+}
+
 TEST(SaveLoad, RoundTripAndRejectsBadFiles) {
   const auto data = TinyData();
   HideAndSeek det(TinyConfig());

@@ -2,6 +2,7 @@
 // check catches a wrong gradient; masking, streaming and AdamW known answers.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
@@ -194,6 +195,70 @@ TEST_P(SequenceGradTest, GatheredBatchMatchesMaterialisedAndFiniteDifferences) {
     return WeightedSum(yy, w);
   };
   EXPECT_LT(CheckGradient(loss, p, g2, 400).rel_error, kTol) << GetParam();
+}
+
+TEST_P(SequenceGradTest, BackwardOverKeptSequencesEqualsTheWholeBatchWithZerosElsewhere) {
+  // Only sequences 1, 4 and 5 of 7 carry a gradient; after KeepSequences the narrowed backward
+  // must give the whole batch's gradient (the others contribute exact zeros), and a second
+  // training step on the same cache objects must still be right (no stale widths).
+  auto m = MakeSequenceModel(GetParam(), 5, 8);
+  ParamLayout layout;
+  m->Register(layout);
+  std::vector<float> p(size_t(layout.size()));
+  core::Rng rng(7, "init");
+  m->Init(p.data(), rng);
+  const int T = 4, B = 7;
+  const Mat x = RandomMat(5, 9, 31);
+  std::vector<int64_t> gather(size_t(T * B), -1);
+  for (int b = 0; b < B; ++b)
+    for (int t = 0; t < T; ++t)
+      if (t <= b % 4) gather[size_t(t * B + b)] = (2 * b + t) % 9;
+  const std::vector<int> keep = {1, 4, 5};
+  Mat w = RandomMat(8, T * B, 32);
+  for (int b = 0; b < B; ++b)
+    if (std::find(keep.begin(), keep.end(), b) == keep.end())
+      for (int t = 0; t < T; ++t) w.col(t * B + b).setZero();
+  SeqCache whole, kept;
+  Mat y1, y2, w_kept(8, T * int(keep.size()));
+  std::vector<int64_t> gather_kept;
+  for (int t = 0; t < T; ++t)
+    for (int b : keep) {
+      w_kept.col(int64_t(gather_kept.size())) = w.col(t * B + b);
+      gather_kept.push_back(gather[size_t(t * B + b)]);
+    }
+  for (int round = 0; round < 2; ++round) {
+    m->ForwardGathered(p.data(), x, gather, T, B, y1, whole);
+    m->ForwardGathered(p.data(), x, gather, T, B, y2, kept);
+    std::vector<float> g1(p.size(), 0.f), g2(p.size(), 0.f);
+    m->BackwardGathered(p.data(), x, gather, w, T, B, whole, g1.data());
+    const bool narrowed = m->KeepSequences(keep, T, B, kept);
+    EXPECT_EQ(narrowed, GetParam() == std::string("lstm") || GetParam() == std::string("gru"));
+    if (narrowed) m->BackwardGathered(p.data(), x, gather_kept, w_kept, T, int(keep.size()), kept, g2.data());
+    else m->BackwardGathered(p.data(), x, gather, w, T, B, kept, g2.data());
+    double diff = 0, norm = 0;
+    for (size_t i = 0; i < p.size(); ++i) {
+      diff = std::max(diff, double(std::abs(g1[i] - g2[i])));
+      norm = std::max(norm, double(std::abs(g1[i])));
+    }
+    EXPECT_GT(norm, 0.0);
+    EXPECT_LT(diff, 1e-5 * std::max(1.0, norm)) << GetParam() << " round " << round;
+    for (size_t i = 0; i < p.size(); ++i) p[i] -= 0.1f * g1[i];  // a different point next round
+  }
+}
+
+TEST(KeepColumns, MovesTheKeptColumnsOfEveryStepToTheFrontAndRejectsBadIndices) {
+  const int T = 3, B = 4;
+  Mat m(2, T * B + 1);
+  for (int c = 0; c < m.cols(); ++c) m.col(c) << float(c), float(100 + c);
+  KeepColumns(m, {0, 2, 3}, T, B);
+  const std::vector<int> want = {0, 2, 3, 4, 6, 7, 8, 10, 11};
+  for (int c = 0; c < 9; ++c) {
+    EXPECT_EQ(m(0, c), float(want[size_t(c)])) << c;
+    EXPECT_EQ(m(1, c), float(100 + want[size_t(c)])) << c;
+  }
+  EXPECT_EQ(m(0, 12), 12.f);  // past the batch: untouched
+  EXPECT_DEATH_IF_SUPPORTED(KeepColumns(m, {2, 1}, T, B), "");
+  EXPECT_DEATH_IF_SUPPORTED(KeepColumns(m, {4}, T, B), "");
 }
 
 INSTANTIATE_TEST_SUITE_P(AllBackbones, SequenceGradTest,
