@@ -118,7 +118,12 @@ std::string NotApplicableReason(const Method& m, const core::Episode& e) {
     case Input::kEmbeddings:
       return e.embeddings.rows() > 0 && e.embeddings.cols() > 0 ? "" : "no embeddings in this dataset";
     case Input::kSamples:
-      return e.samples.has_value() ? "" : "no action samples in this dataset";
+      if (e.samples.has_value()) return "";
+      // real OpenVLA rollouts keep the cluster entropy as recorded columns instead of samples
+      if (m.name == "cluster-entropy" && e.sample_stats)
+        for (const auto& n : e.sample_stats->names)
+          if (n.rfind("action/entropy_linkage", 0) == 0) return "";
+      return "no action samples in this dataset";
     case Input::kTokenProb:
       return e.token_prob.has_value() ? "" : "no token statistics in this dataset (token_prob)";
     case Input::kTokenEntropy:

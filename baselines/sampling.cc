@@ -1,8 +1,15 @@
+// GCC 12's AVX-512 intrinsics headers give false -Wuninitialized warnings (their
+// _mm512_undefined_* placeholders) once Eigen's vectorised exp is inlined here; only that
+// warning is off, and only for GCC 12.
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#endif
 #include "baselines/sampling.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace fdb::baselines {
@@ -191,6 +198,54 @@ std::vector<float> SamplingScorer::Score(const core::Episode& e) const {
 }
 
 // ---- methods ---------------------------------------------------------------------------------
+
+std::string RecordedClusterEntropyColumn(double eps) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", eps);
+  std::string s = buf;
+  if (s.rfind("0.", 0) == 0) s.erase(0, 1);  // 0.05 -> .05, as the recorder names it
+  return "action/entropy_linkage" + s;
+}
+
+std::vector<double> ClusterEntropyScorer::RecordedPerStep(const core::Episode& e) const {
+  const std::string col = RecordedClusterEntropyColumn(config_.eps);
+  const int c = e.sample_stats ? e.sample_stats->Column(col) : -1;
+  if (c < 0) {
+    std::string have;
+    if (e.sample_stats)
+      for (const auto& n : e.sample_stats->names) have += (have.empty() ? "" : ", ") + n;
+    throw Error(Name() + ": episode " + std::to_string(e.id) + " has neither action samples nor the recorded column " +
+                col + " (eps " + std::to_string(config_.eps) + ")" +
+                (have.empty() ? std::string() : "; recorded: " + have));
+  }
+  const core::MatrixF& v = e.sample_stats->values;  // row-major: one column is strided
+  std::vector<double> out(size_t(v.rows()));
+  for (int64_t t = 0; t < v.rows(); ++t) out[size_t(t)] = v(t, c);
+  return out;
+}
+
+void ClusterEntropyScorer::Fit(const std::vector<const core::Episode*>& train,
+                               const detector::FitOptions& options) {
+  const bool any_samples = std::any_of(train.begin(), train.end(),
+                                       [](const core::Episode* e) { return e && e->samples.has_value(); });
+  from_recorded_ = !train.empty() && !any_samples;
+  if (!from_recorded_) return SamplingScorer::Fit(train, options);
+  Require(options.window >= 1, Name(), "window must be >= 1");
+  CheckTrainSet(train, Name(), false);
+  for (const auto* e : train) RecordedPerStep(*e);  // every training episode has the column
+  window_ = options.window;
+  A_ = 1;  // fitted (nothing is learned from the training set)
+}
+
+std::vector<float> ClusterEntropyScorer::Score(const core::Episode& e) const {
+  if (!from_recorded_) return SamplingScorer::Score(e);
+  const int windows = EpisodeWindows(e, window_, Name());
+  std::vector<float> out = PoolSteps(RecordedPerStep(e), window_);
+  Require(int(out.size()) == windows, Name(),
+          "episode " + std::to_string(e.id) + ": the recorded column has " +
+              std::to_string(e.sample_stats->values.rows()) + " steps, the episode " + std::to_string(e.length));
+  return out;
+}
 
 std::vector<double> ClusterEntropyScorer::PerInference(const SampleView& v) const {
   std::vector<double> u(size_t(v.M));

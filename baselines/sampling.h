@@ -53,8 +53,8 @@ MatrixD InferenceSamples(const SampleView& v, int m, int h0, int h1);
 // window; methods may look at the training samples (ACE: the per-dimension range).
 class SamplingScorer : public detector::FailureScorer {
  public:
-  void Fit(const std::vector<const core::Episode*>& train, const detector::FitOptions& options) final;
-  std::vector<float> Score(const core::Episode& episode) const final;
+  void Fit(const std::vector<const core::Episode*>& train, const detector::FitOptions& options) override;
+  std::vector<float> Score(const core::Episode& episode) const override;
   // u_m for every inference of a checked episode
   virtual std::vector<double> PerInference(const SampleView& v) const = 0;
   bool fitted() const { return A_ > 0; }
@@ -82,15 +82,29 @@ struct ClusterEntropyConfig {
   }
 };
 
+// The column a recorder writes for the cluster entropy at distance threshold eps when it keeps
+// only per-step statistics of its samples: OpenVLA's LIBERO recorder (10 samples per step)
+// writes "action/entropy_linkage.01" and "action/entropy_linkage.05".
+std::string RecordedClusterEntropyColumn(double eps);
+
+// Episodes without raw samples are scored from that recorded column when it exists for the
+// config's eps (per step, then the window mean, as with samples); its clustering is the
+// recorder's own (scikit-learn's agglomerative clustering, whose default linkage is ward, our
+// default too). Training and scored episodes must then all carry the column.
 class ClusterEntropyScorer : public SamplingScorer {
  public:
   explicit ClusterEntropyScorer(ClusterEntropyConfig c = {}) : config_(c), linkage_(ParseLinkage(c.linkage)) {}
   std::string Name() const override { return "cluster-entropy"; }
+  void Fit(const std::vector<const core::Episode*>& train, const detector::FitOptions& options) override;
+  std::vector<float> Score(const core::Episode& episode) const override;
   std::vector<double> PerInference(const SampleView& v) const override;
 
  private:
+  // the recorded per-step values of an episode without samples; throws naming the episode
+  std::vector<double> RecordedPerStep(const core::Episode& e) const;
   ClusterEntropyConfig config_;
   Linkage linkage_;
+  bool from_recorded_ = false;
 };
 
 struct EigenScoreConfig {

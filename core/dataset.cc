@@ -65,6 +65,7 @@ class Fields {
   [[noreturn]] void Fail(const std::string& key, const std::string& what) const {
     throw Error(file_ + ": " + Field(key) + ": " + what);
   }
+  bool Has(const std::string& key) const { return j_.contains(key); }
   const json& Get(const std::string& key) const {
     auto it = j_.find(key);
     if (it == j_.end()) Fail(key, "missing field");
@@ -164,7 +165,7 @@ Dataset ParseManifest(const json& j, const std::string& file) {
   Dataset ds;
   const Fields top(j, file, "",
                    {"schema_version", "suite", "policy", "embed_dim", "action_dim", "control_hz",
-                    "tasks", "provenance", "episodes"});
+                    "tasks", "provenance", "episodes", "sample_stat_names"});
   // the version first: a future schema may have other fields
   {
     const json& v = top.Get("schema_version");
@@ -186,6 +187,18 @@ Dataset ParseManifest(const json& j, const std::string& file) {
   info.action_dim = top.Int("action_dim", 1);
   info.control_hz = top.Int("control_hz", 0);
   info.provenance = top.Object("provenance");
+  if (top.Has("sample_stat_names")) {
+    const json& names = top.Array("sample_stat_names");
+    for (size_t i = 0; i < names.size(); ++i) {
+      if (!names[i].is_string() || names[i].get<std::string>().empty())
+        top.Fail("sample_stat_names", "[" + std::to_string(i) + "] must be a non-empty string");
+      const std::string n = names[i].get<std::string>();
+      if (std::find(info.sample_stat_names.begin(), info.sample_stat_names.end(), n) !=
+          info.sample_stat_names.end())
+        top.Fail("sample_stat_names", "duplicate name '" + n + "'");
+      info.sample_stat_names.push_back(n);
+    }
+  }
 
   const json& tasks = top.Array("tasks");
   std::map<int, size_t> task_index;
@@ -208,7 +221,7 @@ Dataset ParseManifest(const json& j, const std::string& file) {
   for (size_t i = 0; i < eps.size(); ++i) {
     const Fields e(eps[i], file, "episodes[" + std::to_string(i) + "]",
                    {"id", "task", "seed", "success", "length", "onset_step", "failure_type",
-                    "video", "has_layers", "has_samples", "has_tokens", "dir"});
+                    "video", "has_layers", "has_samples", "has_tokens", "has_sample_stats", "dir"});
     EpisodeMeta m;
     m.id = e.Int("id", 0);
     if (auto [it, fresh] = seen_ids.emplace(m.id, i); !fresh) {
@@ -240,6 +253,9 @@ Dataset ParseManifest(const json& j, const std::string& file) {
     m.has_layers = e.Bool("has_layers");
     m.has_samples = e.Bool("has_samples");
     m.has_tokens = e.Bool("has_tokens");
+    m.has_sample_stats = e.Has("has_sample_stats") && e.Bool("has_sample_stats");
+    if (m.has_sample_stats && info.sample_stat_names.empty())
+      e.Fail("has_sample_stats", "is true but the dataset lists no sample_stat_names");
     m.dir = e.Str("dir");
     if (!SafeRelative(m.dir)) {
       e.Fail("dir", "'" + m.dir + "' must be a relative path inside the dataset folder");
@@ -391,6 +407,7 @@ EpisodeMeta MetaOf(const Episode& e) {
   m.has_layers = e.layers.has_value();
   m.has_samples = e.samples.has_value();
   m.has_tokens = e.token_prob.has_value() && e.token_entropy.has_value();
+  m.has_sample_stats = e.sample_stats.has_value();
   m.dir = EpisodeDirName(e.id);
   return m;
 }
@@ -400,7 +417,7 @@ nlohmann::json InfoToJson(const DatasetInfo& info) {
   for (const auto& t : info.tasks) {
     tasks.push_back({{"id", t.id}, {"name", t.name}, {"instruction", t.instruction}});
   }
-  return {{"schema_version", info.schema_version},
+  json j = {{"schema_version", info.schema_version},
           {"suite", info.suite},
           {"policy", info.policy},
           {"embed_dim", info.embed_dim},
@@ -408,10 +425,12 @@ nlohmann::json InfoToJson(const DatasetInfo& info) {
           {"control_hz", info.control_hz},
           {"tasks", std::move(tasks)},
           {"provenance", info.provenance}};
+  if (!info.sample_stat_names.empty()) j["sample_stat_names"] = info.sample_stat_names;
+  return j;
 }
 
 nlohmann::json MetaToJson(const EpisodeMeta& m) {
-  return {{"id", m.id},
+  json j = {{"id", m.id},
           {"task", m.task},
           {"seed", m.seed},  // uint64_t: stored as an unsigned JSON integer
           {"success", m.success},
@@ -423,6 +442,8 @@ nlohmann::json MetaToJson(const EpisodeMeta& m) {
           {"has_samples", m.has_samples},
           {"has_tokens", m.has_tokens},
           {"dir", m.dir}};
+  if (m.has_sample_stats) j["has_sample_stats"] = true;
+  return j;
 }
 
 void ValidateEpisode(const DatasetInfo& info, const Episode& e) {
@@ -494,6 +515,12 @@ void ValidateEpisode(const DatasetInfo& info, const Episode& e) {
     matrix("token_prob", *e.token_prob, T, -1);
     matrix("token_entropy", *e.token_entropy, T, e.token_prob->cols());
   }
+  if (e.sample_stats) {
+    if (e.sample_stats->names != info.sample_stat_names) {
+      fail("sample_stats", "column names differ from the dataset's sample_stat_names");
+    }
+    matrix("sample_stats", e.sample_stats->values, T, int64_t(info.sample_stat_names.size()));
+  }
 }
 
 // --- reading ---
@@ -557,6 +584,13 @@ Episode LoadEpisode(const Dataset& ds, const EpisodeMeta& meta) {
     ExpectShape(folder, "token_entropy", h, {T, p.shape[1]}, lenstr + ", K = token_prob.shape[1]");
     e.token_prob = ToMatrix(std::move(p));
     e.token_entropy = ToMatrix(std::move(h));
+  }
+  if (meta.has_sample_stats) {
+    const int64_t S = int64_t(ds.info.sample_stat_names.size());
+    NpyArray a = ReadArray(folder, "sample_stats", NpyDtype::kFloat32, 2, "has_sample_stats is true");
+    ExpectShape(folder, "sample_stats", a, {T, S},
+                lenstr + ", S = " + std::to_string(S) + " sample_stat_names");
+    e.sample_stats = Episode::SampleStats{ds.info.sample_stat_names, ToMatrix(std::move(a))};
   }
   return e;
 }
@@ -693,6 +727,7 @@ void DatasetWriter::Write(const Episode& episode) {
       matrix("token_prob", *episode.token_prob);
       matrix("token_entropy", *episode.token_entropy);
     }
+    if (meta.has_sample_stats) matrix("sample_stats", episode.sample_stats->values);
 
     std::lock_guard<std::mutex> lock(mu_);
     // a folder left by a run killed between its rename and its manifest write

@@ -31,6 +31,8 @@ struct DatasetInfo {
   int control_hz = 0;          // environment steps per second (0 when unknown)
   std::vector<TaskInfo> tasks;
   nlohmann::json provenance = nlohmann::json::object();  // version, seed, date, machine, ...
+  // columns of the episodes' sample_stats.npy (optional key; empty = no episode has one)
+  std::vector<std::string> sample_stat_names;
 };
 
 // The manifest entry of one episode: what can be known without loading its arrays.
@@ -44,6 +46,7 @@ struct EpisodeMeta {
   FailureType failure_type = FailureType::kNone;
   std::string video;
   bool has_layers = false, has_samples = false, has_tokens = false;
+  bool has_sample_stats = false;  // optional key, written only when true
   std::string dir;  // episode folder relative to the dataset folder, e.g. "ep_000042"
 };
 

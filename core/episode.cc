@@ -7,6 +7,12 @@
 
 namespace fdb::core {
 
+int Episode::SampleStats::Column(const std::string& name) const {
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return int(i);
+  return -1;
+}
+
 int64_t TensorF::size() const {
   int64_t n = 1;
   for (int64_t s : shape) n *= s;

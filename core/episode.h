@@ -45,6 +45,16 @@ struct Episode {
   std::vector<int32_t> inference_steps;   // [M], step index of each inference (with samples)
   std::optional<MatrixF> token_prob;      // [T, K]
   std::optional<MatrixF> token_entropy;   // [T, K]
+  // Per-step statistics of the policy's action samples that a recorder computed itself (real
+  // rollouts whose raw samples were not kept, e.g. OpenVLA's "action/entropy_linkage.05"):
+  // values [T, S], one column per name (the dataset's sample_stat_names).
+  struct SampleStats {
+    std::vector<std::string> names;
+    MatrixF values;
+    // the column called `name`, or -1
+    int Column(const std::string& name) const;
+  };
+  std::optional<SampleStats> sample_stats;
 };
 
 }  // namespace fdb::core

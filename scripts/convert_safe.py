@@ -42,8 +42,9 @@ ACTION_COLUMNS = ["action/dx", "action/dy", "action/dz", "action/droll", "action
 NUM_TOKENS = 7
 TOKEN_PROB = "action/token_{}_prob"
 TOKEN_ENTROPY = "action/token_{}_entropy"
-# with 10 samples per step the recorder adds these; the schema has no array for per-step
-# sample statistics, so they are checked (length) and listed in the provenance, not stored
+# with 10 samples per step the recorder adds these per-step statistics of its samples; the
+# ones present are stored as sample_stats.npy [T, S] with their names in sample_stat_names
+# (cluster-entropy at eps 0.01 / 0.05 scores from the entropy_linkage columns)
 SAMPLE_STAT_COLUMNS = ["action/total_var", "action/general_var", "action/pos_var",
                        "action/rot_var", "action/gripper_var", "action/entropy_linkage.01",
                        "action/entropy_linkage.05"]
@@ -231,6 +232,10 @@ class DatasetWriter:
             shape("token_entropy", ep["token_entropy"], (T, ep["token_prob"].shape[1]))
             arrays["token_prob"] = ep["token_prob"]
             arrays["token_entropy"] = ep["token_entropy"]
+        if ep.get("sample_stats") is not None:
+            names = self.info.get("sample_stat_names") or []
+            shape("sample_stats", ep["sample_stats"], (T, len(names)))
+            arrays["sample_stats"] = ep["sample_stats"]
         onset = ep.get("onset_step")
         failure_type = ep.get("failure_type", "none")
         if failure_type not in FAILURE_TYPES:
@@ -249,13 +254,16 @@ class DatasetWriter:
         final = os.path.join(self.out, name)
         os.rename(tmp, final)
         self.made[-1] = final
-        self.episodes.append({
+        meta = {
             "id": int(ep["id"]), "task": int(ep["task"]), "seed": int(ep.get("seed", 0)),
             "success": bool(ep["success"]), "length": int(T),
             "onset_step": None if onset is None else int(onset),
             "failure_type": failure_type, "video": ep.get("video", ""),
             "has_layers": "layers" in arrays, "has_samples": "samples" in arrays,
-            "has_tokens": "token_prob" in arrays, "dir": name})
+            "has_tokens": "token_prob" in arrays, "dir": name}
+        if "sample_stats" in arrays:
+            meta["has_sample_stats"] = True  # written only when true, as core::DatasetWriter
+        self.episodes.append(meta)
 
     def finish(self):
         manifest = {
@@ -265,6 +273,8 @@ class DatasetWriter:
             "control_hz": int(self.info["control_hz"]), "tasks": self.info["tasks"],
             "provenance": self.info["provenance"],
             "episodes": sorted(self.episodes, key=lambda e: e["id"])}
+        if self.info.get("sample_stat_names"):
+            manifest["sample_stat_names"] = list(self.info["sample_stat_names"])
         tmp = os.path.join(self.out, "dataset.json.tmp")
         self.made.append(tmp)
         with open(tmp, "w") as f:
@@ -396,7 +406,7 @@ def convert_openvla(args):
         fail(indir, "input", "no episode has both a pickle and a CSV")
 
     writer = None
-    dropped = set()
+    stat_names, stat_from = None, None  # the sample-statistics columns, from the first CSV with any
     sources = []
     descriptions, path_of = {}, {}
     first_dim = None  # (d, file)
@@ -466,15 +476,26 @@ def convert_openvla(args):
                     fail(csv_path, lacking[0], "missing column (the other token columns exist)")
                 token_prob = csv_columns(csv_path, header, rows, probs).astype("<f4")
                 token_entropy = csv_columns(csv_path, header, rows, ents).astype("<f4")
-            dropped.update(c for c in SAMPLE_STAT_COLUMNS if c in header)
+            stat_cols = [c for c in SAMPLE_STAT_COLUMNS if c in header]
+            sample_stats = None
+            if stat_cols:
+                if stat_names is None:
+                    stat_names, stat_from = stat_cols, csv_path
+                elif stat_cols != stat_names:
+                    fail(csv_path, "columns", f"sample statistics {stat_cols} differ from "
+                         f"{stat_names} in {stat_from}")
+                sample_stats = csv_columns(csv_path, header, rows, stat_cols).astype("<f4")
 
             if writer is None:
                 writer = DatasetWriter(args.output, {
                     "suite": args.suite, "policy": args.policy, "embed_dim": d,
                     "action_dim": len(ACTION_COLUMNS), "control_hz": args.control_hz,
                     "tasks": [], "provenance": {}})
+            if stat_names is not None:
+                writer.info["sample_stat_names"] = stat_names
             ep = {"id": new_id, "task": key[0], "success": success, "length": T,
-                  "actions": actions, "token_prob": token_prob, "token_entropy": token_entropy}
+                  "actions": actions, "token_prob": token_prob, "token_entropy": token_entropy,
+                  "sample_stats": sample_stats}
             if args.pool == "none":
                 ep["embeddings"] = pool_tokens(hs, "mean")
                 ep["layers"] = hs
@@ -491,7 +512,7 @@ def convert_openvla(args):
         writer.info["tasks"] = task_list(descriptions, path_of)
         writer.info["provenance"] = provenance("openvla", indir, {
             "pool": args.pool, "task_suite_name": sorted(suite_names),
-            "sample_statistics_not_stored": sorted(dropped), "episodes": sources})
+            "sample_statistics": stat_names or [], "episodes": sources})
         writer.finish()
     except BaseException:
         if writer is not None:

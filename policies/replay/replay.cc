@@ -343,6 +343,13 @@ void VisitEpisodeArrays(const Dataset& ds, const EpisodeMeta& meta, Take&& take)
     take("token_prob", p);
     take("token_entropy", h);
   }
+  if (meta.has_sample_stats) {
+    const int64_t S = static_cast<int64_t>(ds.info.sample_stat_names.size());
+    const ArrayFile f(folder, "sample_stats", true, 2, "has_sample_stats is true");
+    f.ExpectShape({T, S}, lenstr + ", S = " + std::to_string(S) + " sample_stat_names",
+                  f.shape()[0] != T ? "array lengths disagree" : "");
+    take("sample_stats", f);
+  }
 }
 
 void CheckInferenceSteps(const int32_t* steps, size_t m, int64_t T, const std::string& path) {
@@ -425,8 +432,10 @@ Episode LoadReplayEpisode(const Dataset& ds, const EpisodeMeta& meta) {
                           f.path());
     } else if (name == "token_prob") {
       e.token_prob = f.Matrix();
-    } else {
+    } else if (name == "token_entropy") {
       e.token_entropy = f.Matrix();
+    } else {
+      e.sample_stats = Episode::SampleStats{ds.info.sample_stat_names, f.Matrix()};
     }
   });
   return e;
@@ -455,8 +464,10 @@ MappedReplay MapReplay(const std::string& dir, const ReplayOptions& options) {
         e.inference_steps = std::move(m);
       } else if (name == "token_prob") {
         e.token_prob = std::move(m);
-      } else {
+      } else if (name == "token_entropy") {
         e.token_entropy = std::move(m);
+      } else {
+        e.sample_stats = std::move(m);
       }
     });
   });

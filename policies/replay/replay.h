@@ -79,7 +79,7 @@ class MappedArray {
 struct MappedEpisode {
   core::EpisodeMeta meta;
   MappedArray embeddings, actions;  // [T, d], [T, A]
-  std::optional<MappedArray> layers, samples, inference_steps, token_prob, token_entropy;
+  std::optional<MappedArray> layers, samples, inference_steps, token_prob, token_entropy, sample_stats;
 };
 
 struct MappedReplay {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "baselines/registry.h"
 #include "tests/baselines/test_data.h"
 
 namespace fdb::baselines {
@@ -189,6 +190,46 @@ TEST(Sampling, BadSamplesNameTheProblem) {
   none.samples.reset();
   EXPECT_THROW(es.Score(none), Error);
   EXPECT_THROW(es.Fit({&none}, o), Error);
+}
+
+TEST(ClusterEntropy, RecordedColumnsStandInForMissingSamples) {
+  // real OpenVLA rollouts keep per-step statistics of their 10 samples, not the samples
+  EXPECT_EQ(RecordedClusterEntropyColumn(0.05), "action/entropy_linkage.05");
+  EXPECT_EQ(RecordedClusterEntropyColumn(0.01), "action/entropy_linkage.01");
+  auto eps = testing::TinyData(4, 3, 6);
+  const std::vector<std::string> names = {"action/total_var", "action/entropy_linkage.05"};
+  for (auto& e : eps) {
+    e.samples.reset();
+    e.inference_steps.clear();
+    core::MatrixF v(e.length, 2);
+    for (int t = 0; t < e.length; ++t) v(t, 0) = 9.f, v(t, 1) = float(t % 3) + 0.5f * float(e.id);
+    e.sample_stats = core::Episode::SampleStats{names, v};
+  }
+  EXPECT_EQ(NotApplicableReason("cluster-entropy", eps[0]), "");
+  EXPECT_NE(NotApplicableReason("eigenscore", eps[0]), "");
+  ClusterEntropyScorer ce;  // eps 0.05
+  detector::FitOptions o;
+  o.window = 4;
+  ce.Fit(testing::Ptrs(eps), o);
+  for (const auto& e : eps) {
+    std::vector<double> per_step(size_t(e.length));
+    for (int t = 0; t < e.length; ++t) per_step[size_t(t)] = e.sample_stats->values(t, 1);
+    EXPECT_EQ(ce.Score(e), PoolSteps(per_step, 4)) << e.id;  // window means of the column
+  }
+  // another eps has no recorded column: a clear error naming it and what was recorded
+  ClusterEntropyScorer other(ClusterEntropyConfig{0.1, "ward"});
+  try {
+    other.Fit(testing::Ptrs(eps), o);
+    FAIL();
+  } catch (const Error& err) {
+    const std::string w = err.what();
+    EXPECT_NE(w.find("action/entropy_linkage.1"), std::string::npos) << w;
+    EXPECT_NE(w.find("recorded: action/total_var, action/entropy_linkage.05"), std::string::npos) << w;
+  }
+  core::Episode bare = eps[1];
+  bare.sample_stats.reset();
+  EXPECT_THROW(ce.Score(bare), Error);
+  EXPECT_NE(NotApplicableReason("cluster-entropy", bare), "");
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <thread>
 
@@ -166,6 +167,59 @@ TEST(Dataset, RoundTripsEveryFieldAndArray) {
   const std::vector<Episode> eps = LoadAllEpisodes(ds);
   ASSERT_EQ(eps.size(), 3u);
   for (int i = 0; i < 3; ++i) ExpectSameEpisode(eps[static_cast<size_t>(i)], MakeEpisode(i));
+}
+
+TEST(Dataset, SampleStatsRoundTripAndBadOnesFailNamingTheField) {
+  TempDir tmp;
+  const std::string dir = tmp / "ds";
+  DatasetInfo info = MakeInfo();
+  info.sample_stat_names = {"action/total_var", "action/entropy_linkage.05"};
+  Episode with = MakeEpisode(1);
+  with.sample_stats = Episode::SampleStats{info.sample_stat_names, Ramp(with.length, 2, 0.75f)};
+  {
+    DatasetWriter w(dir, info);
+    w.Write(with);
+    w.Write(MakeEpisode(0));  // no statistics
+    Episode bad = MakeEpisode(3);
+    bad.sample_stats = Episode::SampleStats{{"action/total_var", "other"}, Ramp(bad.length, 2, 0.f)};
+    EXPECT_THAT(ErrorOf([&] { w.Write(bad); }), HasSubstr("episode 3: sample_stats: column names differ"));
+    bad.sample_stats = Episode::SampleStats{info.sample_stat_names, Ramp(bad.length, 3, 0.f)};
+    EXPECT_THAT(ErrorOf([&] { w.Write(bad); }), HasSubstr("episode 3: sample_stats: shape"));
+    bad.sample_stats = Episode::SampleStats{info.sample_stat_names, Ramp(bad.length, 2, 0.f)};
+    bad.sample_stats->values(2, 1) = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_THAT(ErrorOf([&] { w.Write(bad); }), HasSubstr("episode 3: sample_stats: NaN"));
+  }
+  const Dataset ds = OpenDataset(dir);
+  EXPECT_EQ(ds.info.sample_stat_names, info.sample_stat_names);
+  ASSERT_EQ(ds.metas.size(), 2u);
+  EXPECT_FALSE(ds.metas[0].has_sample_stats);
+  EXPECT_TRUE(ds.metas[1].has_sample_stats);
+  const Episode back = LoadEpisode(ds, ds.metas[1]);
+  ASSERT_TRUE(back.sample_stats);
+  EXPECT_EQ(back.sample_stats->names, info.sample_stat_names);
+  EXPECT_EQ(back.sample_stats->values, with.sample_stats->values);
+  EXPECT_EQ(back.sample_stats->Column("action/entropy_linkage.05"), 1);
+  EXPECT_EQ(back.sample_stats->Column("action/entropy_linkage.01"), -1);
+  EXPECT_FALSE(LoadEpisode(ds, ds.metas[0]).sample_stats);
+  // the keys are written only where they say something (datasets without them are unchanged)
+  const json j = json::parse(testing::ReadBytes(tmp / "ds/dataset.json"));
+  EXPECT_FALSE(j["episodes"][0].contains("has_sample_stats"));
+  EXPECT_EQ(j["episodes"][1]["has_sample_stats"], true);
+  EXPECT_FALSE(InfoToJson(MakeInfo()).contains("sample_stat_names"));
+  // a missing array, a manifest without names, duplicate names
+  fs::remove(dir + "/ep_000001/sample_stats.npy");
+  EXPECT_THAT(ErrorOf([&] { LoadEpisode(ds, ds.metas[1]); }), HasSubstr("sample_stats.npy"));
+  auto open_with = [&](const json& manifest) {
+    std::ofstream(dir + "/dataset.json") << manifest.dump(2);
+    return ErrorOf([&] { OpenDataset(dir); });
+  };
+  json m = j;
+  m.erase("sample_stat_names");
+  EXPECT_THAT(open_with(m),
+              HasSubstr("dataset.json: episodes[1].has_sample_stats: is true but the dataset lists no sample_stat_names"));
+  m = j;
+  m["sample_stat_names"] = {"a", "a"};
+  EXPECT_THAT(open_with(m), HasSubstr("sample_stat_names: duplicate name 'a'"));
 }
 
 TEST(Dataset, ManifestJsonLayout) {

@@ -55,14 +55,16 @@ def write_openvla(out, variant):
         cols = [f"action/{a}" for a in ACTIONS]
         cols += [f"action/token_{k}_prob" for k in range(K)]
         cols += [f"action/token_{k}_entropy" for k in range(K)]
-        cols += ["action/total_var", "step"]
+        cols += ["action/entropy_linkage.05", "action/total_var", "step"]
+        if variant == "stats_differ" and e == 2:
+            cols[-3] = "action/entropy_linkage.01"
         with open(os.path.join(out, stem + ".csv"), "w") as f:
             f.write(",".join(cols) + "\n")
             for t in range(rows):
                 vals = [e + t * 0.5 + c * 0.125 for c in range(len(ACTIONS))]
                 vals += [0.5 + k / 64 for k in range(K)]
                 vals += [k / 8 + t / 2 for k in range(K)]
-                vals += [0.01 * t, t]
+                vals += [0.25 * t + e, 0.01 * t, t]
                 f.write(",".join(repr(float(v)) for v in vals) + "\n")
         if e == 0:
             with open(os.path.join(out, stem + ".mp4"), "wb") as f:

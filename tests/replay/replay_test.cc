@@ -143,6 +143,11 @@ void ExpectSameEpisode(const Episode& a, const Episode& b) {
     ExpectSameMatrix(*a.token_prob, *b.token_prob, w + " token_prob");
     ExpectSameMatrix(*a.token_entropy, *b.token_entropy, w + " token_entropy");
   }
+  ASSERT_EQ(a.sample_stats.has_value(), b.sample_stats.has_value()) << w;
+  if (a.sample_stats) {
+    EXPECT_EQ(a.sample_stats->names, b.sample_stats->names) << w;
+    ExpectSameMatrix(a.sample_stats->values, b.sample_stats->values, w + " sample_stats");
+  }
 }
 
 // the replay loader and core's loader agree on every episode
@@ -172,7 +177,9 @@ TEST(ConverterTest, OpenVlaConvertsAndLoads) {
   EXPECT_EQ(info.tasks[2].id, 2);
   EXPECT_EQ(info.tasks[2].instruction, "do task 2");
   EXPECT_EQ(info.provenance["pool"], "mean");
-  EXPECT_EQ(info.provenance["sample_statistics_not_stored"], json({"action/total_var"}));
+  const std::vector<std::string> stat_names = {"action/total_var", "action/entropy_linkage.05"};
+  EXPECT_EQ(info.sample_stat_names, stat_names);
+  EXPECT_EQ(info.provenance["sample_statistics"], json(stat_names));
   ASSERT_EQ(data.episodes.size(), 4u);
   for (int e = 0; e < 4; ++e) {
     const Episode& ep = data.episodes[static_cast<size_t>(e)];
@@ -197,6 +204,13 @@ TEST(ConverterTest, OpenVlaConvertsAndLoads) {
     }
     EXPECT_FALSE(ep.layers);
     EXPECT_FALSE(ep.samples);
+    ASSERT_TRUE(ep.sample_stats);
+    EXPECT_EQ(ep.sample_stats->names, stat_names);
+    ASSERT_EQ(ep.sample_stats->values.rows(), T);
+    for (int t = 0; t < T; ++t) {
+      ASSERT_EQ(ep.sample_stats->values(t, 0), float(0.01 * t)) << e << " " << t;
+      ASSERT_EQ(ep.sample_stats->values(t, 1), 0.25f * t + e) << e << " " << t;
+    }
   }
   EXPECT_EQ(data.episodes[0].video, "videos/ep_000000.mp4");
   EXPECT_EQ(ReadText(tmp / "out/videos/ep_000000.mp4"), "not really a video");
@@ -279,6 +293,8 @@ INSTANTIATE_TEST_SUITE_P(
         ErrorCase{"openvla", "nan", "task0--ep1--succ0.pkl", "hidden_states", "NaN at [2, 3, 4]"},
         ErrorCase{"openvla", "duplicate", "task0--ep1--succ1.pkl", "file name",
                   "duplicate episode id: task 0 episode 1"},
+        ErrorCase{"openvla", "stats_differ", "task1--ep0--succ0.csv", "columns",
+                  "sample statistics ['action/total_var', 'action/entropy_linkage.01'] differ"},
         ErrorCase{"openvla", "torch", "task0--ep0--succ1.pkl", "pickle",
                   "holds torch tensors but torch is not installed"},
         ErrorCase{"pi0", "dim_mismatch", "episode_002/inference_0000.npz", "hidden_states",
