@@ -131,6 +131,8 @@ void MlpBackbone::Step(const float* p, const float* x, StreamState& s, float* yp
 }
 
 void GatherColumns(const Mat& x, const std::vector<int64_t>& gather, Mat& out) {
+  for (int64_t g : gather) FDB_CHECK_MSG(g < x.cols(), "GatherColumns: index " + std::to_string(g) +
+                                                           " past the " + std::to_string(x.cols()) + " columns");
   out.resize(x.rows(), int64_t(gather.size()));
   const int64_t n = int64_t(gather.size());
 #pragma omp parallel for schedule(static) num_threads(Threads())
