@@ -154,20 +154,47 @@ TEST_P(SequenceGradTest, PaddingDoesNotChangeValidOutputsAndStepMatchesForward) 
   }
 }
 
-TEST_P(SequenceGradTest, GatheredBatchMatchesMaterialisedAndFiniteDifferences) {
-  // 7 distinct inputs reused by a T = 4, B = 6 batch (sliding contexts, repeats, padding)
-  auto m = MakeSequenceModel(GetParam(), 5, 8);
-  ParamLayout layout;
-  m->Register(layout);
-  std::vector<float> p(size_t(layout.size()));
-  core::Rng rng(5, "init");
-  m->Init(p.data(), rng);
-  const int T = 4, B = 6;
-  const Mat x = RandomMat(5, 7, 21);
+// A backbone of input 5 and hidden 8 with parameters drawn from `seed`.
+struct InitModel {
+  std::unique_ptr<SequenceModel> m;
+  std::vector<float> p;
+  InitModel(const std::string& kind, uint64_t seed) : m(MakeSequenceModel(kind, 5, 8)) {
+    ParamLayout layout;
+    m->Register(layout);
+    p.resize(size_t(layout.size()));
+    core::Rng rng(seed, "init");
+    m->Init(p.data(), rng);
+  }
+};
+
+// Sliding contexts over n distinct inputs: sequence b holds input (mul * b + t) % n at the
+// steps t <= b % span, and zero padding after them.
+std::vector<int64_t> SlidingGather(int T, int B, int n, int mul, int span) {
   std::vector<int64_t> gather(size_t(T * B), -1);
   for (int b = 0; b < B; ++b)
     for (int t = 0; t < T; ++t)
-      if (t <= b % 5) gather[size_t(t * B + b)] = (b + t) % 7;
+      if (t <= b % span) gather[size_t(t * B + b)] = (mul * b + t) % n;
+  return gather;
+}
+
+void ExpectSameGradient(const std::vector<float>& want, const std::vector<float>& got, const std::string& what) {
+  double diff = 0, norm = 0;
+  for (size_t i = 0; i < want.size(); ++i) {
+    diff = std::max(diff, double(std::abs(want[i] - got[i])));
+    norm = std::max(norm, double(std::abs(want[i])));
+  }
+  EXPECT_GT(norm, 0.0) << what;
+  EXPECT_LT(diff, 1e-5 * std::max(1.0, norm)) << what;
+}
+
+TEST_P(SequenceGradTest, GatheredBatchMatchesMaterialisedAndFiniteDifferences) {
+  // 7 distinct inputs reused by a T = 4, B = 6 batch (sliding contexts, repeats, padding)
+  InitModel im(GetParam(), 5);
+  auto& m = im.m;
+  std::vector<float>& p = im.p;
+  const int T = 4, B = 6;
+  const Mat x = RandomMat(5, 7, 21);
+  const std::vector<int64_t> gather = SlidingGather(T, B, 7, 1, 5);
   Mat full(5, T * B);
   for (int c = 0; c < T * B; ++c)
     full.col(c) = gather[size_t(c)] >= 0 ? Vec(x.col(gather[size_t(c)])) : Vec::Zero(5);
@@ -180,13 +207,7 @@ TEST_P(SequenceGradTest, GatheredBatchMatchesMaterialisedAndFiniteDifferences) {
   std::vector<float> g1(p.size(), 0.f), g2(p.size(), 0.f);
   m->Backward(p.data(), full, w, T, B, c1, g1.data(), nullptr);
   m->BackwardGathered(p.data(), x, gather, w, T, B, c2, g2.data());
-  double diff = 0, norm = 0;
-  for (size_t i = 0; i < p.size(); ++i) {
-    diff = std::max(diff, double(std::abs(g1[i] - g2[i])));
-    norm = std::max(norm, double(std::abs(g1[i])));
-  }
-  EXPECT_GT(norm, 0.0);
-  EXPECT_LT(diff, 1e-5 * std::max(1.0, norm)) << GetParam();
+  ExpectSameGradient(g1, g2, GetParam());
   std::shared_ptr<SequenceModel> sm(std::move(m));
   auto loss = [&](const std::vector<float>& q) {
     SeqCache c;
@@ -201,18 +222,12 @@ TEST_P(SequenceGradTest, BackwardOverKeptSequencesEqualsTheWholeBatchWithZerosEl
   // Only sequences 1, 4 and 5 of 7 carry a gradient; after KeepSequences the narrowed backward
   // must give the whole batch's gradient (the others contribute exact zeros), and a second
   // training step on the same cache objects must still be right (no stale widths).
-  auto m = MakeSequenceModel(GetParam(), 5, 8);
-  ParamLayout layout;
-  m->Register(layout);
-  std::vector<float> p(size_t(layout.size()));
-  core::Rng rng(7, "init");
-  m->Init(p.data(), rng);
+  InitModel im(GetParam(), 7);
+  auto& m = im.m;
+  std::vector<float>& p = im.p;
   const int T = 4, B = 7;
   const Mat x = RandomMat(5, 9, 31);
-  std::vector<int64_t> gather(size_t(T * B), -1);
-  for (int b = 0; b < B; ++b)
-    for (int t = 0; t < T; ++t)
-      if (t <= b % 4) gather[size_t(t * B + b)] = (2 * b + t) % 9;
+  const std::vector<int64_t> gather = SlidingGather(T, B, 9, 2, 4);
   const std::vector<int> keep = {1, 4, 5};
   Mat w = RandomMat(8, T * B, 32);
   for (int b = 0; b < B; ++b)
@@ -235,13 +250,7 @@ TEST_P(SequenceGradTest, BackwardOverKeptSequencesEqualsTheWholeBatchWithZerosEl
     EXPECT_EQ(narrowed, GetParam() == std::string("lstm") || GetParam() == std::string("gru"));
     if (narrowed) m->BackwardGathered(p.data(), x, gather_kept, w_kept, T, int(keep.size()), kept, g2.data());
     else m->BackwardGathered(p.data(), x, gather, w, T, B, kept, g2.data());
-    double diff = 0, norm = 0;
-    for (size_t i = 0; i < p.size(); ++i) {
-      diff = std::max(diff, double(std::abs(g1[i] - g2[i])));
-      norm = std::max(norm, double(std::abs(g1[i])));
-    }
-    EXPECT_GT(norm, 0.0);
-    EXPECT_LT(diff, 1e-5 * std::max(1.0, norm)) << GetParam() << " round " << round;
+    ExpectSameGradient(g1, g2, std::string(GetParam()) + " round " + std::to_string(round));
     for (size_t i = 0; i < p.size(); ++i) p[i] -= 0.1f * g1[i];  // a different point next round
   }
 }
