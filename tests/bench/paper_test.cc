@@ -8,6 +8,7 @@
 
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -117,18 +118,23 @@ TEST(Eval, RunsTheProtocolOnAUserDatasetWithExplicitTaskCounts) {
   info.action_dim = 7;
   info.control_hz = 10;
   for (int t = 0; t < 8; ++t) info.tasks.push_back({t, "task" + std::to_string(t), "do task " + std::to_string(t)});
+  // no raw action samples, but the recorder's per-step cluster entropy (as real OpenVLA data)
+  info.sample_stat_names = {"action/total_var", "action/entropy_linkage.05"};
   {
     core::DatasetWriter w((root / "data").string(), info);
     for (size_t i = 0; i < eps.size(); ++i) {
       eps[i].task = int(i) % 8;
       eps[i].actions = core::MatrixF::Zero(eps[i].length, 7);
+      core::MatrixF stats(eps[i].length, 2);
+      for (int t = 0; t < eps[i].length; ++t) stats(t, 0) = 1.f, stats(t, 1) = std::abs(eps[i].embeddings(t, 0));
+      eps[i].sample_stats = core::Episode::SampleStats{info.sample_stat_names, stats};
       w.Write(eps[i]);
     }
   }
   EvalConfig c;
   c.data = (root / "data").string();
   c.preset = GetPreset("tiny");
-  c.methods = {"hide-and-seek", "mahalanobis", "stac"};
+  c.methods = {"hide-and-seek", "mahalanobis", "stac", "cluster-entropy"};
   c.run_dir = (root / "run").string();
   c.results_dir = (root / "results").string();
   c.quiet = true;
@@ -137,18 +143,24 @@ TEST(Eval, RunsTheProtocolOnAUserDatasetWithExplicitTaskCounts) {
   const PaperSummary s = RunEval(c);
   EXPECT_EQ(s.errors, 0);
   const auto t = ReadJson(root / "results" / "tables" / "eval_data.json");
-  ASSERT_EQ(t.at("rows").size(), 3u);
+  ASSERT_EQ(t.at("rows").size(), 4u);
   EXPECT_THAT(t.dump(), HasSubstr("no action samples"));  // STAC: skipped with its reason
   EXPECT_TRUE(fs::exists(root / "run" / "scores" / "data" / "seed0" / "hide-and-seek.json"));
   EXPECT_TRUE(fs::exists(root / "run" / "scores" / "data" / "seed0" / "mahalanobis.npy"));
+  // cluster-entropy ran from the recorded column (a skipped method exports no scores)
+  EXPECT_TRUE(fs::exists(root / "run" / "scores" / "data" / "seed0" / "cluster-entropy.npy"));
+  EXPECT_FALSE(fs::exists(root / "run" / "scores" / "data" / "seed0" / "stac.npy"));
   // tuning on seen tasks (the full preset's path): each baseline's search space is tried and
   // the choice is recorded; the table still has one row per method
   c.preset.tune = true;
-  c.methods = {"mahalanobis", "knn"};
+  // (cluster-entropy's eps 0.01 / 0.1 / 0.5 have no recorded column: those tries fail and
+  // tuning keeps 0.05)
+  c.methods = {"mahalanobis", "knn", "cluster-entropy"};
   c.results_dir = (root / "results_tuned").string();
   EXPECT_EQ(RunEval(c).errors, 0);
   const auto tuned = ReadJson(root / "results_tuned" / "tables" / "eval_data.json");
-  EXPECT_EQ(tuned.at("rows").size(), 2u);
+  EXPECT_EQ(tuned.at("rows").size(), 3u);
+  EXPECT_THAT(tuned.dump(), HasSubstr("cluster-entropy: {\\\"eps\\\":0.05}"));
   EXPECT_THAT(tuned.at("caption").get<std::string>(), HasSubstr("tuned on seen tasks"));
   c.methods = {"no-such-method"};
   EXPECT_THAT([&] { RunEval(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("no-such-method")));
