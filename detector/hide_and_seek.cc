@@ -1,6 +1,7 @@
 #include "detector/hide_and_seek.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -327,13 +328,24 @@ struct Unrolled {
   std::vector<int64_t> gather;
   int T = 0, B = 0;
   std::vector<std::vector<int64_t>> col;  // col[e][t]: network column holding s_t of episode e
+  // padded unrolls keep the largest sizes seen so far (see Unroll)
+  int cap_T = 0, cap_B = 0;
+  int64_t cap_x = 0;
 };
 
 // The MLP scores each window on its own, so a context changes nothing but the cost: unrolled
 // with context 1 it gives the same scores 16 times cheaper.
 int EffectiveContext(const HnsConfig& c) { return c.backbone == "mlp" ? 1 : c.context; }
 
-void Unroll(const std::vector<const nn::Mat*>& seqs, int context, Unrolled& u) {
+// With `pad` (training) the batch keeps the largest T, B and distinct-window count seen so far
+// (grow-only, in u.cap_*): the extra sequences have zero inputs, no score and no gradient (the
+// backward keeps only sequences with one), and the extra windows are zero. Without it, episodes
+// of varying length give every training step other matrix sizes, and reallocating the
+// activations (about 2 GB at context 16) costs more in page faults than the step's arithmetic.
+// The padding changes no value beyond float rounding (padded columns are independent of the
+// real ones in the forward pass and absent from the kept backward), but the batch width decides
+// which GEMM kernel path a column takes, so the sizes are part of a training checkpoint.
+void Unroll(const std::vector<const nn::Mat*>& seqs, int context, Unrolled& u, bool pad = false) {
   const int d = int(seqs[0]->rows());
   int max_n = 0;
   int64_t total = 0;
@@ -343,14 +355,23 @@ void Unroll(const std::vector<const nn::Mat*>& seqs, int context, Unrolled& u) {
     total += seqs[e]->cols();
     max_n = std::max(max_n, int(seqs[e]->cols()));
   }
-  u.x.resize(d, total);
+  int T = context == 0 ? max_n : std::min(context, max_n);
+  int B = context == 0 ? int(seqs.size()) : int(total);
+  int64_t X = total;
+  if (pad) {
+    T = u.cap_T = std::max(u.cap_T, T);
+    B = u.cap_B = std::max(u.cap_B, B);
+    X = u.cap_x = std::max(u.cap_x, X);
+  }
+  u.x.resize(d, X);  // keeps its memory while the size is unchanged
   for (size_t e = 0; e < seqs.size(); ++e) u.x.middleCols(first[e], seqs[e]->cols()) = *seqs[e];
+  if (X > total) u.x.rightCols(X - total).setZero();  // never gathered; zero keeps dWx finite
   u.col.resize(seqs.size());
+  u.T = T;
+  u.B = B;
   if (context == 0) {
-    u.T = max_n;
-    u.B = int(seqs.size());
     u.gather.assign(size_t(u.T) * size_t(u.B), -1);
-    for (int b = 0; b < u.B; ++b) {
+    for (int b = 0; b < int(seqs.size()); ++b) {
       const int n = int(seqs[size_t(b)]->cols());
       u.col[size_t(b)].resize(size_t(n));
       for (int t = 0; t < n; ++t) {
@@ -360,8 +381,6 @@ void Unroll(const std::vector<const nn::Mat*>& seqs, int context, Unrolled& u) {
     }
     return;
   }
-  u.T = std::min(context, max_n);
-  u.B = int(total);
   u.gather.assign(size_t(u.T) * size_t(u.B), -1);
   int64_t j = 0;
   for (size_t e = 0; e < seqs.size(); ++e) {
@@ -391,9 +410,10 @@ double TrainMacs(const nn::SequenceModel& m, const Unrolled& u, int kept) {
 // The backward pass of a training step over only the sequences whose score has a gradient:
 // the max-over-steps losses give one window per success and, in warmup, one per failure, so
 // most sliding contexts carry none. Returns how many sequences went through it.
+// dy is narrowed in place like the cache (its first T x kept columns are used).
 int BackwardKept(const nn::SequenceModel& m, const float* params, const Unrolled& u, const nn::Mat& ds,
-                 const nn::Mat& dy, nn::SeqCache& cache, float* grad, std::vector<int>& keep,
-                 std::vector<int64_t>& cols, std::vector<int64_t>& gather, nn::Mat& dy_kept) {
+                 nn::Mat& dy, nn::SeqCache& cache, float* grad, std::vector<int>& keep,
+                 std::vector<int64_t>& gather) {
   keep.clear();
   for (int b = 0; b < u.B; ++b)
     for (int t = 0; t < u.T; ++t)
@@ -407,16 +427,12 @@ int BackwardKept(const nn::SequenceModel& m, const float* params, const Unrolled
     return u.B;
   }
   const int nk = int(keep.size());
-  cols.resize(size_t(u.T) * size_t(nk));
-  gather.resize(cols.size());
+  gather.resize(size_t(u.T) * size_t(nk));
   for (int t = 0; t < u.T; ++t)
-    for (int j = 0; j < nk; ++j) {
-      const size_t c = size_t(t) * size_t(nk) + size_t(j);
-      cols[c] = int64_t(t) * u.B + keep[size_t(j)];
-      gather[c] = u.gather[size_t(cols[c])];
-    }
-  nn::GatherColumns(dy, cols, dy_kept);
-  m.BackwardGathered(params, u.x, gather, dy_kept, u.T, nk, cache, grad);
+    for (int j = 0; j < nk; ++j)
+      gather[size_t(t) * size_t(nk) + size_t(j)] = u.gather[size_t(int64_t(t) * u.B + keep[size_t(j)])];
+  nn::KeepColumns(dy, keep, u.T, u.B);  // no copy: a [H, T x kept] matrix would be reallocated every step
+  m.BackwardGathered(params, u.x, gather, dy, u.T, nk, cache, grad);
   return nk;
 }
 
@@ -548,16 +564,22 @@ void HideAndSeek::FitWindows(const std::vector<core::MatrixF>& windows, const st
   // the finished epochs are replayed (they depend on nothing else)
   const std::string fit_key = FitKey(failed, onset_windows, seqs, options.seed);
   int first_epoch = 0;
-  if (!options.checkpoint.empty()) first_epoch = ResumeCheckpoint(options.checkpoint, fit_key, opt);
+  // the padded batch sizes reached so far travel with the checkpoint: they decide which GEMM
+  // code path each column takes, so a resumed fit needs them for the same bits
+  std::array<int64_t, 3> caps{0, 0, 0};
+  if (!options.checkpoint.empty()) first_epoch = ResumeCheckpoint(options.checkpoint, fit_key, opt, caps);
   for (int e = 0; e < first_epoch; ++e)
     for (int bi = 0; bi < batches; ++bi) draw_batch();
   const double seconds_before = stats_.seconds;
   auto last_save = std::chrono::steady_clock::now();
 
   Unrolled u;
+  u.cap_T = int(caps[0]);
+  u.cap_B = int(caps[1]);
+  u.cap_x = caps[2];
   nn::SeqCache cache;
-  nn::Mat y, s, ds_ep, ds, dy, scratch, s_ep, dy_kept;
-  std::vector<int64_t> keep_cols, keep_gather;
+  nn::Mat y, s, ds_ep, ds, dy, scratch, s_ep;
+  std::vector<int64_t> keep_gather;
   core::ProgressBar bar(first_epoch ? "hide-and-seek (resumed at epoch " + std::to_string(first_epoch) + ")"
                                     : std::string("hide-and-seek"),
                         size_t(config_.epochs - first_epoch), options.quiet);
@@ -567,7 +589,7 @@ void HideAndSeek::FitWindows(const std::vector<core::MatrixF>& windows, const st
     double epoch_loss = 0;
     for (int bi = 0; bi < batches; ++bi) {
       draw_batch();
-      Unroll(batch, EffectiveContext(config_), u);
+      Unroll(batch, EffectiveContext(config_), u, /*pad=*/true);
       backbone_->ForwardGathered(params_.data(), u.x, u.gather, u.T, u.B, y, cache);
       head_->Forward(params_.data(), y, s);
       // gather each episode's curve, time-major over the episodes of the batch
@@ -583,8 +605,7 @@ void HideAndSeek::FitWindows(const std::vector<core::MatrixF>& windows, const st
         for (int t = 0; t < lengths[size_t(e)]; ++t) ds(0, u.col[size_t(e)][size_t(t)]) = ds_ep(0, int64_t(t) * E + e);
       std::fill(grad.begin(), grad.end(), 0.f);
       head_->Backward(params_.data(), y, s, ds, grad.data(), &dy, scratch);
-      const int kept = BackwardKept(*backbone_, params_.data(), u, ds, dy, cache, grad.data(), keep,
-                                    keep_cols, keep_gather, dy_kept);
+      const int kept = BackwardKept(*backbone_, params_.data(), u, ds, dy, cache, grad.data(), keep, keep_gather);
       opt.Step(params_.data(), grad.data());
       stats_.flops += 2.0 * TrainMacs(*backbone_, u, kept);
       stats_.sequences += u.B;
@@ -600,7 +621,7 @@ void HideAndSeek::FitWindows(const std::vector<core::MatrixF>& windows, const st
                       epoch + 1 < config_.epochs;
     if (!options.checkpoint.empty() && epoch + 1 < config_.epochs &&
         (stop || std::chrono::duration<double>(now - last_save).count() >= options.checkpoint_seconds)) {
-      SaveCheckpoint(options.checkpoint, fit_key, epoch + 1, opt);
+      SaveCheckpoint(options.checkpoint, fit_key, epoch + 1, opt, {u.cap_T, u.cap_B, u.cap_x});
       last_save = now;
     }
     if (stop) {
@@ -635,7 +656,7 @@ std::string HideAndSeek::FitKey(const std::vector<bool>& failed, const std::vect
 }
 
 void HideAndSeek::SaveCheckpoint(const std::string& path, const std::string& fit_key, int epochs_done,
-                                 const nn::AdamW& opt) const {
+                                 const nn::AdamW& opt, const std::array<int64_t, 3>& caps) const {
   std::string bin;
   PutFloats(bin, params_.data(), params_.size());
   PutFloats(bin, opt.first_moment().data(), size_t(opt.first_moment().size()));
@@ -648,6 +669,7 @@ void HideAndSeek::SaveCheckpoint(const std::string& path, const std::string& fit
             {"fit_key", fit_key},
             {"epochs_done", epochs_done},
             {"optimizer_steps", opt.steps()},
+            {"unroll_caps", caps},
             {"epoch_loss", stats_.epoch_loss},
             {"epoch_seconds", stats_.epoch_seconds},
             {"seconds", stats_.seconds},
@@ -657,7 +679,8 @@ void HideAndSeek::SaveCheckpoint(const std::string& path, const std::string& fit
   WriteFramed(path, kCheckpointMagic, std::move(h), bin);
 }
 
-int HideAndSeek::ResumeCheckpoint(const std::string& path, const std::string& fit_key, nn::AdamW& opt) {
+int HideAndSeek::ResumeCheckpoint(const std::string& path, const std::string& fit_key, nn::AdamW& opt,
+                                  std::array<int64_t, 3>& caps) {
   if (!std::filesystem::exists(path)) return 0;
   try {
     auto fail = [&](const std::string& why) -> void { throw Error(why); };
@@ -673,6 +696,7 @@ int HideAndSeek::ResumeCheckpoint(const std::string& path, const std::string& fi
     const int done = h.at("epochs_done").get<int>();
     const auto loss = h.at("epoch_loss").get<std::vector<double>>();
     const int64_t steps = h.at("optimizer_steps").get<int64_t>();
+    const auto saved_caps = h.at("unroll_caps").get<std::array<int64_t, 3>>();
     TrainStats st;
     st.epoch_loss = loss;
     st.epoch_seconds = h.at("epoch_seconds").get<std::vector<double>>();
@@ -690,6 +714,7 @@ int HideAndSeek::ResumeCheckpoint(const std::string& path, const std::string& fi
     TakeFloats(f, 2 * pc, pc, v.data());
     opt.Restore(m, v, steps);
     stats_ = st;
+    caps = saved_caps;
     return done;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "warning: hide-and-seek: ignoring checkpoint %s (%s); training from the start\n",

@@ -3,6 +3,7 @@
 //   L = L_inter + lambda * L_intra   (L_intra switched on after the warmup epochs).
 #pragma once
 
+#include <array>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -116,8 +117,9 @@ class HideAndSeek : public FailureScorer {
   std::string FitKey(const std::vector<bool>& failed, const std::vector<int>& onsets,
                      const std::vector<nn::Mat>& seqs, uint64_t seed) const;
   void SaveCheckpoint(const std::string& path, const std::string& fit_key, int epochs_done,
-                      const nn::AdamW& opt) const;
-  int ResumeCheckpoint(const std::string& path, const std::string& fit_key, nn::AdamW& opt);
+                      const nn::AdamW& opt, const std::array<int64_t, 3>& unroll_caps) const;
+  int ResumeCheckpoint(const std::string& path, const std::string& fit_key, nn::AdamW& opt,
+                       std::array<int64_t, 3>& unroll_caps);
   // runs the backbone + head over a set of window sequences; fills scores [1, cols]
   HnsConfig config_;
   int window_ = 0, d_ = 0;

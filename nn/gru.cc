@@ -74,7 +74,7 @@ void Gru::BackRecur(const float* p, const Mat& dy, int T, int B, SeqCache& cache
   Mat& dh = cache.at(4);
   Mat& hprev = cache.at(5);
   const int64_t n = int64_t(T) * B;  // KeepSequences may have narrowed the batch in place
-  FDB_CHECK(cache.cols == n && a.cols() >= n && gh.cols() >= n && dy.rows() == H && dy.cols() == n);
+  FDB_CHECK(cache.cols == n && a.cols() >= n && gh.cols() >= n && dy.rows() == H && dy.cols() >= n);
   dgx.resize(3 * H, a.cols());
   dgh.resize(3 * H, a.cols());
   dh.setZero(H, B);

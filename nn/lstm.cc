@@ -74,7 +74,7 @@ void Lstm::BackRecur(const float* p, const Mat& dy, int T, int B, SeqCache& cach
   Mat& dh = cache.at(4);
   Mat& dc = cache.at(5);
   const int64_t n = int64_t(T) * B;  // KeepSequences may have narrowed the batch in place
-  FDB_CHECK(cache.cols == n && g.cols() >= n && dy.rows() == H && dy.cols() == n);
+  FDB_CHECK(cache.cols == n && g.cols() >= n && dy.rows() == H && dy.cols() >= n);
   dg.resize(4 * H, g.cols());
   dh.setZero(H, B);
   dc.setZero(H, B);

@@ -67,7 +67,8 @@ class SequenceModel {
   // Restricts the activations of the last Forward / ForwardGathered of a T x B batch to the
   // sequences `keep` (increasing indices in [0, B)), in place, so that Backward /
   // BackwardGathered can then run with B' = keep.size() on the batch restricted the same way
-  // (its columns t * B + keep[j], in that order). For losses whose gradient reaches few
+  // (its columns t * B + keep[j], in that order; KeepColumns narrows dy in place, and the
+  // backward reads its first T * B' columns). For losses whose gradient reaches few
   // sequences: the others contribute exact zeros, so skipping them changes no gradient.
   // Returns false where a backbone cannot (the default); the caller then runs the whole batch.
   virtual bool KeepSequences(const std::vector<int>& keep, int T, int B, SeqCache& cache) const;

@@ -79,24 +79,27 @@ void BM_PaperScaleTraining(benchmark::State& state) {
 // {threads, epochs}: the full run, and a 10-epoch slice for quick checks
 BENCHMARK(BM_PaperScaleTraining)->Args({2, 300})->Args({2, 10})->Args({1, 10})->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
-// One training step (a balanced batch of 64 episodes x 130 windows, hidden 256) with context
-// 16: every window is scored from its own 16-window LSTM context, 8,320 sequences of 16 steps.
+// One training step (a balanced batch of 64 episodes of 65-130 windows, hidden 256) with
+// context 16: every window is scored from its own 16-window LSTM context, up to 8,320 sequences
+// of 16 steps (the batch is padded to the largest size seen, so that its matrices keep their
+// memory from step to step).
 // {input dim, threads, warmup}: warmup 0 = L_inter + L_intra from the first step (as after the
 // paper's 50 warmup epochs), 1 = L_inter alone (the warmup epochs). Time per step, achieved
 // GFLOP/s of the GEMM work done, and the share of sequences the backward pass ran over.
 // step_s is the median over the steps after the first (which also allocates the activations,
-// about 0.5 GB at d = 256, and takes several times longer); first_step_s is that first one.
+// about 2 GB at d = 256, and takes several times longer); first_step_s is that first one.
 void BM_ContextTrainStep(benchmark::State& state) {
   SyntheticOptions o;
   o.episodes = 64;
   o.dim = int(state.range(0));
-  o.min_steps = o.max_steps = 130;
+  o.min_steps = 65;  // episodes of 65-130 windows, as real data
+  o.max_steps = 130;
   auto data = MakeSyntheticEpisodes(o);
   HnsConfig c;
   c.context = 16;
   c.hidden = 256;
   c.window = 1;
-  c.epochs = 5;  // one batch per epoch (64 episodes)
+  c.epochs = 14;  // one batch per epoch (64 episodes); the batch sizes settle in the first few
   c.warmup_epochs = state.range(2) ? c.epochs : 0;
   FitOptions fo;
   fo.window = 1;
