@@ -74,8 +74,8 @@ struct TrainStats {
   std::vector<double> epoch_seconds;  // wall time of each epoch (the first one allocates the batch)
   double seconds = 0;
   double flops = 0;  // multiply-adds x 2 of the sequence model's GEMMs, forward + backward
-  // unrolled sequences seen by the forward passes, and those the backward passes ran over
-  // (only sequences whose score carries a gradient go through the backward)
+  // unrolled sequences seen by the forward passes (padding included), and those the backward
+  // passes ran over (only sequences whose score carries a gradient go through the backward)
   int64_t sequences = 0, sequences_backward = 0;
 };
 
