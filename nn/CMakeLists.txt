@@ -2,6 +2,7 @@
 add_library(fdb_nn STATIC
   adamw.cc
   dense.cc
+  gemm.cc
   gradcheck.cc
   gru.cc
   lstm.cc

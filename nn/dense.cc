@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "nn/gemm.h"
 #include "nn/gru.h"
 #include "nn/init.h"
 #include "nn/lstm.h"
@@ -193,7 +194,7 @@ void SequenceModel::BackwardGathered(const float* params, const Mat&, const std:
 
 void ProjectedRecurrence::Forward(const float* p, const Mat& x, int T, int B, Mat& y, SeqCache& cache) const {
   FDB_CHECK(x.rows() == in_dim() && x.cols() == int64_t(T) * B);
-  cache.at(kPre).noalias() = View(p, wx_) * x;  // the input projection of every step, one GEMM
+  MatMul(View(p, wx_), Trans::kNo, x, Trans::kNo, cache.at(kPre));  // the input projection of every step, one GEMM
   cache.cols = int64_t(T) * B;
   Recur(p, T, B, y, cache);
 }
@@ -202,7 +203,7 @@ void ProjectedRecurrence::ForwardGathered(const float* p, const Mat& x, const st
                                           int T, int B, Mat& y, SeqCache& cache) const {
   FDB_CHECK(x.rows() == in_dim() && int64_t(gather.size()) == int64_t(T) * B);
   Mat& proj = cache.at(kProj);
-  proj.noalias() = View(p, wx_) * x;  // once per distinct input
+  MatMul(View(p, wx_), Trans::kNo, x, Trans::kNo, proj);  // once per distinct input
   GatherColumns(proj, gather, cache.at(kPre));
   cache.cols = int64_t(T) * B;
   Recur(p, T, B, y, cache);
@@ -213,8 +214,8 @@ void ProjectedRecurrence::Backward(const float* p, const Mat& x, const Mat& dy, 
   FDB_CHECK(x.cols() == int64_t(T) * B);
   BackRecur(p, dy, T, B, cache, grad);
   const auto dpre = cache.at(DPreSlot()).leftCols(x.cols());
-  View(grad, wx_).noalias() += dpre * x.transpose();  // dWx of all steps, one GEMM
-  if (dx) dx->noalias() = View(p, wx_).transpose() * dpre;
+  MatMulAdd(dpre, Trans::kNo, x, Trans::kYes, View(grad, wx_));  // dWx of all steps, one GEMM
+  if (dx) MatMul(View(p, wx_), Trans::kYes, dpre, Trans::kNo, *dx);
 }
 
 void ProjectedRecurrence::BackwardGathered(const float* p, const Mat& x, const std::vector<int64_t>& gather,
@@ -222,7 +223,7 @@ void ProjectedRecurrence::BackwardGathered(const float* p, const Mat& x, const s
   BackRecur(p, dy, T, B, cache, grad);
   Mat& acc = cache.at(kAcc);
   ScatterAddColumns(cache.at(DPreSlot()), gather, x.cols(), acc);  // summed over each input's copies
-  View(grad, wx_).noalias() += acc * x.transpose();
+  MatMulAdd(acc, Trans::kNo, x, Trans::kYes, View(grad, wx_));
 }
 
 bool ProjectedRecurrence::KeepSequences(const std::vector<int>& keep, int T, int B, SeqCache& cache) const {

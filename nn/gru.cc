@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "nn/gemm.h"
 #include "nn/init.h"
 
 namespace fdb::nn {
@@ -121,7 +122,7 @@ void Gru::BackRecur(const float* p, const Mat& dy, int T, int B, SeqCache& cache
   (void)bh;
   auto gwh = View(grad, wh_);
   if (T > 1) {
-    gwh.noalias() += dgh.middleCols(B, int64_t(T - 1) * B) * hprev.leftCols(int64_t(T - 1) * B).transpose();
+    MatMulAdd(dgh.middleCols(B, int64_t(T - 1) * B), Trans::kNo, hprev.leftCols(int64_t(T - 1) * B), Trans::kYes, gwh);
   }
   ViewVec(grad, bx_) += dgx.leftCols(n).rowwise().sum();
   ViewVec(grad, bh_) += dgh.leftCols(n).rowwise().sum();

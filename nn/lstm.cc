@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "nn/gemm.h"
 #include "nn/init.h"
 #include "nn/threads.h"
 
@@ -117,7 +118,7 @@ void Lstm::BackRecur(const float* p, const Mat& dy, int T, int B, SeqCache& cach
     ForColumnChunks(np, [&](int64_t j0, int64_t nc) {
       hprev.middleCols(j0, nc).array() = g.bottomRows(H).middleCols(j0, nc).array() * tc.middleCols(j0, nc).array();
     });
-    gwh.noalias() += dg.middleCols(B, np) * hprev.leftCols(np).transpose();
+    MatMulAdd(dg.middleCols(B, np), Trans::kNo, hprev.leftCols(np), Trans::kYes, gwh);
   }
   gb += dg.leftCols(n).rowwise().sum();
 }

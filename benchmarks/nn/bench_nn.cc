@@ -1,11 +1,11 @@
-// The machine's float32 GEMM rate through Eigen, and one Hide-and-Seek LSTM training step
-// (batch 64, 100 windows, hidden 256) at input 256 and 4096, with achieved GFLOP/s.
-// Args: {input dim, threads}.
+// The machine's float32 GEMM rate through Eigen and through nn::Gemm, and one Hide-and-Seek LSTM
+// training step (batch 64, 100 windows, hidden 256) at input 256 and 4096, with achieved GFLOP/s.
 #include <benchmark/benchmark.h>
 
 #include "core/random.h"
 #include "nn/adamw.h"
 #include "nn/dense.h"
+#include "nn/gemm.h"
 #include "nn/lstm.h"
 #include "nn/threads.h"
 
@@ -24,6 +24,28 @@ void BM_GemmF32(benchmark::State& state) {
 }
 BENCHMARK(BM_GemmF32)->Args({1024, 1})->Args({1024, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// nn::Gemm (nn/gemm.h) on the two large products of the input-4096 LSTM step: the input
+// projection Wx X ([1024 x 4096] [4096 x 6400]) and its weight gradient dG X^T
+// ([1024 x 6400] [6400 x 4096]), next to Eigen's product on the same operands.
+// Args: {0 = projection, 1 = weight gradient; threads; 0 = nn::Gemm, 1 = Eigen}.
+void BM_LstmInputGemm(benchmark::State& state) {
+  const int64_t H4 = 1024, D = 4096, W = 6400;
+  const bool grad = state.range(0) == 1, eigen = state.range(2) == 1;
+  SetThreads(int(state.range(1)));
+  const Mat w = Mat::Random(H4, D), x = Mat::Random(D, W), dg = Mat::Random(H4, W);
+  Mat out = grad ? Mat::Zero(H4, D) : Mat(H4, W);
+  for (auto _ : state) {
+    if (grad && eigen) out.noalias() += dg * x.transpose();
+    if (grad && !eigen) MatMulAdd(dg, Trans::kNo, x, Trans::kYes, out);
+    if (!grad && eigen) out.noalias() = w * x;
+    if (!grad && !eigen) MatMul(w, Trans::kNo, x, Trans::kNo, out);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["GFLOP/s"] = benchmark::Counter(2.0 * H4 * D * W / 1e9, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_LstmInputGemm)->ArgsProduct({{0, 1}, {1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Args: {input dim, threads}.
 void BM_LstmTrainStep(benchmark::State& state) {
   const int D = int(state.range(0)), H = 256, T = 100, B = 64;
   SetThreads(int(state.range(1)));

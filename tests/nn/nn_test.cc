@@ -4,13 +4,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "core/error.h"
 #include "core/random.h"
 #include "nn/adamw.h"
 #include "nn/dense.h"
+#include "nn/gemm.h"
 #include "nn/gradcheck.h"
 #include "nn/sequence.h"
+#include "nn/threads.h"
 #include "nn/transformer.h"
 
 namespace fdb::nn {
@@ -268,6 +271,79 @@ TEST(KeepColumns, MovesTheKeptColumnsOfEveryStepToTheFrontAndRejectsBadIndices) 
   EXPECT_EQ(m(0, 12), 12.f);  // past the batch: untouched
   EXPECT_DEATH_IF_SUPPORTED(KeepColumns(m, {2, 1}, T, B), "");
   EXPECT_DEATH_IF_SUPPORTED(KeepColumns(m, {4}, T, B), "");
+}
+
+// op(a) in double, the reference for the float products
+Eigen::MatrixXd Op(const Mat& a, Trans t) {
+  Eigen::MatrixXd d = a.cast<double>();
+  if (t == Trans::kYes) return d.transpose();
+  return d;
+}
+
+// Every transpose combination, on shapes that are not multiples of the register block (32 x 12)
+// and that cross the depth (512) and column (3072) blocks, against double-precision products;
+// accumulation adds to what is there; strided views (blocks of wider matrices) read the right
+// elements; k = 0 gives zeros or leaves C alone.
+TEST(Gemm, MatchesDoublePrecisionProductsForEveryTransposeAndEdgeShape) {
+  struct Shape { int m, n, k; };
+  const std::vector<Shape> shapes = {{1, 1, 1}, {33, 13, 7}, {32, 12, 512}, {100, 70, 1100},
+                                     {31, 3100, 5}, {257, 25, 600}, {5, 3085, 513}};
+  int case_no = 0;
+  for (const Shape& sh : shapes) {
+    for (Trans ta : {Trans::kNo, Trans::kYes}) {
+      for (Trans tb : {Trans::kNo, Trans::kYes}) {
+        ++case_no;
+        const Mat a = ta == Trans::kNo ? RandomMat(sh.m, sh.k, 100 + case_no) : RandomMat(sh.k, sh.m, 100 + case_no);
+        const Mat b = tb == Trans::kNo ? RandomMat(sh.k, sh.n, 200 + case_no) : RandomMat(sh.n, sh.k, 200 + case_no);
+        const Eigen::MatrixXd want = Op(a, ta) * Op(b, tb);
+        const double tol = 1e-5 * std::sqrt(double(sh.k)) * 4;  // float rounding of k products of N(0,1)
+        Mat c;
+        MatMul(a, ta, b, tb, c);
+        ASSERT_EQ(c.rows(), sh.m);
+        ASSERT_EQ(c.cols(), sh.n);
+        EXPECT_LT((c.cast<double>() - want).cwiseAbs().maxCoeff(), tol) << sh.m << "x" << sh.n << "x" << sh.k;
+        Mat acc = RandomMat(sh.m, sh.n, 300 + case_no);
+        const Eigen::MatrixXd before = acc.cast<double>();
+        MatMulAdd(a, ta, b, tb, acc);
+        EXPECT_LT((acc.cast<double>() - before - want).cwiseAbs().maxCoeff(), tol) << sh.m << "x" << sh.n;
+      }
+    }
+  }
+  // strided operands and output: blocks inside wider matrices
+  const Mat wide_a = RandomMat(40, 30, 1), wide_b = RandomMat(25, 50, 2);
+  Mat wide_c = Mat::Zero(60, 20);
+  const auto a = wide_a.block(3, 2, 33, 17);   // op(a) = a: 33 x 17
+  const auto b = wide_b.block(4, 5, 17, 14);   // 17 x 14
+  MatMulAdd(a, Trans::kNo, b, Trans::kNo, wide_c.block(7, 3, 33, 14));
+  const Eigen::MatrixXd want = a.cast<double>() * b.cast<double>();
+  EXPECT_LT((wide_c.block(7, 3, 33, 14).cast<double>() - want).cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_EQ(wide_c.block(0, 0, 7, 20).cwiseAbs().maxCoeff(), 0.f);   // rows above untouched
+  EXPECT_EQ(wide_c.block(40, 0, 20, 20).cwiseAbs().maxCoeff(), 0.f);  // rows below untouched
+  EXPECT_EQ(wide_c.block(0, 17, 60, 3).cwiseAbs().maxCoeff(), 0.f);   // columns right untouched
+  // k = 0: a product of nothing
+  Mat c = Mat::Constant(3, 4, 5.f);
+  MatMul(Mat(3, 0), Trans::kNo, Mat(0, 4), Trans::kNo, c);
+  EXPECT_EQ(c, Mat::Zero(3, 4));
+  Mat keep = Mat::Constant(3, 4, 5.f);
+  MatMulAdd(Mat(3, 0), Trans::kNo, Mat(0, 4), Trans::kNo, keep);
+  EXPECT_EQ(keep, Mat::Constant(3, 4, 5.f));
+  // mismatched inner dimensions are a programming error
+  EXPECT_DEATH_IF_SUPPORTED(MatMul(Mat(3, 4), Trans::kNo, Mat(5, 2), Trans::kNo, c), "");
+  EXPECT_DEATH_IF_SUPPORTED(MatMulAdd(Mat(3, 4), Trans::kNo, Mat(4, 2), Trans::kNo, keep), "");
+}
+
+// The sums' order is fixed by the blocking, not by the threads: one and two threads give the
+// same bits, on a product large enough to be split (several column and depth blocks).
+TEST(Gemm, SameBitsOnOneAndTwoThreads) {
+  const Mat a = RandomMat(300, 1100, 5), b = RandomMat(3200, 1100, 6);
+  const int old = SetThreads(1);
+  Mat one, two;
+  MatMul(a, Trans::kNo, b, Trans::kYes, one);
+  SetThreads(2);
+  MatMul(a, Trans::kNo, b, Trans::kYes, two);
+  SetThreads(old);
+  ASSERT_EQ(one.rows(), 300);
+  EXPECT_EQ(std::memcmp(one.data(), two.data(), size_t(one.size()) * sizeof(float)), 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllBackbones, SequenceGradTest,

@@ -1,0 +1,198 @@
+#include "nn/gemm.h"
+
+#include <algorithm>
+#include <cstring>
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
+#include "core/error.h"
+#include "nn/threads.h"
+
+namespace fdb::nn {
+namespace {
+
+// Register block (kMr rows x kNr columns of C), and the cache blocks: a kc x kNr sliver of op(B)
+// (24 KB) stays in L1 while the kernel walks a kMc x kc block of op(A) (512 KB, L2); op(B)'s
+// kc x kNc panel (6 MB) is shared by the threads from L3.
+constexpr int64_t kMr = 32, kNr = 12;
+constexpr int64_t kKc = 512, kMc = 256, kNc = 3072;
+constexpr int64_t kItemSlivers = 32;  // op(B) slivers per work item (384 columns)
+static_assert(kMc % kMr == 0 && kNc % kNr == 0 && kNc % (kItemSlivers * kNr) == 0);
+
+// acc = sum over p of a[:, p] b[p, :] for one kMr x kNr tile; then c = acc or c += acc.
+#if defined(__AVX512F__)
+void Kernel(int64_t kc, const float* __restrict a, const float* __restrict b, float* c, int64_t ldc,
+            bool overwrite) {
+  __m512 c0[kNr], c1[kNr];
+#pragma GCC unroll 12
+  for (int j = 0; j < kNr; ++j) c0[j] = c1[j] = _mm512_setzero_ps();
+  for (int64_t p = 0; p < kc; ++p) {
+    const __m512 a0 = _mm512_loadu_ps(a), a1 = _mm512_loadu_ps(a + 16);
+#pragma GCC unroll 12
+    for (int j = 0; j < kNr; ++j) {
+      const __m512 bj = _mm512_set1_ps(b[j]);
+      c0[j] = _mm512_fmadd_ps(a0, bj, c0[j]);
+      c1[j] = _mm512_fmadd_ps(a1, bj, c1[j]);
+    }
+    a += kMr;
+    b += kNr;
+  }
+#pragma GCC unroll 12
+  for (int j = 0; j < kNr; ++j) {
+    float* cj = c + j * ldc;
+    if (!overwrite) {
+      c0[j] = _mm512_add_ps(_mm512_loadu_ps(cj), c0[j]);
+      c1[j] = _mm512_add_ps(_mm512_loadu_ps(cj + 16), c1[j]);
+    }
+    _mm512_storeu_ps(cj, c0[j]);
+    _mm512_storeu_ps(cj + 16, c1[j]);
+  }
+}
+#else
+// Portable form of the same sums (same order: sequential over p, one multiply-add each).
+void Kernel(int64_t kc, const float* __restrict a, const float* __restrict b, float* c, int64_t ldc,
+            bool overwrite) {
+  float acc[kNr][kMr] = {};
+  for (int64_t p = 0; p < kc; ++p) {
+    for (int j = 0; j < kNr; ++j) {
+      const float bj = b[j];
+      for (int i = 0; i < kMr; ++i) acc[j][i] += a[i] * bj;
+    }
+    a += kMr;
+    b += kNr;
+  }
+  for (int j = 0; j < kNr; ++j)
+    for (int i = 0; i < kMr; ++i) c[i + j * ldc] = overwrite ? acc[j][i] : c[i + j * ldc] + acc[j][i];
+}
+#endif
+
+// Rows r0 .. r0 + kMr of op(A), columns p0 .. p0 + kc, as kc groups of kMr floats (zeros past m).
+void PackA(Trans ta, const float* a, int64_t lda, int64_t m, int64_t r0, int64_t p0, int64_t kc, float* dst) {
+  const int64_t mr = std::min(kMr, m - r0);
+  if (ta == Trans::kNo) {
+    for (int64_t p = 0; p < kc; ++p, dst += kMr) {
+      std::memcpy(dst, a + r0 + (p0 + p) * lda, size_t(mr) * sizeof(float));
+      std::fill(dst + mr, dst + kMr, 0.f);
+    }
+    return;
+  }
+  for (int64_t i = 0; i < kMr; ++i) {
+    if (i < mr) {
+      const float* src = a + p0 + (r0 + i) * lda;
+      for (int64_t p = 0; p < kc; ++p) dst[p * kMr + i] = src[p];
+    } else {
+      for (int64_t p = 0; p < kc; ++p) dst[p * kMr + i] = 0.f;
+    }
+  }
+}
+
+// Columns c0 .. c0 + kNr of op(B), rows p0 .. p0 + kc, as kc groups of kNr floats (zeros past n).
+void PackB(Trans tb, const float* b, int64_t ldb, int64_t n, int64_t c0, int64_t p0, int64_t kc, float* dst) {
+  const int64_t nr = std::min(kNr, n - c0);
+  if (tb == Trans::kYes) {
+    for (int64_t p = 0; p < kc; ++p, dst += kNr) {
+      std::memcpy(dst, b + c0 + (p0 + p) * ldb, size_t(nr) * sizeof(float));
+      std::fill(dst + nr, dst + kNr, 0.f);
+    }
+    return;
+  }
+  for (int64_t j = 0; j < kNr; ++j) {
+    if (j < nr) {
+      const float* src = b + p0 + (c0 + j) * ldb;
+      for (int64_t p = 0; p < kc; ++p) dst[p * kNr + j] = src[p];
+    } else {
+      for (int64_t p = 0; p < kc; ++p) dst[p * kNr + j] = 0.f;
+    }
+  }
+}
+
+// Packing buffers of the calling thread, grown once (no allocation or page faults per call).
+FloatVector& Buffer(int which, size_t size) {
+  thread_local FloatVector buffers[2];
+  FloatVector& v = buffers[which];
+  if (v.size() < size) v.resize(size);
+  return v;
+}
+
+}  // namespace
+
+void Gemm(Trans ta, Trans tb, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda,
+          const float* b, int64_t ldb, float* c, int64_t ldc, bool accumulate) {
+  FDB_CHECK(m >= 0 && n >= 0 && k >= 0 && ldc >= std::max<int64_t>(m, 1));
+  FDB_CHECK(lda >= std::max<int64_t>(ta == Trans::kNo ? m : k, 1));
+  FDB_CHECK(ldb >= std::max<int64_t>(tb == Trans::kNo ? k : n, 1));
+  if (m == 0 || n == 0) return;
+  if (k == 0) {
+    if (!accumulate)
+      for (int64_t j = 0; j < n; ++j) std::fill(c + j * ldc, c + j * ldc + m, 0.f);
+    return;
+  }
+  const int64_t m_slivers = (m + kMr - 1) / kMr;
+  const int64_t m_blocks = (m + kMc - 1) / kMc;
+  float* pa = Buffer(0, size_t(m_slivers * kMr * kKc)).data();
+  float* pb = Buffer(1, size_t(std::min(kNc, (n + kNr - 1) / kNr * kNr) * kKc)).data();
+  const int threads = Threads();
+  for (int64_t jc = 0; jc < n; jc += kNc) {
+    const int64_t nc = std::min(kNc, n - jc);
+    const int64_t n_slivers = (nc + kNr - 1) / kNr;
+    const int64_t n_items = (n_slivers + kItemSlivers - 1) / kItemSlivers;
+    for (int64_t pc = 0; pc < k; pc += kKc) {
+      const int64_t kc = std::min(kKc, k - pc);
+      const bool overwrite = pc == 0 && !accumulate;
+      const bool parallel = threads > 1 && double(m) * double(nc) * double(kc) > 4e6;
+#pragma omp parallel num_threads(threads) if (parallel)
+      {
+#pragma omp for schedule(static)
+        for (int64_t s = 0; s < n_slivers; ++s) PackB(tb, b, ldb, n, jc + s * kNr, pc, kc, pb + s * kNr * kc);
+#pragma omp for schedule(static)
+        for (int64_t s = 0; s < m_slivers; ++s) PackA(ta, a, lda, m, s * kMr, pc, kc, pa + s * kMr * kc);
+        // implicit barrier: both panels are packed
+#pragma omp for schedule(static)
+        for (int64_t item = 0; item < m_blocks * n_items; ++item) {
+          const int64_t mb = item / n_items, nb = item % n_items;
+          const int64_t s_end = std::min(n_slivers, (nb + 1) * kItemSlivers);
+          const int64_t r_end = std::min(m_slivers, (mb + 1) * (kMc / kMr));
+          alignas(64) float edge[kMr * kNr];
+          for (int64_t s = nb * kItemSlivers; s < s_end; ++s) {
+            const int64_t col = jc + s * kNr, nr = std::min(kNr, n - col);
+            for (int64_t r = mb * (kMc / kMr); r < r_end; ++r) {
+              const int64_t row = r * kMr, mr = std::min(kMr, m - row);
+              const float* as = pa + r * kMr * kc;
+              const float* bs = pb + s * kNr * kc;
+              float* ct = c + row + col * ldc;
+              if (mr == kMr && nr == kNr) {
+                Kernel(kc, as, bs, ct, ldc, overwrite);
+              } else {  // a partial tile: through a full-size scratch tile
+                Kernel(kc, as, bs, edge, kMr, true);
+                for (int64_t j = 0; j < nr; ++j)
+                  for (int64_t i = 0; i < mr; ++i)
+                    ct[i + j * ldc] = overwrite ? edge[i + j * kMr] : ct[i + j * ldc] + edge[i + j * kMr];
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+void MatMul(const ConstMatRef& a, Trans ta, const ConstMatRef& b, Trans tb, Mat& c) {
+  const int64_t m = ta == Trans::kNo ? a.rows() : a.cols(), k = ta == Trans::kNo ? a.cols() : a.rows();
+  const int64_t kb = tb == Trans::kNo ? b.rows() : b.cols(), n = tb == Trans::kNo ? b.cols() : b.rows();
+  FDB_CHECK(k == kb);
+  c.resize(m, n);
+  Gemm(ta, tb, m, n, k, a.data(), std::max<int64_t>(a.outerStride(), 1), b.data(),
+       std::max<int64_t>(b.outerStride(), 1), c.data(), std::max<int64_t>(m, 1), false);
+}
+
+void MatMulAdd(const ConstMatRef& a, Trans ta, const ConstMatRef& b, Trans tb, MatRef c) {
+  const int64_t m = ta == Trans::kNo ? a.rows() : a.cols(), k = ta == Trans::kNo ? a.cols() : a.rows();
+  const int64_t kb = tb == Trans::kNo ? b.rows() : b.cols(), n = tb == Trans::kNo ? b.cols() : b.rows();
+  FDB_CHECK(k == kb && c.rows() == m && c.cols() == n);
+  Gemm(ta, tb, m, n, k, a.data(), std::max<int64_t>(a.outerStride(), 1), b.data(),
+       std::max<int64_t>(b.outerStride(), 1), c.data(), std::max<int64_t>(c.outerStride(), 1), true);
+}
+
+}  // namespace fdb::nn
