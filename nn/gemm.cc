@@ -178,21 +178,52 @@ void Gemm(Trans ta, Trans tb, int64_t m, int64_t n, int64_t k, const float* a, i
   }
 }
 
-void MatMul(const ConstMatRef& a, Trans ta, const ConstMatRef& b, Trans tb, Mat& c) {
-  const int64_t m = ta == Trans::kNo ? a.rows() : a.cols(), k = ta == Trans::kNo ? a.cols() : a.rows();
-  const int64_t kb = tb == Trans::kNo ? b.rows() : b.cols(), n = tb == Trans::kNo ? b.cols() : b.rows();
-  FDB_CHECK(k == kb);
-  c.resize(m, n);
-  Gemm(ta, tb, m, n, k, a.data(), std::max<int64_t>(a.outerStride(), 1), b.data(),
-       std::max<int64_t>(b.outerStride(), 1), c.data(), std::max<int64_t>(m, 1), false);
+
+namespace {
+// Products with fewer output columns than this go through Eigen's product: for the per-step
+// recurrent product of a narrow batch (64 sequences: [1024 x 256] [256 x 64]) repacking the
+// weight at every step costs more than the kernel gains (measured on two threads: LSTM step at
+// input 256, 110 ms through nn::Gemm, 96 ms through Eigen). Eigen's blocking is fixed too
+// (FDB_GEMM_KC), so both paths give the same bits on any number of threads.
+constexpr int64_t kMinColumns = 128;
+
+template <typename A, typename B>
+void EigenProduct(const A& a, const B& b, MatRef& c, bool accumulate) {
+  if (accumulate) {
+    c.noalias() += a * b;
+  } else {
+    c.noalias() = a * b;
+  }
 }
 
-void MatMulAdd(const ConstMatRef& a, Trans ta, const ConstMatRef& b, Trans tb, MatRef c) {
+void IntoView(const ConstMatRef& a, Trans ta, const ConstMatRef& b, Trans tb, MatRef& c, bool accumulate) {
   const int64_t m = ta == Trans::kNo ? a.rows() : a.cols(), k = ta == Trans::kNo ? a.cols() : a.rows();
   const int64_t kb = tb == Trans::kNo ? b.rows() : b.cols(), n = tb == Trans::kNo ? b.cols() : b.rows();
   FDB_CHECK(k == kb && c.rows() == m && c.cols() == n);
+  if (n < kMinColumns) {
+    if (ta == Trans::kNo && tb == Trans::kNo) EigenProduct(a, b, c, accumulate);
+    if (ta == Trans::kNo && tb == Trans::kYes) EigenProduct(a, b.transpose(), c, accumulate);
+    if (ta == Trans::kYes && tb == Trans::kNo) EigenProduct(a.transpose(), b, c, accumulate);
+    if (ta == Trans::kYes && tb == Trans::kYes) EigenProduct(a.transpose(), b.transpose(), c, accumulate);
+    return;
+  }
   Gemm(ta, tb, m, n, k, a.data(), std::max<int64_t>(a.outerStride(), 1), b.data(),
-       std::max<int64_t>(b.outerStride(), 1), c.data(), std::max<int64_t>(c.outerStride(), 1), true);
+       std::max<int64_t>(b.outerStride(), 1), c.data(), std::max<int64_t>(c.outerStride(), 1), accumulate);
+}
+}  // namespace
+
+void MatMulInto(const ConstMatRef& a, Trans ta, const ConstMatRef& b, Trans tb, MatRef c) {
+  IntoView(a, ta, b, tb, c, false);
+}
+
+void MatMulAdd(const ConstMatRef& a, Trans ta, const ConstMatRef& b, Trans tb, MatRef c) {
+  IntoView(a, ta, b, tb, c, true);
+}
+
+void MatMul(const ConstMatRef& a, Trans ta, const ConstMatRef& b, Trans tb, Mat& c) {
+  c.resize(ta == Trans::kNo ? a.rows() : a.cols(), tb == Trans::kNo ? b.cols() : b.rows());
+  MatRef view(c);
+  IntoView(a, ta, b, tb, view, false);
 }
 
 }  // namespace fdb::nn

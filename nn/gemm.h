@@ -1,5 +1,6 @@
-// Float32 matrix products for the large GEMMs of nn (the recurrences' input projections and their
-// weight gradients): C = op(A) op(B) or C += op(A) op(B), column-major.
+// Float32 matrix products for the GEMMs of nn's recurrences (the LSTM's and GRU's input
+// projections, their weight gradients and the per-step recurrent products): C = op(A) op(B) or
+// C += op(A) op(B), column-major. Dense layers (heads, MLPs, baselines) stay on Eigen's product.
 //
 // Why not Eigen's product here: on this project's machines (AVX-512 with two 512-bit FMA pipes)
 // Eigen 3.4's float GEBP kernel reaches about 140 GFLOP/s on one core, 65 % of the measured FMA
@@ -29,8 +30,14 @@ void Gemm(Trans ta, Trans tb, int64_t m, int64_t n, int64_t k, const float* a, i
 using ConstMatRef = Eigen::Ref<const Mat, 0, Eigen::OuterStride<>>;
 using MatRef = Eigen::Ref<Mat, 0, Eigen::OuterStride<>>;
 
+// The Eigen-facing forms below send products with fewer than 128 output columns (the per-step
+// recurrent product of a narrow batch) to Eigen's product instead, where repacking the weight at
+// every step would cost more than the kernel gains; both paths are thread-count independent.
+
 // c = op(a) op(b); c is resized.
 void MatMul(const ConstMatRef& a, Trans ta, const ConstMatRef& b, Trans tb, Mat& c);
+// c = op(a) op(b) into a view (a block or a map) that already has the product's shape.
+void MatMulInto(const ConstMatRef& a, Trans ta, const ConstMatRef& b, Trans tb, MatRef c);
 // c += op(a) op(b); c must already have the product's shape.
 void MatMulAdd(const ConstMatRef& a, Trans ta, const ConstMatRef& b, Trans tb, MatRef c);
 

@@ -43,7 +43,7 @@ void Gru::Recur(const float* p, int T, int B, Mat& y, SeqCache& cache) const {
     auto at = a.middleCols(col, B);
     auto ght = gh.middleCols(col, B);
     if (t > 0) {
-      ght.noalias() = wh * y.middleCols(col - B, B);
+      MatMulInto(wh, Trans::kNo, y.middleCols(col - B, B), Trans::kNo, ght);
       ght.colwise() += bh;
     } else {
       ght.colwise() = bh;
@@ -116,7 +116,7 @@ void Gru::BackRecur(const float* p, const Mat& dy, int T, int B, SeqCache& cache
     dght.topRows(2 * H) = dgxt.topRows(2 * H);
     if (t > 0) {
       dh.array() *= z;
-      dh.noalias() += wh.transpose() * dght;
+      MatMulAdd(wh, Trans::kYes, dght, Trans::kNo, dh);
     }
   }
   (void)bh;

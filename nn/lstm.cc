@@ -44,7 +44,7 @@ void Lstm::Recur(const float* p, int T, int B, Mat& y, SeqCache& cache) const {
   g.colwise() += b;
   for (int t = 0; t < T; ++t) {
     const int64_t col = int64_t(t) * B;
-    if (t > 0) g.middleCols(col, B).noalias() += wh * y.middleCols(col - B, B);
+    if (t > 0) MatMulAdd(wh, Trans::kNo, y.middleCols(col - B, B), Trans::kNo, g.middleCols(col, B));
     ForColumnChunks(B, [&](int64_t j0, int64_t nb) {
       auto gt = g.middleCols(col + j0, nb);
       SigmoidInPlace(gt.topRows(2 * H));
@@ -105,7 +105,7 @@ void Lstm::BackRecur(const float* p, const Mat& dy, int T, int B, SeqCache& cach
       }
       dct.array() *= f;
     });
-    if (t > 0) dh.noalias() = wh.transpose() * dg.middleCols(col, B);
+    if (t > 0) MatMul(wh, Trans::kYes, dg.middleCols(col, B), Trans::kNo, dh);
   }
   auto gwh = View(grad, wh_);
   auto gb = ViewVec(grad, b_);

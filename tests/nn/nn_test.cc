@@ -280,14 +280,17 @@ Eigen::MatrixXd Op(const Mat& a, Trans t) {
   return d;
 }
 
-// Every transpose combination, on shapes that are not multiples of the register block (32 x 12)
-// and that cross the depth (512) and column (3072) blocks, against double-precision products;
+// Every transpose combination, on shapes that are multiples of the register block (32 x 12) and
+// shapes that are not, crossing the depth (512) and column (3072) blocks, against double
+// precision products;
 // accumulation adds to what is there; strided views (blocks of wider matrices) read the right
 // elements; k = 0 gives zeros or leaves C alone.
 TEST(Gemm, MatchesDoublePrecisionProductsForEveryTransposeAndEdgeShape) {
   struct Shape { int m, n, k; };
-  const std::vector<Shape> shapes = {{1, 1, 1}, {33, 13, 7}, {32, 12, 512}, {100, 70, 1100},
-                                     {31, 3100, 5}, {257, 25, 600}, {5, 3085, 513}};
+  // n < 128 goes through Eigen's product (nn/gemm.h), the others through nn::Gemm's kernel
+  const std::vector<Shape> shapes = {{1, 1, 1},      {33, 13, 7},    {32, 12, 512},  {100, 70, 1100},
+                                     {100, 170, 1100}, {31, 3100, 5}, {257, 130, 600}, {5, 3085, 513},
+                                     {64, 384, 1024}};
   int case_no = 0;
   for (const Shape& sh : shapes) {
     for (Trans ta : {Trans::kNo, Trans::kYes}) {
