@@ -64,6 +64,7 @@ std::vector<Method> Build() {
   v.push_back(Entry<ClusterEntropyScorer, ClusterEntropyConfig>(
       "cluster-entropy", "multi-sampling", "entropy of agglomerative clusters of the N samples",
       Input::kSamples, Grid({{"eps", {0.01, 0.05, 0.1, 0.5}}})));
+  v.back().recorded_stats_prefix = kRecordedClusterEntropyPrefix;
   v.push_back(Entry<EigenScoreScorer, EigenScoreConfig>(
       "eigenscore", "multi-sampling", "log det of the sample covariance plus eps I",
       Input::kSamples, Grid({{"eps", {1e-6, 1e-4, 1e-3, 1e-2}}})));
@@ -119,10 +120,9 @@ std::string NotApplicableReason(const Method& m, const core::Episode& e) {
       return e.embeddings.rows() > 0 && e.embeddings.cols() > 0 ? "" : "no embeddings in this dataset";
     case Input::kSamples:
       if (e.samples.has_value()) return "";
-      // real OpenVLA rollouts keep the cluster entropy as recorded columns instead of samples
-      if (m.name == "cluster-entropy" && e.sample_stats)
+      if (!m.recorded_stats_prefix.empty() && e.sample_stats)
         for (const auto& n : e.sample_stats->names)
-          if (n.rfind("action/entropy_linkage", 0) == 0) return "";
+          if (n.rfind(m.recorded_stats_prefix, 0) == 0) return "";
       return "no action samples in this dataset";
     case Input::kTokenProb:
       return e.token_prob.has_value() ? "" : "no token statistics in this dataset (token_prob)";

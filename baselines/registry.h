@@ -26,6 +26,10 @@ struct Method {
   // true for methods that need N policy samples per inference (their cost includes N policy
   // calls per step; bench_baselines models it)
   bool multi_sampling = false;
+  // for kSamples methods that can also read a recorded per-step statistic in place of the
+  // samples (real rollouts keep the cluster entropy as columns of sample_stats.npy): the
+  // columns' name prefix; empty when the samples themselves are needed
+  std::string recorded_stats_prefix;
   nlohmann::json defaults;                    // every config key with its default
   std::vector<nlohmann::json> search_space;   // configs to try (keys not given take defaults)
   // builds the scorer from a config (null or {} = defaults); unknown keys are fdb::Error

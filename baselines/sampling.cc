@@ -204,10 +204,10 @@ std::string RecordedClusterEntropyColumn(double eps) {
   std::snprintf(buf, sizeof buf, "%g", eps);
   std::string s = buf;
   if (s.rfind("0.", 0) == 0) s.erase(0, 1);  // 0.05 -> .05, as the recorder names it
-  return "action/entropy_linkage" + s;
+  return kRecordedClusterEntropyPrefix + s;
 }
 
-std::vector<double> ClusterEntropyScorer::RecordedPerStep(const core::Episode& e) const {
+int ClusterEntropyScorer::RecordedColumnIndex(const core::Episode& e) const {
   const std::string col = RecordedClusterEntropyColumn(config_.eps);
   const int c = e.sample_stats ? e.sample_stats->Column(col) : -1;
   if (c < 0) {
@@ -218,6 +218,11 @@ std::vector<double> ClusterEntropyScorer::RecordedPerStep(const core::Episode& e
                 col + " (eps " + std::to_string(config_.eps) + ")" +
                 (have.empty() ? std::string() : "; recorded: " + have));
   }
+  return c;
+}
+
+std::vector<double> ClusterEntropyScorer::RecordedPerStep(const core::Episode& e) const {
+  const int c = RecordedColumnIndex(e);
   const core::MatrixF& v = e.sample_stats->values;  // row-major: one column is strided
   std::vector<double> out(size_t(v.rows()));
   for (int64_t t = 0; t < v.rows(); ++t) out[size_t(t)] = v(t, c);
@@ -232,7 +237,7 @@ void ClusterEntropyScorer::Fit(const std::vector<const core::Episode*>& train,
   if (!from_recorded_) return SamplingScorer::Fit(train, options);
   Require(options.window >= 1, Name(), "window must be >= 1");
   CheckTrainSet(train, Name(), false);
-  for (const auto* e : train) RecordedPerStep(*e);  // every training episode has the column
+  for (const auto* e : train) RecordedColumnIndex(*e);  // every training episode has the column
   window_ = options.window;
   A_ = 1;  // fitted (nothing is learned from the training set)
 }

@@ -82,6 +82,8 @@ struct ClusterEntropyConfig {
   }
 };
 
+// Prefix of the recorded cluster-entropy columns of real OpenVLA rollouts (one per eps).
+inline constexpr char kRecordedClusterEntropyPrefix[] = "action/entropy_linkage";
 // The column a recorder writes for the cluster entropy at distance threshold eps when it keeps
 // only per-step statistics of its samples: OpenVLA's LIBERO recorder (10 samples per step)
 // writes "action/entropy_linkage.01" and "action/entropy_linkage.05".
@@ -100,6 +102,8 @@ class ClusterEntropyScorer : public SamplingScorer {
   std::vector<double> PerInference(const SampleView& v) const override;
 
  private:
+  // the recorded column's index in e's sample statistics; throws naming the episode without it
+  int RecordedColumnIndex(const core::Episode& e) const;
   // the recorded per-step values of an episode without samples; throws naming the episode
   std::vector<double> RecordedPerStep(const core::Episode& e) const;
   ClusterEntropyConfig config_;

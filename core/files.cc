@@ -61,12 +61,14 @@ std::string ReadFile(const std::string& path) {
   return out;
 }
 
-std::string HashHex(const std::string& s) {
+uint64_t Fnv1a64(const char* p, size_t n) {
   uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
+  for (size_t i = 0; i < n; ++i) h = (h ^ uint8_t(p[i])) * 1099511628211ull;
+  return h;
+}
+
+std::string HashHex(const std::string& s) {
+  const uint64_t h = Fnv1a64(s.data(), s.size());
   char buf[20];
   std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
   return buf;

@@ -2,6 +2,8 @@
 // in the same folder, then rename into place, so a killed run never leaves a partial file.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <string>
 
 namespace fdb::core {
@@ -15,6 +17,9 @@ std::string ReadFile(const std::string& path);
 
 // A 16-hex-digit random suffix for temporary names (not a seeded stream: names only).
 std::string TempSuffix();
+
+// FNV-1a 64-bit hash of n bytes (file checksums).
+uint64_t Fnv1a64(const char* p, size_t n);
 
 // FNV-1a 64-bit hash of a string, as 16 hex digits (cache keys).
 std::string HashHex(const std::string& s);

@@ -245,17 +245,11 @@ LossValue HnsLoss(const nn::Mat& s, int T, int B, const std::vector<int>& length
 
 namespace {
 
-uint64_t Fnv1a(const char* p, size_t n) {
-  uint64_t h = 1469598103934665603ull;
-  for (size_t i = 0; i < n; ++i) h = (h ^ uint8_t(p[i])) * 1099511628211ull;
-  return h;
-}
-
 // A magic line, the JSON header's length, the header, a newline, then binary float32 payload;
 // the header records the payload's size and FNV-1a checksum. Written atomically.
 void WriteFramed(const std::string& path, const char* magic, json header, const std::string& bin) {
   header["binary_bytes"] = bin.size();
-  header["checksum_fnv1a64"] = std::to_string(Fnv1a(bin.data(), bin.size()));
+  header["checksum_fnv1a64"] = std::to_string(core::Fnv1a64(bin.data(), bin.size()));
   const std::string h = header.dump();
   core::WriteFileAtomic(path, magic + std::to_string(h.size()) + "\n" + h + "\n" + bin);
 }
@@ -269,10 +263,8 @@ struct Framed {
 // Reads and checks a framed file; `fail` throws with the file's name and the reason.
 template <typename Fail>
 Framed ReadFramed(const std::string& path, const char* magic, const char* what, Fail fail) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(std::string("cannot open ") + what + " " + path);
   Framed f;
-  f.all.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  f.all = core::ReadFile(path);  // throws naming the path
   const std::string& all = f.all;
   const size_t ml = std::strlen(magic);
   if (all.compare(0, ml, magic) != 0) fail(std::string("not a ") + what + " (bad magic)");
@@ -292,7 +284,7 @@ Framed ReadFramed(const std::string& path, const char* magic, const char* what, 
     if (all.size() != f.offset + bytes)
       fail("payload is " + std::to_string(all.size() - f.offset) + " bytes, expected " + std::to_string(bytes) +
            " (truncated or corrupted)");
-    if (f.header.at("checksum_fnv1a64").get<std::string>() != std::to_string(Fnv1a(all.data() + f.offset, bytes)))
+    if (f.header.at("checksum_fnv1a64").get<std::string>() != std::to_string(core::Fnv1a64(all.data() + f.offset, bytes)))
       fail("checksum mismatch (corrupted weights)");
   } catch (const json::exception& e) {
     fail(std::string("corrupt JSON header: ") + e.what());

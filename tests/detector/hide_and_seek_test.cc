@@ -356,7 +356,12 @@ TEST(SaveLoad, RoundTripAndRejectsBadFiles) {
   // not a detector file
   WriteAll(bad, "hello");
   EXPECT_THROW(HideAndSeek::Load(bad), Error);
-  EXPECT_THROW(HideAndSeek::Load(TempPath("missing.fdbdet")), Error);
+  try {
+    HideAndSeek::Load(TempPath("missing.fdbdet"));
+    ADD_FAILURE() << "a missing file loaded";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.fdbdet"), std::string::npos) << e.what();
+  }
   std::remove(path.c_str());
   std::remove(bad.c_str());
 }
