@@ -68,43 +68,27 @@ void Kernel(int64_t kc, const float* __restrict a, const float* __restrict b, fl
 }
 #endif
 
-// Rows r0 .. r0 + kMr of op(A), columns p0 .. p0 + kc, as kc groups of kMr floats (zeros past m).
-void PackA(Trans ta, const float* a, int64_t lda, int64_t m, int64_t r0, int64_t p0, int64_t kc, float* dst) {
-  const int64_t mr = std::min(kMr, m - r0);
-  if (ta == Trans::kNo) {
-    for (int64_t p = 0; p < kc; ++p, dst += kMr) {
-      std::memcpy(dst, a + r0 + (p0 + p) * lda, size_t(mr) * sizeof(float));
-      std::fill(dst + mr, dst + kMr, 0.f);
+// Packs W lines (rows of op(A) or columns of op(B)) from line l0, depths p0 .. p0 + kc, as kc
+// groups of W floats, zeros past `lines`. Element (line, p) is at src[line + p * ld] when the
+// lines are contiguous (op(A) = A, op(B) = B^T) and at src[p + line * ld] otherwise.
+template <int64_t W>
+void PackSliver(bool lines_contiguous, const float* src, int64_t ld, int64_t lines, int64_t l0, int64_t p0,
+                int64_t kc, float* dst) {
+  const int64_t n = std::min(W, lines - l0);
+  if (lines_contiguous) {
+    for (int64_t p = 0; p < kc; ++p, dst += W) {
+      std::memcpy(dst, src + l0 + (p0 + p) * ld, size_t(n) * sizeof(float));
+      std::fill(dst + n, dst + W, 0.f);
     }
     return;
   }
-  for (int64_t i = 0; i < kMr; ++i) {
-    if (i < mr) {
-      const float* src = a + p0 + (r0 + i) * lda;
-      for (int64_t p = 0; p < kc; ++p) dst[p * kMr + i] = src[p];
-    } else {
-      for (int64_t p = 0; p < kc; ++p) dst[p * kMr + i] = 0.f;
+  for (int64_t l = 0; l < W; ++l) {
+    if (l >= n) {
+      for (int64_t p = 0; p < kc; ++p) dst[p * W + l] = 0.f;
+      continue;
     }
-  }
-}
-
-// Columns c0 .. c0 + kNr of op(B), rows p0 .. p0 + kc, as kc groups of kNr floats (zeros past n).
-void PackB(Trans tb, const float* b, int64_t ldb, int64_t n, int64_t c0, int64_t p0, int64_t kc, float* dst) {
-  const int64_t nr = std::min(kNr, n - c0);
-  if (tb == Trans::kYes) {
-    for (int64_t p = 0; p < kc; ++p, dst += kNr) {
-      std::memcpy(dst, b + c0 + (p0 + p) * ldb, size_t(nr) * sizeof(float));
-      std::fill(dst + nr, dst + kNr, 0.f);
-    }
-    return;
-  }
-  for (int64_t j = 0; j < kNr; ++j) {
-    if (j < nr) {
-      const float* src = b + p0 + (c0 + j) * ldb;
-      for (int64_t p = 0; p < kc; ++p) dst[p * kNr + j] = src[p];
-    } else {
-      for (int64_t p = 0; p < kc; ++p) dst[p * kNr + j] = 0.f;
-    }
+    const float* line = src + p0 + (l0 + l) * ld;
+    for (int64_t p = 0; p < kc; ++p) dst[p * W + l] = line[p];
   }
 }
 
@@ -145,9 +129,11 @@ void Gemm(Trans ta, Trans tb, int64_t m, int64_t n, int64_t k, const float* a, i
 #pragma omp parallel num_threads(threads) if (parallel)
       {
 #pragma omp for schedule(static)
-        for (int64_t s = 0; s < n_slivers; ++s) PackB(tb, b, ldb, n, jc + s * kNr, pc, kc, pb + s * kNr * kc);
+        for (int64_t s = 0; s < n_slivers; ++s)
+          PackSliver<kNr>(tb == Trans::kYes, b, ldb, n, jc + s * kNr, pc, kc, pb + s * kNr * kc);
 #pragma omp for schedule(static)
-        for (int64_t s = 0; s < m_slivers; ++s) PackA(ta, a, lda, m, s * kMr, pc, kc, pa + s * kMr * kc);
+        for (int64_t s = 0; s < m_slivers; ++s)
+          PackSliver<kMr>(ta == Trans::kNo, a, lda, m, s * kMr, pc, kc, pa + s * kMr * kc);
         // implicit barrier: both panels are packed
 #pragma omp for schedule(static)
         for (int64_t item = 0; item < m_blocks * n_items; ++item) {
