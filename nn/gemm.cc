@@ -164,7 +164,6 @@ void Gemm(Trans ta, Trans tb, int64_t m, int64_t n, int64_t k, const float* a, i
   }
 }
 
-
 namespace {
 // Products with fewer output columns than this go through Eigen's product: for the per-step
 // recurrent product of a narrow batch (64 sequences: [1024 x 256] [256 x 64]) repacking the

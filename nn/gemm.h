@@ -34,7 +34,7 @@ using MatRef = Eigen::Ref<Mat, 0, Eigen::OuterStride<>>;
 // recurrent product of a narrow batch) to Eigen's product instead, where repacking the weight at
 // every step would cost more than the kernel gains; both paths are thread-count independent.
 
-// c = op(a) op(b); c is resized.
+// c = op(a) op(b); c is resized (so it must not be a or b).
 void MatMul(const ConstMatRef& a, Trans ta, const ConstMatRef& b, Trans tb, Mat& c);
 // c = op(a) op(b) into a view (a block or a map) that already has the product's shape.
 void MatMulInto(const ConstMatRef& a, Trans ta, const ConstMatRef& b, Trans tb, MatRef c);

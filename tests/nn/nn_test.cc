@@ -269,6 +269,7 @@ TEST(KeepColumns, MovesTheKeptColumnsOfEveryStepToTheFrontAndRejectsBadIndices) 
     EXPECT_EQ(m(1, c), float(100 + want[size_t(c)])) << c;
   }
   EXPECT_EQ(m(0, 12), 12.f);  // past the batch: untouched
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // earlier tests' GEMMs started OpenMP threads
   EXPECT_DEATH_IF_SUPPORTED(KeepColumns(m, {2, 1}, T, B), "");
   EXPECT_DEATH_IF_SUPPORTED(KeepColumns(m, {4}, T, B), "");
 }
@@ -330,7 +331,9 @@ TEST(Gemm, MatchesDoublePrecisionProductsForEveryTransposeAndEdgeShape) {
   Mat keep = Mat::Constant(3, 4, 5.f);
   MatMulAdd(Mat(3, 0), Trans::kNo, Mat(0, 4), Trans::kNo, keep);
   EXPECT_EQ(keep, Mat::Constant(3, 4, 5.f));
-  // mismatched inner dimensions are a programming error
+  // mismatched inner dimensions are a programming error (re-executed death tests: the GEMMs
+  // above may have started OpenMP threads, which a plain fork would copy mid-flight)
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_DEATH_IF_SUPPORTED(MatMul(Mat(3, 4), Trans::kNo, Mat(5, 2), Trans::kNo, c), "");
   EXPECT_DEATH_IF_SUPPORTED(MatMulAdd(Mat(3, 4), Trans::kNo, Mat(4, 2), Trans::kNo, keep), "");
 }
