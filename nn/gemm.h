@@ -2,11 +2,12 @@
 // projections, their weight gradients and the per-step recurrent products): C = op(A) op(B) or
 // C += op(A) op(B), column-major. Dense layers (heads, MLPs, baselines) stay on Eigen's product.
 //
-// Why not Eigen's product here: on this project's machines (AVX-512 with two 512-bit FMA pipes)
-// Eigen 3.4's float GEBP kernel reaches about 140 GFLOP/s on one core, 65 % of the measured FMA
-// peak; these two GEMMs are 90 % of a training step's arithmetic at input 4096. This one is the
-// usual packed, blocked scheme (BLIS's loop order): op(B) is packed in kc x 12 slivers, op(A) in
-// 32 x kc slivers, and a 32 x 12 register-blocked micro-kernel (24 accumulators) runs over them.
+// Why not Eigen's product here: on this project's machines (AVX-512 with two 512-bit FMA pipes,
+// about 220 GFLOP/s per core) Eigen 3.4's float GEBP kernel reaches 118-137 GFLOP/s on one core
+// on the LSTM's shapes, 55-60 % of the FMA peak, and these products are 90 % of a training
+// step's arithmetic at input 4096. This one is the usual packed, blocked scheme (BLIS's loop
+// order): op(B) is packed in kc x 12 slivers, op(A) in 32 x kc slivers, and a 32 x 12
+// register-blocked micro-kernel (24 accumulators) runs over them.
 //
 // Determinism: every element of C is summed over k in the same order (depth blocks of kKc, each
 // summed sequentially with FMAs, added to C in block order) whatever the number of threads;
