@@ -210,6 +210,10 @@ struct Runner {
   int errors = 0;
   bool quiet = false;
   std::string score_root;  // run_dir/scores
+  // fit + score seconds of every method run (tuning included), as measured when each was
+  // computed: cached runs count their recorded time, so a resumed run reports what the whole
+  // run cost, however often it was interrupted (provenance "method_seconds")
+  double method_seconds = 0;
 
   VariantResult Run(Data& d, const MethodRun& run, const std::vector<Split>& splits,
                     core::ProgressBar* bar, const EvalOptions& eo = {}, bool export_scores = false) {
@@ -218,6 +222,7 @@ struct Runner {
     v.method = run.method;
     for (const Split& s : splits) {
       ScoreSet set = RunMethod(run, d.eps, s, d.ctx);
+      method_seconds += set.fit_seconds + set.score_seconds;
       if (bar) bar->Tick();
       if (!set.skipped.empty()) {
         v.skipped = set.skipped;
@@ -448,6 +453,7 @@ std::map<std::string, json> TuneBaselines(Data& d, const Preset& p, Runner& runn
     for (const auto& cfg : m.search_space) {
       MethodRun run{DisplayName(m.name), m.name, BaselineConfig(m.name, p, cfg), -1};
       ScoreSet s = RunMethod(run, d.eps, inner, d.ctx);
+      runner.method_seconds += s.fit_seconds + s.score_seconds;
       bar.Tick();
       if (!s.ok()) continue;
       const double bacc = Evaluate(s, d.eps, inner).seen.bacc;
@@ -505,7 +511,7 @@ struct Pipeline {
   std::vector<std::string> video_captions;
 
   Pipeline(const Preset& preset, std::string run, std::string results, int j, bool q)
-      : p(preset), run_dir(std::move(run)), results_dir(std::move(results)), jobs(j), quiet(q), runner{preset, 0, q, ""} {
+      : p(preset), run_dir(std::move(run)), results_dir(std::move(results)), jobs(j), quiet(q), runner{preset, 0, q, "", 0.0} {
     runner.quiet = q;
     runner.score_root = (fs::path(run_dir) / "scores").string();
     figures.dir = (fs::path(results_dir) / "figures").string();
@@ -1176,6 +1182,7 @@ PaperSummary RunPaper(const PaperConfig& config) {
   prov["jobs"] = config.jobs;
   prov["errors"] = pl.runner.errors + pl.figures.errors;
   prov["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  prov["method_seconds"] = pl.runner.method_seconds;
   core::WriteFileAtomic((fs::path(config.results_dir) / "provenance.json").string(), prov.dump(2) + "\n");
   WriteReport(pl, prov, "fdbench: Hide-and-Seek and baselines on simulated VLA rollouts (preset " + p.name + ")");
 

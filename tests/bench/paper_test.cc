@@ -87,8 +87,12 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
   const size_t cached = cache_files();
   const auto manifest = root / "run" / "data" / "libero10-openvla" / "ep_000000" / "embeddings.npy";
   const auto manifest_time = fs::last_write_time(manifest);
+  const double method_seconds = ReadJson(root / "results" / "provenance.json").at("method_seconds").get<double>();
+  EXPECT_GT(method_seconds, 0.0);
   const PaperSummary again = RunPaper(c);
   EXPECT_EQ(again.errors, 0);
+  // the rerun's methods all come from the cache: it reports their recorded cost, not its own
+  EXPECT_EQ(ReadJson(root / "results" / "provenance.json").at("method_seconds").get<double>(), method_seconds);
   EXPECT_EQ(cache_files(), cached);
   EXPECT_EQ(fs::last_write_time(manifest), manifest_time);
   EXPECT_EQ(ReadJson(root / "results" / "tables" / "table1_libero10.json").at("rows"), t1.at("rows"));
