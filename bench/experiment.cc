@@ -176,6 +176,7 @@ ScoreSet RunMethod(const MethodRun& run, const std::vector<const core::Episode*>
     auto t0 = std::chrono::steady_clock::now();
     scorer->Fit(train, fo);
     s.fit_seconds = Seconds(t0);
+    if (hns) s.fit_seconds += hns->stats().resumed_seconds;  // the parts before a kill count too
     t0 = std::chrono::steady_clock::now();
     s.curves.resize(eps.size());
     for (size_t i = 0; i < eps.size(); ++i) {

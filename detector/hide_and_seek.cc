@@ -563,6 +563,7 @@ void HideAndSeek::FitWindows(const std::vector<core::MatrixF>& windows, const st
   for (int e = 0; e < first_epoch; ++e)
     for (int bi = 0; bi < batches; ++bi) draw_batch();
   const double seconds_before = stats_.seconds;
+  stats_.resumed_seconds = seconds_before;
   auto last_save = std::chrono::steady_clock::now();
 
   Unrolled u;

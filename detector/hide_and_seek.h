@@ -72,7 +72,8 @@ LossValue HnsLoss(const nn::Mat& s, int T, int B, const std::vector<int>& length
 struct TrainStats {
   std::vector<double> epoch_loss;
   std::vector<double> epoch_seconds;  // wall time of each epoch (the first one allocates the batch)
-  double seconds = 0;
+  double seconds = 0;          // training time, earlier parts of a resumed fit included
+  double resumed_seconds = 0;  // of which carried in from a checkpoint (0 for a fresh fit)
   double flops = 0;  // multiply-adds x 2 of the sequence model's GEMMs, forward + backward
   // unrolled sequences seen by the forward passes (padding included), and those the backward
   // passes ran over (only sequences whose score carries a gradient go through the backward)

@@ -281,6 +281,9 @@ TEST(HideAndSeek, KilledFitResumesFromItsCheckpointWithTheSameBits) {
   EXPECT_EQ(r.params(), whole.params());
   EXPECT_EQ(r.stats().epoch_loss, whole.stats().epoch_loss);
   EXPECT_EQ(r.stats().sequences_backward, whole.stats().sequences_backward);
+  EXPECT_EQ(whole.stats().resumed_seconds, 0.0);
+  EXPECT_GT(r.stats().resumed_seconds, 0.0);  // the interrupted parts' training time is kept
+  EXPECT_GE(r.stats().seconds, r.stats().resumed_seconds);
   EXPECT_EQ(r.Score(data[0]), whole.Score(data[0]));
   EXPECT_FALSE(std::filesystem::exists(ck)) << "a finished fit removes its checkpoint";
   // a checkpoint of another fit (seed) or a corrupted one is ignored: training starts over
