@@ -1094,7 +1094,9 @@ PaperSummary RunPaper(const PaperConfig& config) {
         const double sec_per_window = double(d->window) / d->hz;
         const MeanSd l = v.Stat([&](const SplitResult& s) { return s.unseen.lag * sec_per_window; });
         const MeanSd dt = v.Stat([](const SplitResult& s) { return s.unseen.detection_time; });
-        const MeanSd tp = v.Stat([](const SplitResult& s) { return double(s.unseen.true_positives) / std::max(1, s.unseen.positives); });
+        // the share of failures detected: the TPR (averaged over alpha like every rate; the
+        // per-alpha counts are not carried through the average)
+        const MeanSd tp = v.Stat([](const SplitResult& s) { return s.unseen.tpr; });
         row.push_back(NumberCell(l.mean, l.sd, 2));
         row.push_back(NumberCell(dt.mean, dt.sd, 3));
         row.push_back(NumberCell(tp.mean, tp.sd, 3));

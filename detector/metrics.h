@@ -32,7 +32,9 @@ struct Metrics {
 Metrics Evaluate(const std::vector<std::vector<float>>& scores, const std::vector<bool>& failed,
                  const Band& band, const std::vector<int>& onset_windows = {});
 
-// Mean of each field (NaN-aware: NaN entries are skipped).
+// Mean of each rate (NaN-aware: NaN entries are skipped). positives / negatives are those of
+// the first entry (the same eval set); the per-entry counts true_positives, true_negatives and
+// lag_count are left 0: the averaged tpr / tnr are their rates.
 Metrics Average(const std::vector<Metrics>& ms);
 
 using BandFitter = std::function<Band(const std::vector<std::vector<float>>& calib, double alpha)>;

@@ -60,6 +60,19 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
   // pi0 has no token statistics: those rows say so instead of disappearing
   const std::string t1_text = t1.dump();
   EXPECT_THAT(t1_text, HasSubstr("no token statistics"));
+  // detection lag: a row with a measured Delta t has detected some failures, so its share of
+  // detected failures is positive and at most 1 (each policy: Delta t, detection time, share)
+  const auto lag = ReadJson(root / "results" / "tables" / "detection_lag.json");
+  int lag_rows = 0;
+  for (const auto& row : lag.at("rows"))
+    for (size_t c = 1; c + 2 < row.size(); c += 3) {
+      if (row[c].at("mean").is_null()) continue;
+      ++lag_rows;
+      ASSERT_FALSE(row[c + 2].at("mean").is_null()) << row.dump();
+      EXPECT_GT(row[c + 2].at("mean").get<double>(), 0.0) << row.dump();
+      EXPECT_LE(row[c + 2].at("mean").get<double>(), 1.0) << row.dump();
+    }
+  EXPECT_GT(lag_rows, 0);
   for (const char* fig : {"tradeoff_libero10-openvla.png", "tradeoff_libero10-pi0.png", "tradeoff_vlabench-pi05.png",
                           "dynamics_libero10-openvla.png", "margin_heatmap.png", "window_size.png", "layers.png"})
     EXPECT_TRUE(fs::exists(root / "results" / "figures" / fig)) << fig;

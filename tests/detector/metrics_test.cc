@@ -68,6 +68,8 @@ TEST(Metrics, AlphaGridAndAveraging) {
   const Metrics avg = AverageOverAlphas({{0.f}}, eval, failed, fit);
   EXPECT_DOUBLE_EQ(avg.tpr, 0.5);
   EXPECT_DOUBLE_EQ(avg.bacc, (0.5 + 0.75 + 1.0) / 3);
+  EXPECT_EQ(avg.positives, 2);  // the eval set's counts; the detected share is avg.tpr
+  EXPECT_EQ(avg.negatives, 1);
   // the sweep's functional fitter never throws for tiny alpha
   const auto sweep = TradeoffCurve({{0.1f}, {0.2f}, {0.3f}}, eval, failed, FunctionalBandFitter(1));
   EXPECT_EQ(sweep.size(), 100u);
