@@ -1,10 +1,14 @@
 # fdb::nn: small dense networks with hand-written forward and backward passes (DESIGN.md, "nn").
 add_library(fdb_nn STATIC
+  action_codec.cc
   adamw.cc
+  conv.cc
   dense.cc
   gemm.cc
   gradcheck.cc
   gru.cc
+  heads.cc
+  layers.cc
   lstm.cc
   params.cc
   threads.cc

@@ -1,0 +1,1 @@
+#include "nn/action_codec.h"
