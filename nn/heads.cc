@@ -1,1 +1,471 @@
 #include "nn/heads.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "nn/init.h"
+
+namespace fdb::nn {
+
+namespace {
+
+// GELU in its tanh form, private to the heads so that they build without nn/layers.cc:
+//   gelu(x) = 0.5 x (1 + tanh(k (x + c x^3))),  k = sqrt(2/pi), c = 0.044715
+constexpr float kGeluK = 0.7978845608028654f;
+constexpr float kGeluC = 0.044715f;
+
+template <typename X, typename Y>
+void GeluForward(const X& x, Y&& y) {
+  const auto a = x.array();
+  y.array() = 0.5f * a * (1.f + (kGeluK * (a + kGeluC * a.cube())).tanh());
+}
+
+// d = dy * gelu'(x), x the pre-activation
+template <typename X, typename D>
+void GeluBackwardInPlace(const X& x, D&& d) {
+  const auto a = x.array();
+  const auto t = (kGeluK * (a + kGeluC * a.cube())).tanh();
+  d.array() *= 0.5f * (1.f + t) + 0.5f * a * (1.f - t.square()) * kGeluK * (1.f + 3.f * kGeluC * a.square());
+}
+
+// Grows the workspace to hold index i (call before taking references into it: growing moves
+// the matrices).
+Mat& At(std::vector<Mat>& m, size_t i) {
+  if (m.size() <= i) m.resize(i + 1);
+  return m[i];
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// CategoricalHead
+
+namespace {
+// slots_ indices
+enum CatSlot : size_t { kWh, kBh, kPos, kW1, kB1, kW2, kB2, kWo, kBo, kEmb };
+// cache.m indices
+enum CatMat : size_t {
+  kHProj, kU, kG, kZ1, kR, kS, kLogits, kDLogits, kDS, kDZ1, kDG, kDUH, kDecAcc, kDecU, kDecG,
+  kDecZ1, kDecR, kDecS, kDecL, kCatMats
+};
+}  // namespace
+
+CategoricalHead::CategoricalHead(const CategoricalHeadConfig& config) : c_(config) {
+  FDB_CHECK(c_.in_dim > 0 && c_.width > 0 && c_.tokens > 0 && c_.bins > 1);
+}
+
+void CategoricalHead::Register(ParamLayout& layout, const std::string& name) {
+  const int W = c_.width;
+  slots_.clear();
+  slots_.push_back(layout.Add(name + ".in.w", W, c_.in_dim));
+  slots_.push_back(layout.Add(name + ".in.b", W, 1));
+  slots_.push_back(layout.Add(name + ".pos", W, c_.tokens));
+  slots_.push_back(layout.Add(name + ".fc1.w", W, W));
+  slots_.push_back(layout.Add(name + ".fc1.b", W, 1));
+  slots_.push_back(layout.Add(name + ".fc2.w", W, W));
+  slots_.push_back(layout.Add(name + ".fc2.b", W, 1));
+  slots_.push_back(layout.Add(name + ".out.w", c_.bins, W));
+  slots_.push_back(layout.Add(name + ".out.b", c_.bins, 1));
+  // E_j for j < tokens - 1 side by side (the last token's value feeds nothing)
+  if (c_.tokens > 1) slots_.push_back(layout.Add(name + ".tok_emb", W, (c_.tokens - 1) * c_.bins));
+}
+
+void CategoricalHead::Init(float* p, core::Rng& rng) const {
+  FDB_CHECK(!slots_.empty());
+  const float bin = 1.f / std::sqrt(float(c_.in_dim)), bw = 1.f / std::sqrt(float(c_.width));
+  FillUniform(p, slots_[kWh], bin, rng);
+  FillUniform(p, slots_[kBh], bin, rng);
+  FillUniform(p, slots_[kPos], bw, rng);
+  for (size_t s : {kW1, kB1, kW2, kB2, kWo, kBo}) FillUniform(p, slots_[s], bw, rng);
+  if (c_.tokens > 1) FillUniform(p, slots_[kEmb], bw, rng);
+}
+
+void CategoricalHead::Logits(const float* p, const Mat& h, const std::vector<int32_t>& tokens,
+                             Cache& cache, Mat& logits, Mat* states) const {
+  FDB_CHECK(!slots_.empty());
+  FDB_CHECK(h.rows() == c_.in_dim);
+  const int64_t B = h.cols(), K = c_.tokens, N = B * K;
+  FDB_CHECK(int64_t(tokens.size()) == N);
+  for (int32_t t : tokens) FDB_CHECK(t >= 0 && t < c_.bins);
+  auto& m = cache.m;
+  At(m, kCatMats);
+  FDB_CHECK(&logits != &m[kU] && &logits != &m[kS]);
+  Mat& hp = At(m, kHProj);
+  hp.noalias() = View(p, slots_[kWh]) * h;
+  hp.colwise() += ViewVec(p, slots_[kBh]);
+  const auto pos = View(p, slots_[kPos]);
+  Mat& u = At(m, kU);
+  u.resize(c_.width, N);
+  Vec acc(c_.width);
+  for (int64_t b = 0; b < B; ++b) {
+    acc = hp.col(b);
+    for (int64_t i = 0; i < K; ++i) {
+      u.col(b * K + i) = acc + pos.col(i);
+      if (i + 1 < K)
+        acc += CMapVec(p + slots_[kEmb].offset + (i * c_.bins + tokens[size_t(b * K + i)]) * c_.width,
+                       c_.width);
+    }
+  }
+  Mat& g = At(m, kG);
+  g.resize(c_.width, N);
+  GeluForward(u, g);
+  Mat& z1 = At(m, kZ1);
+  z1.noalias() = View(p, slots_[kW1]) * g;
+  z1.colwise() += ViewVec(p, slots_[kB1]);
+  Mat& r = At(m, kR);
+  r.resize(c_.width, N);
+  GeluForward(z1, r);
+  Mat& s = At(m, kS);
+  s = g;
+  s.noalias() += View(p, slots_[kW2]) * r;
+  s.colwise() += ViewVec(p, slots_[kB2]);
+  logits.noalias() = View(p, slots_[kWo]) * s;
+  logits.colwise() += ViewVec(p, slots_[kBo]);
+  if (states) *states = s;
+}
+
+double CategoricalHead::Loss(const float* p, const Mat& h, const std::vector<int32_t>& targets,
+                             Cache& cache, float* grad, Mat* dh) const {
+  At(cache.m, kCatMats);
+  Mat& logits = cache.m[kLogits];
+  Logits(p, h, targets, cache, logits, nullptr);
+  auto& m = cache.m;
+  const int64_t B = h.cols(), K = c_.tokens, N = B * K;
+  const float inv_n = 1.f / float(N);
+  Mat& dl = At(m, kDLogits);
+  if (grad) dl.resize(c_.bins, N);
+  double loss = 0;
+  for (int64_t c = 0; c < N; ++c) {
+    const auto l = logits.col(c);
+    const float mx = l.maxCoeff();
+    const double lse = double(mx) + std::log(double((l.array() - mx).exp().sum()));
+    const int32_t t = targets[size_t(c)];
+    loss += lse - double(l(t));
+    if (grad) {
+      dl.col(c) = ((l.array() - float(lse)).exp() * inv_n).matrix();
+      dl(t, c) -= inv_n;
+    }
+  }
+  loss /= double(N);
+  if (!grad) return loss;
+
+  const Mat& g = m[kG];
+  const Mat& r = m[kR];
+  const Mat& s = m[kS];
+  // logits = Wo s + bo
+  View(grad, slots_[kWo]).noalias() += dl * s.transpose();
+  ViewVec(grad, slots_[kBo]) += dl.rowwise().sum();
+  Mat& ds = At(m, kDS);
+  ds.noalias() = View(p, slots_[kWo]).transpose() * dl;
+  // s = g + W2 r + b2
+  View(grad, slots_[kW2]).noalias() += ds * r.transpose();
+  ViewVec(grad, slots_[kB2]) += ds.rowwise().sum();
+  Mat& dz1 = At(m, kDZ1);
+  dz1.noalias() = View(p, slots_[kW2]).transpose() * ds;
+  GeluBackwardInPlace(m[kZ1], dz1);  // r = gelu(z1)
+  // z1 = W1 g + b1
+  View(grad, slots_[kW1]).noalias() += dz1 * g.transpose();
+  ViewVec(grad, slots_[kB1]) += dz1.rowwise().sum();
+  Mat& du = At(m, kDG);
+  du = ds;
+  du.noalias() += View(p, slots_[kW1]).transpose() * dz1;
+  GeluBackwardInPlace(m[kU], du);  // g = gelu(u)
+  // u_{b,i} = Wh h_b + bh + P_i + sum_{j<i} E_j[tok_{b,j}]
+  Mat& duh = At(m, kDUH);
+  duh.resize(c_.width, B);
+  auto dpos = View(grad, slots_[kPos]);
+  Vec suffix(c_.width);
+  for (int64_t b = 0; b < B; ++b) {
+    suffix.setZero();  // sum over i > j of du_{b,i}
+    for (int64_t i = K; i-- > 0;) {
+      const auto col = du.col(b * K + i);
+      if (i + 1 < K)
+        MapVec(grad + slots_[kEmb].offset + (i * c_.bins + targets[size_t(b * K + i)]) * c_.width,
+               c_.width) += suffix;
+      suffix += col;
+      dpos.col(i) += col;
+    }
+    duh.col(b) = suffix;
+  }
+  ViewVec(grad, slots_[kBh]) += duh.rowwise().sum();
+  View(grad, slots_[kWh]).noalias() += duh * h.transpose();
+  if (dh) dh->noalias() = View(p, slots_[kWh]).transpose() * duh;
+  return loss;
+}
+
+void CategoricalHead::Decode(const float* p, const Mat& h, float temperature, core::Rng* rng,
+                             Cache& cache, Decoded* out) const {
+  FDB_CHECK(!slots_.empty() && out);
+  FDB_CHECK(h.rows() == c_.in_dim);
+  const bool greedy = !(temperature > 0.f);
+  FDB_CHECK(greedy || rng);
+  const int64_t B = h.cols(), K = c_.tokens, N = B * K, V = c_.bins, W = c_.width;
+  auto& m = cache.m;
+  At(m, kCatMats);
+  // the uniforms of the inverse-CDF draws, sample-major, taken before any arithmetic
+  auto& uni = cache.v;
+  if (uni.empty()) uni.resize(1);
+  if (!greedy) {
+    uni[0].resize(N);
+    for (int64_t c = 0; c < N; ++c) uni[0](c) = float(rng->Uniform());
+  }
+  out->tokens.resize(size_t(N));
+  out->prob.resize(size_t(N));
+  out->entropy.resize(size_t(N));
+  out->states.resize(W, N);
+  Mat& acc = At(m, kDecAcc);
+  acc.noalias() = View(p, slots_[kWh]) * h;
+  acc.colwise() += ViewVec(p, slots_[kBh]);
+  Mat& u = At(m, kDecU);
+  Mat& g = At(m, kDecG);
+  Mat& z1 = At(m, kDecZ1);
+  Mat& r = At(m, kDecR);
+  Mat& s = At(m, kDecS);
+  Mat& l = At(m, kDecL);
+  g.resize(W, B);
+  r.resize(W, B);
+  const auto pos = View(p, slots_[kPos]);
+  const auto w1 = View(p, slots_[kW1]), w2 = View(p, slots_[kW2]), wo = View(p, slots_[kWo]);
+  const auto b1 = ViewVec(p, slots_[kB1]), b2 = ViewVec(p, slots_[kB2]), bo = ViewVec(p, slots_[kBo]);
+  Vec e(V), q(V);
+  const float inv_t = greedy ? 1.f : 1.f / temperature;
+  for (int64_t i = 0; i < K; ++i) {
+    u = acc.colwise() + pos.col(i);
+    GeluForward(u, g);
+    z1.noalias() = w1 * g;
+    z1.colwise() += b1;
+    GeluForward(z1, r);
+    s = g;
+    s.noalias() += w2 * r;
+    s.colwise() += b2;
+    l.noalias() = wo * s;
+    l.colwise() += bo;
+    for (int64_t b = 0; b < B; ++b) {
+      const int64_t c = b * K + i;
+      out->states.col(c) = s.col(b);
+      const auto lc = l.col(b);
+      int32_t best = 0;
+      float mx = lc(0);
+      for (int64_t v = 1; v < V; ++v)
+        if (lc(v) > mx) mx = lc(v), best = int32_t(v);
+      e.array() = (lc.array() - mx).exp();
+      const double z = e.cast<double>().sum();
+      // temperature-1 entropy: H = log z - sum_v e_v (l_v - mx) / z
+      const double el = double((e.array() * (lc.array() - mx)).sum());
+      int32_t tok = best;
+      if (!greedy) {
+        // softmax(l / T) by inverse CDF; the largest logit is also the largest of l / T
+        q = ((lc.array() - mx) * inv_t).exp().matrix();
+        const double target = double(uni[0](c)) * q.cast<double>().sum();
+        double cum = 0;
+        tok = int32_t(V - 1);
+        for (int64_t v = 0; v < V; ++v) {
+          cum += q(v);
+          if (cum > target) {
+            tok = int32_t(v);
+            break;
+          }
+        }
+        // never pick a bin of zero probability (cum can reach target only through rounding)
+        while (q(tok) == 0.f && tok > 0) --tok;
+      }
+      out->tokens[size_t(c)] = tok;
+      out->prob[size_t(c)] = float(double(e(tok)) / z);
+      out->entropy[size_t(c)] = float(std::log(z) - el / z);
+      if (i + 1 < K) acc.col(b) += CMapVec(p + slots_[kEmb].offset + (i * V + tok) * W, W);
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// FlowHead
+
+namespace {
+// slots_: in.wx, in.wt, in.wh, in.b, then (w, b) for each further hidden layer, then out.w, out.b
+enum FlowSlot : size_t { kFx, kFt, kFh, kFb, kFFirstHidden };
+// cache.m: fixed matrices, then (z, a) per hidden layer
+enum FlowMat : size_t { kXt, kTemb, kV, kDCur, kDNext, kHTerm, kTTerm, kFLayers };
+}  // namespace
+
+FlowHead::FlowHead(const FlowHeadConfig& config) : c_(config) {
+  FDB_CHECK(c_.in_dim > 0 && c_.horizon > 0 && c_.action_dim > 0 && c_.width > 0);
+  FDB_CHECK(c_.layers >= 2 && c_.time_dim >= 2 && c_.time_dim % 2 == 0 && c_.euler_steps >= 1);
+}
+
+void FlowHead::Register(ParamLayout& layout, const std::string& name) {
+  const int W = c_.width;
+  slots_.clear();
+  slots_.push_back(layout.Add(name + ".in.wx", W, chunk_size()));
+  slots_.push_back(layout.Add(name + ".in.wt", W, c_.time_dim));
+  slots_.push_back(layout.Add(name + ".in.wh", W, c_.in_dim));
+  slots_.push_back(layout.Add(name + ".in.b", W, 1));
+  for (int l = 1; l < c_.layers; ++l) {
+    slots_.push_back(layout.Add(name + ".hidden" + std::to_string(l) + ".w", W, W));
+    slots_.push_back(layout.Add(name + ".hidden" + std::to_string(l) + ".b", W, 1));
+  }
+  slots_.push_back(layout.Add(name + ".out.w", chunk_size(), W));
+  slots_.push_back(layout.Add(name + ".out.b", chunk_size(), 1));
+}
+
+void FlowHead::Init(float* p, core::Rng& rng) const {
+  FDB_CHECK(!slots_.empty());
+  // the first layer is one Linear over the concatenation [x_t; temb; h]
+  const float b0 = 1.f / std::sqrt(float(chunk_size() + c_.time_dim + c_.in_dim));
+  const float bw = 1.f / std::sqrt(float(c_.width));
+  for (size_t s = 0; s < slots_.size(); ++s) FillUniform(p, slots_[s], s < kFFirstHidden ? b0 : bw, rng);
+}
+
+float FlowHead::SampleTime(core::Rng& rng) {
+  const double beta = std::pow(rng.Uniform(), 1.0 / 1.5);  // Beta(1.5, 1): U^(1/a)
+  return float(beta * 0.999 + 0.001);
+}
+
+namespace {
+// openpi's posemb_sincos: periods geometric from 4e-3 to 4, [sin(2 pi t / P_k); cos(...)]
+void TimeEmbedding(float t, int dim, float* out) {
+  const int half = dim / 2;
+  for (int k = 0; k < half; ++k) {
+    const double frac = half > 1 ? double(k) / double(half - 1) : 0.0;
+    const double period = 4e-3 * std::pow(4.0 / 4e-3, frac);
+    const double arg = 2.0 * M_PI * double(t) / period;
+    out[k] = float(std::sin(arg));
+    out[half + k] = float(std::cos(arg));
+  }
+}
+}  // namespace
+
+double FlowHead::LossGiven(const float* p, const Mat& h, const Mat& actions, const Mat& eps,
+                           const Vec& t, Cache& cache, float* grad, Mat* dh) const {
+  FDB_CHECK(!slots_.empty());
+  const int64_t B = h.cols(), C = chunk_size(), L = c_.layers;
+  FDB_CHECK(h.rows() == c_.in_dim && actions.rows() == C && actions.cols() == B);
+  FDB_CHECK(eps.rows() == C && eps.cols() == B && t.size() == B);
+  auto& m = cache.m;
+  At(m, kFLayers + 2 * size_t(L));
+  Mat& xt = m[kXt];
+  Mat& temb = m[kTemb];
+  xt.resize(C, B);
+  temb.resize(c_.time_dim, B);
+  for (int64_t b = 0; b < B; ++b) {
+    xt.col(b) = t(b) * eps.col(b) + (1.f - t(b)) * actions.col(b);
+    TimeEmbedding(t(b), c_.time_dim, temb.col(b).data());
+  }
+  // z_1 = Wx x_t + Wt temb + Wh h + b; a_l = gelu(z_l); z_{l+1} = W_l a_l + b_l
+  Mat& z0 = m[kFLayers];
+  z0.noalias() = View(p, slots_[kFx]) * xt;
+  z0.noalias() += View(p, slots_[kFt]) * temb;
+  z0.noalias() += View(p, slots_[kFh]) * h;
+  z0.colwise() += ViewVec(p, slots_[kFb]);
+  for (int64_t l = 0; l < L; ++l) {
+    Mat& z = m[kFLayers + 2 * l];
+    Mat& a = m[kFLayers + 2 * l + 1];
+    a.resize(z.rows(), z.cols());
+    GeluForward(z, a);
+    if (l + 1 < L) {
+      Mat& zn = m[kFLayers + 2 * (l + 1)];
+      zn.noalias() = View(p, slots_[kFFirstHidden + 2 * l]) * a;
+      zn.colwise() += ViewVec(p, slots_[kFFirstHidden + 2 * l + 1]);
+    }
+  }
+  const size_t so = kFFirstHidden + 2 * size_t(L - 1);
+  const Mat& alast = m[kFLayers + 2 * L - 1];
+  Mat& v = m[kV];
+  v.noalias() = View(p, slots_[so]) * alast;
+  v.colwise() += ViewVec(p, slots_[so + 1]);
+  // v - u with u = eps - a
+  v -= eps;
+  v += actions;
+  const double loss = double(v.squaredNorm()) / double(B * C);
+  if (!grad) return loss;
+  Mat& d = m[kDCur];
+  d = v * (2.f / float(B * C));
+  View(grad, slots_[so]).noalias() += d * alast.transpose();
+  ViewVec(grad, slots_[so + 1]) += d.rowwise().sum();
+  Mat& dn = m[kDNext];
+  dn.noalias() = View(p, slots_[so]).transpose() * d;
+  std::swap(d, dn);
+  for (int64_t l = L; l-- > 0;) {
+    GeluBackwardInPlace(m[kFLayers + 2 * l], d);  // d is now dL/dz_l
+    if (l > 0) {
+      const Mat& aprev = m[kFLayers + 2 * l - 1];
+      const size_t sw = kFFirstHidden + 2 * size_t(l - 1);
+      View(grad, slots_[sw]).noalias() += d * aprev.transpose();
+      ViewVec(grad, slots_[sw + 1]) += d.rowwise().sum();
+      dn.noalias() = View(p, slots_[sw]).transpose() * d;
+      std::swap(d, dn);
+    }
+  }
+  View(grad, slots_[kFx]).noalias() += d * xt.transpose();
+  View(grad, slots_[kFt]).noalias() += d * temb.transpose();
+  View(grad, slots_[kFh]).noalias() += d * h.transpose();
+  ViewVec(grad, slots_[kFb]) += d.rowwise().sum();
+  if (dh) dh->noalias() = View(p, slots_[kFh]).transpose() * d;
+  return loss;
+}
+
+double FlowHead::Loss(const float* p, const Mat& h, const Mat& actions, core::Rng& rng,
+                      Cache& cache, float* grad, Mat* dh) const {
+  const int64_t B = h.cols(), C = chunk_size();
+  FDB_CHECK(actions.rows() == C && actions.cols() == B);
+  if (cache.v.size() < 1) cache.v.resize(1);
+  Mat& eps = At(cache.m, kFLayers + 2 * size_t(c_.layers) + 1);
+  Vec& t = cache.v[0];
+  eps.resize(C, B);
+  t.resize(B);
+  for (int64_t b = 0; b < B; ++b) {  // column by column: t_b, then eps[:, b]
+    t(b) = SampleTime(rng);
+    for (int64_t k = 0; k < C; ++k) eps(k, b) = float(rng.Normal());
+  }
+  return LossGiven(p, h, actions, eps, t, cache, grad, dh);
+}
+
+void FlowHead::Sample(const float* p, const Mat& h, const Mat& noise, Cache& cache, Mat& chunks,
+                      Mat* hidden) const {
+  FDB_CHECK(!slots_.empty());
+  const int64_t N = noise.cols(), C = chunk_size(), L = c_.layers;
+  FDB_CHECK(noise.rows() == C && h.rows() == c_.in_dim && (h.cols() == N || h.cols() == 1));
+  auto& m = cache.m;
+  At(m, kFLayers + 2 * size_t(L));
+  // the terms that do not change over the Euler steps: Wh h + b, once
+  Mat& hterm = m[kHTerm];
+  hterm.noalias() = View(p, slots_[kFh]) * h;
+  hterm.colwise() += ViewVec(p, slots_[kFb]);
+  Vec temb(c_.time_dim);
+  Mat& tterm = m[kTTerm];
+  chunks = noise;
+  const int S = c_.euler_steps;
+  const float dt = -1.f / float(S);
+  const size_t so = kFFirstHidden + 2 * size_t(L - 1);
+  const auto wx = View(p, slots_[kFx]), wt = View(p, slots_[kFt]), wo = View(p, slots_[so]);
+  const auto bo = ViewVec(p, slots_[so + 1]);
+  Mat& v = m[kV];
+  for (int k = 0; k < S; ++k) {
+    const float t = 1.f - float(k) / float(S);
+    TimeEmbedding(t, c_.time_dim, temb.data());
+    tterm.noalias() = wt * temb;
+    Mat& z0 = m[kFLayers];
+    z0.noalias() = wx * chunks;
+    if (hterm.cols() == N) z0 += hterm;
+    else z0.colwise() += hterm.col(0);
+    z0.colwise() += tterm.col(0);
+    for (int64_t l = 0; l < L; ++l) {
+      Mat& z = m[kFLayers + 2 * l];
+      Mat& a = m[kFLayers + 2 * l + 1];
+      a.resize(z.rows(), z.cols());
+      GeluForward(z, a);
+      if (l + 1 < L) {
+        Mat& zn = m[kFLayers + 2 * (l + 1)];
+        zn.noalias() = View(p, slots_[kFFirstHidden + 2 * l]) * a;
+        zn.colwise() += ViewVec(p, slots_[kFFirstHidden + 2 * l + 1]);
+      }
+    }
+    const Mat& alast = m[kFLayers + 2 * L - 1];
+    v.noalias() = wo * alast;
+    v.colwise() += bo;
+    chunks += dt * v;
+    if (hidden && k + 1 == S) *hidden = alast;
+  }
+}
+
+}  // namespace fdb::nn

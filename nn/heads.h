@@ -3,10 +3,32 @@
 //   autoregressively (token i sees h and tokens 0..i-1), each from a hidden state s_i of
 //   `width` floats followed by an output projection to V logits. Trained with cross-entropy
 //   under teacher forcing; decoded greedily or by sampling at a temperature.
+//   Architecture (W = width), for sample b and token i:
+//     u_i = W_h h + b_h + P_i + sum_{j<i} E_j[tok_j]     W_h [W, in_dim], P [W, K] positions,
+//                                                        E_j [W, V] the table of token j's value
+//     g_i = gelu(u_i)
+//     s_i = g_i + W_2 gelu(W_1 g_i + b_1) + b_2          a residual GELU block, W_1, W_2 [W, W]
+//     logits_i = W_o s_i + b_o                           W_o [V, W]
+//   (gelu in its tanh form), so s_i depends on h and tokens 0..i-1 only, through two GELU
+//   layers. Loss = mean over the B K predictions of -log softmax(logits_i)[target_i], with the
+//   targets as the previous tokens (teacher forcing; all K predictions in one batched pass).
+//   Decode runs the K steps in order, each batched over the B columns. Parameters
+//   "<name>.in.w/.in.b/.pos/.fc1.w/.fc1.b/.fc2.w/.fc2.b/.out.w/.out.b/.tok_emb" (tok_emb holds
+//   E_0..E_{K-2} side by side, absent when K = 1), all initialised U(-1/sqrt(fan_in), +), with
+//   fan_in = in_dim for in.*, width for the rest (embeddings included).
 // - FlowHead (pi0 / openpi): a velocity network v(x_t, t, h) over action chunks [H, A],
 //   trained with the flow-matching objective x_t = t eps + (1 - t) a, target u = eps - a,
 //   t ~ Beta(1.5, 1) * 0.999 + 0.001, mean squared error; sampled by Euler steps from t = 1
 //   (noise) to t = 0, N chunks from N noise columns in one batched pass.
+//   Architecture (C = H A, W = width, L = layers), conditioning by concatenation:
+//     temb(t) = [sin(2 pi t / P_k); cos(2 pi t / P_k)], k < time_dim / 2, periods P_k geometric
+//               from 4e-3 to 4 (openpi's posemb_sincos)
+//     a_1 = gelu(W_x x_t + W_t temb(t) + W_h h + b_1)     one Linear over [x_t; temb; h]
+//     a_l = gelu(W_l a_{l-1} + b_l), l = 2..L             W_l [W, W]
+//     v = W_o a_L + b_o                                  W_o [C, W]
+//   Parameters "<name>.in.wx/.in.wt/.in.wh/.in.b", "<name>.hidden<l>.w/.b" (l = 1..L-1),
+//   "<name>.out.w/.out.b", U(-1/sqrt(fan_in), +) with fan_in = C + time_dim + in_dim for the
+//   first layer, W after. Sampling computes W_h h + b_1 once and W_t temb(t) once per step.
 // Backward passes accumulate (+=) into the caller's flat gradient buffer.
 #pragma once
 
@@ -43,6 +65,11 @@ class CategoricalHead {
   // d(mean CE)/dparams into grad and writes d(mean CE)/dh into *dh (when not null).
   double Loss(const float* p, const Mat& h, const std::vector<int32_t>& targets,
               Cache& cache, float* grad, Mat* dh) const;
+  // The teacher-forced logits [bins, B * tokens] (column b * tokens + i predicts token i of
+  // sample b from tokens[b * tokens + j], j < i) and, when not null, the states s_i
+  // [width, B * tokens]. logits must not be one of cache's matrices.
+  void Logits(const float* p, const Mat& h, const std::vector<int32_t>& tokens, Cache& cache,
+              Mat& logits, Mat* states) const;
 
   struct Decoded {
     std::vector<int32_t> tokens;  // [B * tokens], sample-major as in Loss
@@ -52,7 +79,9 @@ class CategoricalHead {
   };
   // Decodes B samples (one per column of h): temperature <= 0 is greedy (argmax, lowest index
   // on ties); otherwise each token is drawn from softmax(logits / temperature) with `rng`
-  // (draws in sample-major order, so results do not depend on threads).
+  // (draws in sample-major order, so results do not depend on threads): B * tokens uniforms
+  // are drawn from rng first, in the order of `tokens`, and each token is their inverse-CDF
+  // pick. Greedy decoding draws nothing.
   void Decode(const float* p, const Mat& h, float temperature, core::Rng* rng,
               Cache& cache, Decoded* out) const;
 
@@ -91,12 +120,14 @@ class FlowHead {
   // (v - (eps - a))^2. With grad != null accumulates the gradient and writes *dh.
   double LossGiven(const float* p, const Mat& h, const Mat& actions, const Mat& eps,
                    const Vec& t, Cache& cache, float* grad, Mat* dh) const;
-  // The same with eps ~ N(0, 1) and t ~ SampleTime drawn from rng (column by column).
+  // The same with eps ~ N(0, 1) and t ~ SampleTime drawn from rng (column by column: t_b,
+  // then the chunk's normals eps[:, b]).
   double Loss(const float* p, const Mat& h, const Mat& actions, core::Rng& rng,
               Cache& cache, float* grad, Mat* dh) const;
   // N chunks from the N columns of noise [chunk, N]; h is [in_dim, N] or [in_dim, 1] (shared
   // by every sample). chunks [chunk, N]. hidden (when not null) [width, N]: the last hidden
-  // layer (before the output projection) at the final Euler step.
+  // layer (before the output projection) at the final Euler step. Step k = 0..steps-1 is
+  // x <- x - v(x, 1 - k / steps, h) / steps.
   void Sample(const float* p, const Mat& h, const Mat& noise, Cache& cache, Mat& chunks,
               Mat* hidden) const;
 
