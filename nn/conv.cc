@@ -35,75 +35,75 @@ namespace {
 // same code, so this only changes the speed.
 bool Parallel(int64_t images, int64_t macs) { return images > 1 && double(images) * double(macs) > 4e6; }
 
-// ceil(a / s) for s > 0, clamped below at 0
-int CeilDivPos(int a, int s) { return a <= 0 ? 0 : (a + s - 1) / s; }
-
+// An image's "phase planes": the zero-padded image [c, hp, wp] split, per channel, into s*s
+// planes [hq, wq], plane (py, px) holding the padded positions (y s + py, x s + px). Kernel tap
+// (ky, kx) of output (oy, ox) reads padded position (oy s + ky, ox s + kx), which is plane
+// (ky % s, kx % s) at (oy + ky / s, ox + kx / s): for every stride, each output row of a tap is
+// one contiguous run of a plane, a branch-free loop the compiler vectorises, in im2col and in
+// its adjoint alike. (Stride 1 without padding reads the image itself.)
 struct Geometry {
   int c, h, w, k, s, pad, ho, wo;
   int64_t P() const { return int64_t(ho) * wo; }
-  // output columns ox whose input column ox*s - pad + kx lies inside [0, w): [lo, hi)
-  void XRange(int kx, int& lo, int& hi) const {
-    lo = std::min(wo, CeilDivPos(pad - kx, s));
-    hi = std::max(lo, std::min(wo, CeilDivPos(w + pad - kx, s)));
+  int hq() const { return (h + 2 * pad + s - 1) / s; }
+  int wq() const { return (w + 2 * pad + s - 1) / s; }
+  int64_t PlaneSize() const { return int64_t(hq()) * wq(); }
+  bool direct() const { return s == 1 && pad == 0; }
+  // floats of one image's planes, rounded up to 64 bytes (none when direct)
+  int64_t SplitSize() const { return direct() ? 0 : (int64_t(c) * s * s * PlaneSize() + 15) / 16 * 16; }
+  // where tap (ky, kx) of output (0, 0) of channel ci lies in the planes
+  int64_t TapOffset(int ci, int ky, int kx) const {
+    return ((int64_t(ci) * s + ky % s) * s + kx % s) * PlaneSize() + int64_t(ky / s) * wq() + kx / s;
+  }
+  // visits every image position: f(index in the image, index in the planes)
+  template <typename F>
+  void ForEachPixel(F&& f) const {
+    for (int ci = 0; ci < c; ++ci)
+      for (int y = 0; y < h; ++y) {
+        const int iy = y + pad;
+        const int64_t plane_row = ((int64_t(ci) * s + iy % s) * s) * PlaneSize() + int64_t(iy / s) * wq();
+        const int64_t image_row = (int64_t(ci) * h + y) * w;
+        for (int x = 0; x < w; ++x) {
+          const int ix = x + pad;
+          f(image_row + x, plane_row + (ix % s) * PlaneSize() + ix / s);
+        }
+      }
   }
 };
 
-// x: one image [c*h*w]; cols: [P, c*k*k] column-major (ld P)
-void Im2Col(const Geometry& g, const float* __restrict x, float* __restrict cols) {
-  const int64_t P = g.P();
-  for (int ci = 0; ci < g.c; ++ci) {
-    const float* xc = x + int64_t(ci) * g.h * g.w;
+// one image into its planes, and (the adjoint's last step) the planes' image positions back out
+void Split(const Geometry& g, const float* __restrict x, float* __restrict xq) {
+  std::fill(xq, xq + g.SplitSize(), 0.f);
+  g.ForEachPixel([&](int64_t i, int64_t q) { xq[q] = x[i]; });
+}
+void Merge(const Geometry& g, const float* __restrict xq, float* __restrict x) {
+  g.ForEachPixel([&](int64_t i, int64_t q) { x[i] = xq[q]; });
+}
+
+// xq: one image's planes; cols: [P, c*k*k] column-major (ld P)
+void Im2Col(const Geometry& g, const float* __restrict xq, float* __restrict cols) {
+  const int64_t P = g.P(), wq = g.direct() ? g.w : g.wq();
+  for (int ci = 0; ci < g.c; ++ci)
     for (int ky = 0; ky < g.k; ++ky)
       for (int kx = 0; kx < g.k; ++kx) {
         float* dst = cols + (int64_t(ci * g.k + ky) * g.k + kx) * P;
-        int lo, hi;
-        g.XRange(kx, lo, hi);
-        for (int oy = 0; oy < g.ho; ++oy, dst += g.wo) {
-          const int iy = oy * g.s - g.pad + ky;
-          if (iy < 0 || iy >= g.h) {
-            std::fill(dst, dst + g.wo, 0.f);
-            continue;
-          }
-          const float* src = xc + int64_t(iy) * g.w - g.pad + kx;
-          std::fill(dst, dst + lo, 0.f);
-          if (g.s == 1) {
-            std::memcpy(dst + lo, src + lo, size_t(hi - lo) * sizeof(float));
-          } else if (g.s == 2) {
-            for (int ox = lo; ox < hi; ++ox) dst[ox] = src[2 * ox];
-          } else {
-            for (int ox = lo; ox < hi; ++ox) dst[ox] = src[int64_t(ox) * g.s];
-          }
-          std::fill(dst + hi, dst + g.wo, 0.f);
-        }
+        const float* src = xq + (g.direct() ? (int64_t(ci) * g.h + ky) * g.w + kx : g.TapOffset(ci, ky, kx));
+        for (int oy = 0; oy < g.ho; ++oy, dst += g.wo, src += wq)
+          for (int ox = 0; ox < g.wo; ++ox) dst[ox] = src[ox];
       }
-  }
 }
 
-// The adjoint of Im2Col: dx (one image, overwritten) = sum of the taps of dcols.
-void Col2Im(const Geometry& g, const float* __restrict dcols, float* __restrict dx) {
-  const int64_t P = g.P();
-  std::fill(dx, dx + int64_t(g.c) * g.h * g.w, 0.f);
-  for (int ci = 0; ci < g.c; ++ci) {
-    float* dc = dx + int64_t(ci) * g.h * g.w;
+// The adjoint: dxq (one image's planes, overwritten) = the sum of the taps of dcols.
+void Col2Im(const Geometry& g, const float* __restrict dcols, float* __restrict dxq) {
+  const int64_t P = g.P(), wq = g.direct() ? g.w : g.wq();
+  std::fill(dxq, dxq + (g.direct() ? int64_t(g.c) * g.h * g.w : g.SplitSize()), 0.f);
+  for (int ci = 0; ci < g.c; ++ci)
     for (int ky = 0; ky < g.k; ++ky)
       for (int kx = 0; kx < g.k; ++kx) {
         const float* src = dcols + (int64_t(ci * g.k + ky) * g.k + kx) * P;
-        int lo, hi;
-        g.XRange(kx, lo, hi);
-        for (int oy = 0; oy < g.ho; ++oy, src += g.wo) {
-          const int iy = oy * g.s - g.pad + ky;
-          if (iy < 0 || iy >= g.h) continue;
-          float* dst = dc + int64_t(iy) * g.w - g.pad + kx;
-          if (g.s == 1) {
-            for (int ox = lo; ox < hi; ++ox) dst[ox] += src[ox];
-          } else if (g.s == 2) {
-            for (int ox = lo; ox < hi; ++ox) dst[2 * ox] += src[ox];
-          } else {
-            for (int ox = lo; ox < hi; ++ox) dst[int64_t(ox) * g.s] += src[ox];
-          }
-        }
+        float* dst = dxq + (g.direct() ? (int64_t(ci) * g.h + ky) * g.w + kx : g.TapOffset(ci, ky, kx));
+        for (int oy = 0; oy < g.ho; ++oy, src += g.wo, dst += wq)
+          for (int ox = 0; ox < g.wo; ++ox) dst[ox] += src[ox];
       }
-  }
 }
 
 }  // namespace
@@ -139,11 +139,20 @@ void Conv2d::Forward(const float* p, const Mat& x, Mat& y, Cache& cache) const {
   cache.cols.resize(P * ckk, B);
   const float* w = p + w_.offset;
   const float* bias = p + b_.offset;
+  // each image's phase planes
+  const int64_t split = g.SplitSize();
+  cache.scratch.resize(std::max<int64_t>(split * B, 1), 1);
 #pragma omp parallel for schedule(static) num_threads(Threads()) if (Parallel(B, P * ckk * cout))
   for (int64_t b = 0; b < B; ++b) {
     float* cols = cache.cols.col(b).data();
     float* yb = y.col(b).data();
-    Im2Col(g, x.col(b).data(), cols);
+    const float* xq = x.col(b).data();
+    if (split) {
+      float* buf = cache.scratch.data() + b * split;
+      Split(g, xq, buf);
+      xq = buf;
+    }
+    Im2Col(g, xq, cols);
     for (int64_t co = 0; co < cout; ++co) std::fill(yb + co * P, yb + (co + 1) * P, bias[co]);
     Gemm(Trans::kNo, Trans::kYes, P, cout, ckk, cols, P, w, cout, yb, P, /*accumulate=*/true);
   }
@@ -157,31 +166,34 @@ void Conv2d::Backward(const float* p, const Mat& x, const Mat& dy, Cache& cache,
   FDB_CHECK_MSG(cache.cols.rows() == P * ckk && cache.cols.cols() == B,
                 "Conv2d::Backward needs the cache of a Forward on the same batch");
   // db and dW: the images in index order
-  float* gb = grad + b_.offset;
+  auto gb = ViewVec(grad, b_);
   float* gw = grad + w_.offset;
   for (int64_t b = 0; b < B; ++b) {
     const float* dyb = dy.col(b).data();
-    for (int64_t co = 0; co < cout; ++co) {
-      float s = 0.f;
-      for (int64_t i = 0; i < P; ++i) s += dyb[co * P + i];
-      gb[co] += s;
-    }
+    gb += CMapMat(dyb, P, cout).colwise().sum().transpose();
     Gemm(Trans::kYes, Trans::kNo, cout, ckk, P, dyb, P, cache.cols.col(b).data(), P, gw, cout,
          /*accumulate=*/true);
   }
   if (!dx) return;
-  // scratch: W^T [ckk, cout], then one dcols block [P, ckk] per image
-  const int64_t wt_size = (ckk * cout + 15) / 16 * 16;
-  cache.scratch.resize(wt_size + P * ckk * B, 1);
+  // scratch: W^T [ckk, cout], one dcols block [P, ckk] per image, then each image's planes
+  const int64_t wt_size = (ckk * cout + 15) / 16 * 16, dcols_size = (P * ckk + 15) / 16 * 16;
+  const int64_t split = g.SplitSize();
+  cache.scratch.resize(wt_size + (dcols_size + split) * B, 1);
   float* wt = cache.scratch.data();
   MapMat(wt, ckk, cout) = View(p, w_).transpose();
   dx->resize(in_.size(), B);
 #pragma omp parallel for schedule(static) num_threads(Threads()) if (Parallel(B, P * ckk * cout))
   for (int64_t b = 0; b < B; ++b) {
-    float* dcols = wt + wt_size + b * P * ckk;
+    float* dcols = wt + wt_size + b * dcols_size;
     Gemm(Trans::kNo, Trans::kYes, P, ckk, cout, dy.col(b).data(), P, wt, ckk, dcols, P,
          /*accumulate=*/false);
-    Col2Im(g, dcols, dx->col(b).data());
+    if (split) {
+      float* dxq = wt + wt_size + dcols_size * B + b * split;
+      Col2Im(g, dcols, dxq);
+      Merge(g, dxq, dx->col(b).data());
+    } else {
+      Col2Im(g, dcols, dx->col(b).data());
+    }
   }
 }
 
