@@ -4,6 +4,7 @@ add_library(fdb_core STATIC
   episode.cc
   error.cc
   files.cc
+  framed.cc
   npy.cc
   progress.cc
   random.cc

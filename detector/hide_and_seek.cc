@@ -13,6 +13,7 @@
 
 #include "core/error.h"
 #include "core/files.h"
+#include "core/framed.h"
 #include "core/progress.h"
 #include "core/random.h"
 #include "nn/adamw.h"
@@ -245,61 +246,10 @@ LossValue HnsLoss(const nn::Mat& s, int T, int B, const std::vector<int>& length
 
 namespace {
 
-// A magic line, the JSON header's length, the header, a newline, then binary float32 payload;
-// the header records the payload's size and FNV-1a checksum. Written atomically.
-void WriteFramed(const std::string& path, const char* magic, json header, const std::string& bin) {
-  header["binary_bytes"] = bin.size();
-  header["checksum_fnv1a64"] = std::to_string(core::Fnv1a64(bin.data(), bin.size()));
-  const std::string h = header.dump();
-  core::WriteFileAtomic(path, magic + std::to_string(h.size()) + "\n" + h + "\n" + bin);
-}
-
-struct Framed {
-  json header;
-  std::string all;
-  size_t offset = 0;  // of the payload in `all`
-};
-
-// Reads and checks a framed file; `fail` throws with the file's name and the reason.
-template <typename Fail>
-Framed ReadFramed(const std::string& path, const char* magic, const char* what, Fail fail) {
-  Framed f;
-  f.all = core::ReadFile(path);  // throws naming the path
-  const std::string& all = f.all;
-  const size_t ml = std::strlen(magic);
-  if (all.compare(0, ml, magic) != 0) fail(std::string("not a ") + what + " (bad magic)");
-  const size_t nl = all.find('\n', ml);
-  if (nl == std::string::npos) fail("truncated header");
-  size_t hlen = 0;
-  try {
-    hlen = std::stoull(all.substr(ml, nl - ml));
-  } catch (...) {
-    fail("bad header length");
-  }
-  if (nl + 1 + hlen + 1 > all.size()) fail("truncated header");
-  try {
-    f.header = json::parse(all.substr(nl + 1, hlen));
-    f.offset = nl + 1 + hlen + 1;
-    const size_t bytes = f.header.at("binary_bytes").get<size_t>();
-    if (all.size() != f.offset + bytes)
-      fail("payload is " + std::to_string(all.size() - f.offset) + " bytes, expected " + std::to_string(bytes) +
-           " (truncated or corrupted)");
-    if (f.header.at("checksum_fnv1a64").get<std::string>() != std::to_string(core::Fnv1a64(all.data() + f.offset, bytes)))
-      fail("checksum mismatch (corrupted weights)");
-  } catch (const json::exception& e) {
-    fail(std::string("corrupt JSON header: ") + e.what());
-  }
-  return f;
-}
-
-// Copies n floats of a framed payload (which may be unaligned) starting at float index i.
-void TakeFloats(const Framed& f, size_t i, size_t n, float* out) {
-  std::memcpy(out, f.all.data() + f.offset + i * sizeof(float), n * sizeof(float));
-}
-
-void PutFloats(std::string& bin, const float* p, size_t n) {
-  bin.append(reinterpret_cast<const char*>(p), n * sizeof(float));
-}
+using core::Framed;
+using core::PutFloats;
+using core::ReadFramed;
+using core::WriteFramed;
 
 constexpr char kMagic[] = "FDBENCH-HIDE-AND-SEEK\n";
 constexpr char kCheckpointMagic[] = "FDBENCH-HIDE-AND-SEEK-CHECKPOINT\n";
@@ -702,9 +652,9 @@ int HideAndSeek::ResumeCheckpoint(const std::string& path, const std::string& fi
       fail("bad epoch count");
     // every check passed: only now overwrite the freshly initialised state
     nn::Vec m(static_cast<Eigen::Index>(pc)), v(static_cast<Eigen::Index>(pc));
-    TakeFloats(f, 0, pc, params_.data());
-    TakeFloats(f, pc, pc, m.data());
-    TakeFloats(f, 2 * pc, pc, v.data());
+    f.TakeFloats(0, pc, params_.data());
+    f.TakeFloats(pc, pc, m.data());
+    f.TakeFloats(2 * pc, pc, v.data());
     opt.Restore(m, v, steps);
     stats_ = st;
     caps = saved_caps;
@@ -811,11 +761,11 @@ HideAndSeek::Loaded HideAndSeek::Load(const std::string& path) {
            std::to_string(det->config_.hidden) + ")");
     if (h.at("binary_bytes").get<size_t>() != (pc + 2 * size_t(d)) * sizeof(float))
       fail("binary_bytes disagrees with the dimensions");
-    TakeFloats(f, 0, pc, det->params_.data());
+    f.TakeFloats(0, pc, det->params_.data());
     det->mean_.resize(size_t(d));
     det->inv_std_.resize(size_t(d));
-    TakeFloats(f, pc, size_t(d), det->mean_.data());
-    TakeFloats(f, pc + size_t(d), size_t(d), det->inv_std_.data());
+    f.TakeFloats(pc, size_t(d), det->mean_.data());
+    f.TakeFloats(pc + size_t(d), size_t(d), det->inv_std_.data());
     out.detector = std::move(det);
     if (h.contains("band")) out.band = BandFromJson(h.at("band"));
   } catch (const json::exception& e) {

@@ -27,6 +27,8 @@ class AdamW {
   const Vec& second_moment() const { return v_; }
   void Restore(const Vec& m, const Vec& v, int64_t steps);
   const AdamWOptions& options() const { return opt_; }
+  // the learning rate of the next steps (schedules set it before each Step)
+  void set_lr(float lr) { opt_.lr = lr; }
 
  private:
   AdamWOptions opt_;
