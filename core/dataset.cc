@@ -165,7 +165,7 @@ Dataset ParseManifest(const json& j, const std::string& file) {
   Dataset ds;
   const Fields top(j, file, "",
                    {"schema_version", "suite", "policy", "embed_dim", "action_dim", "control_hz",
-                    "tasks", "provenance", "episodes", "sample_stat_names"});
+                    "tasks", "provenance", "episodes", "sample_stat_names", "cameras"});
   // the version first: a future schema may have other fields
   {
     const json& v = top.Get("schema_version");
@@ -200,6 +200,19 @@ Dataset ParseManifest(const json& j, const std::string& file) {
     }
   }
 
+  if (top.Has("cameras")) {
+    const json& cams = top.Array("cameras");
+    if (cams.empty()) top.Fail("cameras", "must not be empty when given");
+    for (size_t i = 0; i < cams.size(); ++i) {
+      if (!cams[i].is_string() || cams[i].get<std::string>().empty())
+        top.Fail("cameras", "[" + std::to_string(i) + "] must be a non-empty string");
+      const std::string n = cams[i].get<std::string>();
+      if (std::find(info.cameras.begin(), info.cameras.end(), n) != info.cameras.end())
+        top.Fail("cameras", "duplicate camera '" + n + "'");
+      info.cameras.push_back(n);
+    }
+  }
+
   const json& tasks = top.Array("tasks");
   std::map<int, size_t> task_index;
   for (size_t i = 0; i < tasks.size(); ++i) {
@@ -221,7 +234,8 @@ Dataset ParseManifest(const json& j, const std::string& file) {
   for (size_t i = 0; i < eps.size(); ++i) {
     const Fields e(eps[i], file, "episodes[" + std::to_string(i) + "]",
                    {"id", "task", "seed", "success", "length", "onset_step", "failure_type",
-                    "video", "has_layers", "has_samples", "has_tokens", "has_sample_stats", "dir"});
+                    "video", "has_layers", "has_samples", "has_tokens", "has_sample_stats",
+                    "has_images", "has_proprio", "instruction", "dir"});
     EpisodeMeta m;
     m.id = e.Int("id", 0);
     if (auto [it, fresh] = seen_ids.emplace(m.id, i); !fresh) {
@@ -256,6 +270,11 @@ Dataset ParseManifest(const json& j, const std::string& file) {
     m.has_sample_stats = e.Has("has_sample_stats") && e.Bool("has_sample_stats");
     if (m.has_sample_stats && info.sample_stat_names.empty())
       e.Fail("has_sample_stats", "is true but the dataset lists no sample_stat_names");
+    m.has_images = e.Has("has_images") && e.Bool("has_images");
+    if (m.has_images && info.cameras.empty())
+      e.Fail("has_images", "is true but the dataset lists no cameras");
+    m.has_proprio = e.Has("has_proprio") && e.Bool("has_proprio");
+    if (e.Has("instruction")) m.instruction = e.Str("instruction");
     m.dir = e.Str("dir");
     if (!SafeRelative(m.dir)) {
       e.Fail("dir", "'" + m.dir + "' must be a relative path inside the dataset folder");
@@ -312,6 +331,15 @@ std::string FirstNonFinite(const float* p, size_t n) {
   return "";
 }
 
+const char* DtypeName(NpyDtype dtype) {
+  switch (dtype) {
+    case NpyDtype::kFloat32: return "float32 '<f4'";
+    case NpyDtype::kInt32: return "int32 '<i4'";
+    case NpyDtype::kUInt8: return "uint8 '|u1'";
+  }
+  return "?";
+}
+
 // reads one array of the episode folder and checks existence, dtype and rank
 NpyArray ReadArray(const fs::path& folder, const std::string& name, NpyDtype dtype, size_t rank,
                    const std::string& why) {
@@ -319,9 +347,8 @@ NpyArray ReadArray(const fs::path& folder, const std::string& name, NpyDtype dty
   if (!fs::exists(path)) throw Error(path + ": missing file (" + why + ")");
   NpyArray a = ReadNpy(path);
   if (a.dtype != dtype) {
-    throw Error(path + ": dtype: expected " +
-                (dtype == NpyDtype::kFloat32 ? "float32 '<f4'" : "int32 '<i4'") + ", file has " +
-                (a.dtype == NpyDtype::kFloat32 ? "float32" : "int32"));
+    throw Error(path + ": dtype: expected " + DtypeName(dtype) + ", file has " +
+                DtypeName(a.dtype));
   }
   if (a.shape.size() != rank) {
     throw Error(path + ": shape: expected rank " + std::to_string(rank) + ", file has shape " +
@@ -397,6 +424,7 @@ void CopyLabels(const From& from, To& to) {
   to.onset_step = from.onset_step;
   to.failure_type = from.failure_type;
   to.video = from.video;
+  to.instruction = from.instruction;
 }
 
 }  // namespace
@@ -408,6 +436,8 @@ EpisodeMeta MetaOf(const Episode& e) {
   m.has_samples = e.samples.has_value();
   m.has_tokens = e.token_prob.has_value() && e.token_entropy.has_value();
   m.has_sample_stats = e.sample_stats.has_value();
+  m.has_images = e.images.has_value();
+  m.has_proprio = e.proprio.has_value();
   m.dir = EpisodeDirName(e.id);
   return m;
 }
@@ -426,6 +456,7 @@ nlohmann::json InfoToJson(const DatasetInfo& info) {
           {"tasks", std::move(tasks)},
           {"provenance", info.provenance}};
   if (!info.sample_stat_names.empty()) j["sample_stat_names"] = info.sample_stat_names;
+  if (!info.cameras.empty()) j["cameras"] = info.cameras;
   return j;
 }
 
@@ -443,6 +474,9 @@ nlohmann::json MetaToJson(const EpisodeMeta& m) {
           {"has_tokens", m.has_tokens},
           {"dir", m.dir}};
   if (m.has_sample_stats) j["has_sample_stats"] = true;
+  if (m.has_images) j["has_images"] = true;
+  if (m.has_proprio) j["has_proprio"] = true;
+  if (!m.instruction.empty()) j["instruction"] = m.instruction;
   return j;
 }
 
@@ -521,6 +555,22 @@ void ValidateEpisode(const DatasetInfo& info, const Episode& e) {
     }
     matrix("sample_stats", e.sample_stats->values, T, int64_t(info.sample_stat_names.size()));
   }
+  if (e.proprio) matrix("proprio", *e.proprio, T, -1);
+  if (e.images) {
+    const ImagesU8& im = *e.images;
+    if (info.cameras.empty()) fail("images", "given but the dataset lists no cameras");
+    const int64_t V = static_cast<int64_t>(info.cameras.size());
+    if (im.shape.size() != 5 || im.shape[0] != T || im.shape[1] != V || im.shape[2] < 1 ||
+        im.shape[3] != im.shape[2] || im.shape[4] != 3) {
+      fail("images", "shape " + ShapeStr(im.shape) + " but expected [T, V, H, W, 3] with T = " +
+                         std::to_string(T) + ", V = " + std::to_string(V) +
+                         " cameras and square H = W >= 1");
+    }
+    if (static_cast<int64_t>(im.data.size()) != im.size()) {
+      fail("images", "data has " + std::to_string(im.data.size()) + " values but shape " +
+                         ShapeStr(im.shape) + " needs " + std::to_string(im.size()));
+    }
+  }
 }
 
 // --- reading ---
@@ -592,6 +642,20 @@ Episode LoadEpisode(const Dataset& ds, const EpisodeMeta& meta) {
                 lenstr + ", S = " + std::to_string(S) + " sample_stat_names");
     e.sample_stats = Episode::SampleStats{ds.info.sample_stat_names, ToMatrix(std::move(a))};
   }
+  if (meta.has_proprio) {
+    NpyArray a = ReadArray(folder, "proprio", NpyDtype::kFloat32, 2, "has_proprio is true");
+    ExpectShape(folder, "proprio", a, {T, -1}, lenstr + ", P >= 1");
+    e.proprio = ToMatrix(std::move(a));
+  }
+  if (meta.has_images) {
+    const int64_t V = static_cast<int64_t>(ds.info.cameras.size());
+    NpyArray a = ReadArray(folder, "images", NpyDtype::kUInt8, 5, "has_images is true");
+    const int64_t H = a.shape[2];
+    ExpectShape(folder, "images", a, {T, V, H < 1 ? 1 : H, H < 1 ? 1 : H, 3},
+                "[T, V, H, W, 3] with " + lenstr + ", V = " + std::to_string(V) +
+                    " cameras, square H = W >= 1 and 3 channels");
+    e.images = ImagesU8{std::move(a.shape), std::move(a.u8)};
+  }
   return e;
 }
 
@@ -639,6 +703,12 @@ DatasetWriter::DatasetWriter(const std::string& dir, const DatasetInfo& info)
       mismatch("policy", "'" + old.info.policy + "'", "'" + info_.policy + "'");
       mismatch("embed_dim", std::to_string(old.info.embed_dim), std::to_string(info_.embed_dim));
       mismatch("action_dim", std::to_string(old.info.action_dim), std::to_string(info_.action_dim));
+      auto names = [](const std::vector<std::string>& v) {
+        std::string out = "[";
+        for (size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + v[i];
+        return out + "]";
+      };
+      mismatch("cameras", names(old.info.cameras), names(info_.cameras));
       for (const auto& m : old.metas) {
         if (!fs::is_directory(fs::path(dir_) / m.dir)) continue;  // removed by hand: recollect
         if (std::none_of(info_.tasks.begin(), info_.tasks.end(),
@@ -728,6 +798,10 @@ void DatasetWriter::Write(const Episode& episode) {
       matrix("token_entropy", *episode.token_entropy);
     }
     if (meta.has_sample_stats) matrix("sample_stats", episode.sample_stats->values);
+    if (meta.has_proprio) matrix("proprio", *episode.proprio);
+    if (meta.has_images) {
+      WriteNpyU8(Join(tmp, "images.npy"), episode.images->shape, episode.images->data.data());
+    }
 
     std::lock_guard<std::mutex> lock(mu_);
     // a folder left by a run killed between its rename and its manifest write

@@ -33,6 +33,8 @@ struct DatasetInfo {
   nlohmann::json provenance = nlohmann::json::object();  // version, seed, date, machine, ...
   // columns of the episodes' sample_stats.npy (optional key; empty = no episode has one)
   std::vector<std::string> sample_stat_names;
+  // the cameras of the episodes' images.npy, in axis-1 order (optional key; empty = no images)
+  std::vector<std::string> cameras;
 };
 
 // The manifest entry of one episode: what can be known without loading its arrays.
@@ -47,6 +49,8 @@ struct EpisodeMeta {
   std::string video;
   bool has_layers = false, has_samples = false, has_tokens = false;
   bool has_sample_stats = false;  // optional key, written only when true
+  bool has_images = false, has_proprio = false;  // optional keys, written only when true
+  std::string instruction;  // optional key, written only when not empty
   std::string dir;  // episode folder relative to the dataset folder, e.g. "ep_000042"
 };
 

@@ -23,6 +23,19 @@ struct TensorF {
   float at(std::initializer_list<int64_t> index) const;
 };
 
+// Camera images of an episode: uint8 RGB [T, V, H, W, 3] in C order (step, camera, row from
+// the top, column, channel), the cameras named by the dataset's `cameras` list.
+struct ImagesU8 {
+  std::vector<int64_t> shape;
+  std::vector<uint8_t> data;
+
+  int64_t size() const {  // product of shape (1 for rank 0)
+    int64_t n = 1;
+    for (int64_t s : shape) n *= s;
+    return n;
+  }
+};
+
 // Failure types that the simulator can observe (issue 3); kNone for successes or unknown.
 enum class FailureType { kNone, kDrop, kWrongObject, kCollision, kStuck, kGoalViolation, kOther };
 const char* FailureTypeName(FailureType t);                  // "none", "drop", "wrong-object", ...
@@ -37,6 +50,7 @@ struct Episode {
   std::optional<int> onset_step;          // first irreversible failure event, when known
   FailureType failure_type = FailureType::kNone;
   std::string video;     // path relative to the dataset folder, empty when none
+  std::string instruction;  // the episode's own instruction (VLABench draws one per episode)
 
   MatrixF embeddings;    // [T, d]
   MatrixF actions;       // [T, A]
@@ -55,6 +69,10 @@ struct Episode {
     int Column(const std::string& name) const;
   };
   std::optional<SampleStats> sample_stats;
+  // what a learned policy perceives: rendered images [T, V, H, W, 3] and proprioception [T, P]
+  // (sim::Proprio, P = sim::kProprioDim), row t being the observation that action t answered
+  std::optional<ImagesU8> images;
+  std::optional<MatrixF> proprio;
 };
 
 }  // namespace fdb::core

@@ -26,7 +26,14 @@ constexpr size_t kAlign = 64;
 // numpy >= 1.23 leaves room for the growing axis to reach this many digits
 constexpr size_t kGrowthAxisMaxDigits = 21;
 
-const char* Descr(NpyDtype dtype) { return dtype == NpyDtype::kFloat32 ? "<f4" : "<i4"; }
+const char* Descr(NpyDtype dtype) {
+  switch (dtype) {
+    case NpyDtype::kFloat32: return "<f4";
+    case NpyDtype::kInt32: return "<i4";
+    case NpyDtype::kUInt8: return "|u1";
+  }
+  return "?";
+}
 
 // python's repr of a shape tuple: "()", "(5,)", "(3, 4)"
 std::string ShapeRepr(const std::vector<int64_t>& shape) {
@@ -106,9 +113,11 @@ class DictParser {
           h.dtype = NpyDtype::kFloat32;
         } else if (descr == "<i4") {
           h.dtype = NpyDtype::kInt32;
+        } else if (descr == "|u1" || descr == "<u1" || descr == "u1") {
+          h.dtype = NpyDtype::kUInt8;
         } else {
           throw Error(name_ + ": dtype: unsupported dtype '" + descr +
-                      "' (only little-endian float32 '<f4' and int32 '<i4')");
+                      "' (only little-endian float32 '<f4', int32 '<i4' and uint8 '|u1')");
         }
         have_descr = true;
       } else if (key == "fortran_order") {
@@ -230,7 +239,8 @@ ParsedHeader ParseHeaderText(std::string_view text, size_t prefix, const std::st
 }
 
 void CheckDataSize(const ParsedHeader& h, uint64_t data_bytes, const std::string& name) {
-  const uint64_t want = static_cast<uint64_t>(CheckedCount(h.shape, name)) * 4;
+  const uint64_t want =
+      static_cast<uint64_t>(CheckedCount(h.shape, name)) * static_cast<uint64_t>(NpyItemSize(h.dtype));
   if (data_bytes < want) {
     throw Error(name + ": truncated: data has " + std::to_string(data_bytes) + " bytes but shape " +
                 ShapeRepr(h.shape) + " needs " + std::to_string(want));
@@ -246,6 +256,10 @@ void* Allocate(NpyArray& a, int64_t count) {
   if (a.dtype == NpyDtype::kFloat32) {
     a.f32.resize(static_cast<size_t>(count));
     return a.f32.data();
+  }
+  if (a.dtype == NpyDtype::kUInt8) {
+    a.u8.resize(static_cast<size_t>(count));
+    return a.u8.data();
   }
   a.i32.resize(static_cast<size_t>(count));
   return a.i32.data();
@@ -264,7 +278,7 @@ void WriteNpy(const std::string& path, NpyDtype dtype, const std::vector<int64_t
   const std::string header = Header(dtype, shape);
   // header then the data straight from the caller's buffer, no copy
   bool ok = std::fwrite(header.data(), 1, header.size(), f.get()) == header.size();
-  const size_t bytes = static_cast<size_t>(count) * 4;
+  const size_t bytes = static_cast<size_t>(count) * static_cast<size_t>(NpyItemSize(dtype));
   if (ok && bytes > 0) ok = std::fwrite(data, 1, bytes, f.get()) == bytes;
   if (!ok) throw Error(path + ": write failed: " + std::strerror(errno));
   if (std::fclose(f.release()) != 0) throw Error(path + ": close failed: " + std::strerror(errno));
@@ -272,10 +286,12 @@ void WriteNpy(const std::string& path, NpyDtype dtype, const std::vector<int64_t
 
 }  // namespace
 
+int NpyItemSize(NpyDtype dtype) { return dtype == NpyDtype::kUInt8 ? 1 : 4; }
+
 std::string EncodeNpy(NpyDtype dtype, const std::vector<int64_t>& shape, const void* data) {
   const int64_t count = CheckedCount(shape, "EncodeNpy");
   std::string out = Header(dtype, shape);
-  const size_t bytes = static_cast<size_t>(count) * 4;
+  const size_t bytes = static_cast<size_t>(count) * static_cast<size_t>(NpyItemSize(dtype));
   if (bytes > 0) out.append(static_cast<const char*>(data), bytes);
   return out;
 }
@@ -293,7 +309,10 @@ NpyArray DecodeNpy(const std::string& bytes, const std::string& name) {
   a.shape = h.shape;
   const int64_t count = CheckedCount(h.shape, name);
   void* dst = Allocate(a, count);
-  if (count > 0) std::memcpy(dst, bytes.data() + h.data_offset, static_cast<size_t>(count) * 4);
+  if (count > 0) {
+    std::memcpy(dst, bytes.data() + h.data_offset,
+                static_cast<size_t>(count) * static_cast<size_t>(NpyItemSize(a.dtype)));
+  }
   return a;
 }
 
@@ -303,6 +322,10 @@ void WriteNpyF32(const std::string& path, const std::vector<int64_t>& shape, con
 
 void WriteNpyI32(const std::string& path, const std::vector<int64_t>& shape, const int32_t* data) {
   WriteNpy(path, NpyDtype::kInt32, shape, data);
+}
+
+void WriteNpyU8(const std::string& path, const std::vector<int64_t>& shape, const uint8_t* data) {
+  WriteNpy(path, NpyDtype::kUInt8, shape, data);
 }
 
 NpyArray ReadNpy(const std::string& path) {
@@ -333,7 +356,7 @@ NpyArray ReadNpy(const std::string& path) {
   a.shape = h.shape;
   const int64_t count = CheckedCount(h.shape, path);
   void* dst = Allocate(a, count);
-  const size_t bytes = static_cast<size_t>(count) * 4;
+  const size_t bytes = static_cast<size_t>(count) * static_cast<size_t>(NpyItemSize(a.dtype));
   if (bytes > 0 && std::fread(dst, 1, bytes, f.get()) != bytes) {
     throw Error(path + ": truncated: read failed in the data");
   }
@@ -368,6 +391,9 @@ NpyHeader ReadNpyHeader(int fd, uint64_t file_size, const std::string& name) {
   std::string text(p.header_len, '\0');
   PreadAll(fd, p.prefix, text.data(), p.header_len, name, "npy header");
   const ParsedHeader h = ParseHeaderText(text, p.prefix, name);
+  if (h.dtype == NpyDtype::kUInt8) {
+    throw Error(name + ": dtype: uint8 '|u1' is not supported here (only float32 '<f4' and int32 '<i4')");
+  }
   CheckDataSize(h, file_size - h.data_offset, name);
   return {h.dtype, h.shape, h.data_offset};
 }

@@ -39,6 +39,9 @@ class Policy {
   virtual int NumSamples() const { return 0; }
   virtual int Horizon() const { return 1; }
   virtual int NumLayers() const { return 0; }
+  // side in pixels of the square camera images the policy wants in Observation::images
+  // (sim::ObservationCameras()); 0 = none, which spares the rollout the rendering
+  virtual int ImageSize() const { return 0; }
   // Starts an episode of `task`; deterministic given the seed.
   virtual void Reset(const sim::Task& task, uint64_t seed) = 0;
   virtual PolicyOutput Act(const sim::Observation& obs) = 0;

@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "sim/image.h"
+
 namespace fdb::sim {
 
 struct ObjectState {
@@ -32,10 +34,33 @@ struct Observation {
   double table_top = 0.0;
   int variant = 0;                 // the episode's task variant (sim::Task::NumVariants)
   const std::string* instruction = nullptr;  // the episode's, owned by the Env
+  // rendered camera images, ObservationCameras() order, all of Policy::ImageSize() square;
+  // empty for policies that ask for none (bench::RunEpisode fills them)
+  std::vector<Image> images;
 
   const ObjectState& object(const std::string& name) const;  // FDB_CHECKs that it exists
   const ObjectState& site(const std::string& name) const;    // sites, then targets
   double joint(const std::string& name) const;
 };
+
+// The cameras of Observation::images, in order; both exist in every scene (the room's or the
+// suite's agentview, the Panda's wrist camera).
+inline const std::vector<std::string>& ObservationCameras() {
+  static const std::vector<std::string> cameras = {"agentview", "eye_in_hand"};
+  return cameras;
+}
+
+// What a learned policy sees of its own body (no object poses): ee_pos (3), the first two
+// columns of ee_rot (6, column-major: r00 r10 r20 r01 r11 r21) and gripper_opening (1).
+constexpr int kProprioDim = 10;
+inline std::array<float, kProprioDim> Proprio(const Observation& obs) {
+  std::array<float, kProprioDim> p{};
+  for (int i = 0; i < 3; ++i) p[i] = static_cast<float>(obs.ee_pos[i]);
+  for (int c = 0; c < 2; ++c) {
+    for (int r = 0; r < 3; ++r) p[3 + 3 * c + r] = static_cast<float>(obs.ee_rot(r, c));
+  }
+  p[9] = static_cast<float>(obs.gripper_opening);
+  return p;
+}
 
 }  // namespace fdb::sim

@@ -9,14 +9,9 @@
 #include <string>
 #include <vector>
 
-namespace fdb::sim {
+#include "sim/image.h"
 
-// RGB, 8 bits per channel, rows top to bottom.
-struct Image {
-  int width = 0, height = 0;
-  std::vector<uint8_t> rgb;
-  const uint8_t* pixel(int x, int y) const { return rgb.data() + 3 * (y * width + x); }
-};
+namespace fdb::sim {
 
 class Renderer {
  public:

@@ -222,6 +222,135 @@ TEST(Dataset, SampleStatsRoundTripAndBadOnesFailNamingTheField) {
   EXPECT_THAT(open_with(m), HasSubstr("sample_stat_names: duplicate name 'a'"));
 }
 
+// demonstrations for behaviour cloning: camera images (uint8), proprioception, instruction
+Episode WithImages(int id, int views, int side) {
+  Episode e = MakeEpisode(id);
+  ImagesU8 im;
+  im.shape = {e.length, views, side, side, 3};
+  im.data.resize(static_cast<size_t>(im.size()));
+  for (size_t i = 0; i < im.data.size(); ++i) im.data[i] = static_cast<uint8_t>((i * 37 + id) % 256);
+  e.images = std::move(im);
+  e.proprio = Ramp(e.length, 10, 0.5f);
+  e.instruction = "put the " + std::to_string(id) + " cube in the bowl";
+  return e;
+}
+
+DatasetInfo CameraInfo() {
+  DatasetInfo info = MakeInfo();
+  info.cameras = {"agentview", "eye_in_hand"};
+  return info;
+}
+
+TEST(Dataset, ImagesProprioAndInstructionRoundTrip) {
+  TempDir tmp;
+  const std::string dir = tmp / "ds";
+  const Episode with = WithImages(0, 2, 4);
+  {
+    DatasetWriter w(dir, CameraInfo());
+    w.Write(with);
+    w.Write(MakeEpisode(1));  // none of them: the optional keys stay out
+  }
+  EXPECT_EQ(Entries(dir + "/ep_000000"),
+            (std::vector<std::string>{"actions.npy", "embeddings.npy", "images.npy",
+                                      "inference_steps.npy", "layers.npy", "proprio.npy",
+                                      "samples.npy", "token_entropy.npy", "token_prob.npy"}));
+  EXPECT_THAT(testing::ReadBytes(dir + "/ep_000000/images.npy"), HasSubstr("'descr': '|u1'"));
+  const json j = json::parse(testing::ReadBytes(dir + "/dataset.json"));
+  EXPECT_EQ(j["cameras"], (json{"agentview", "eye_in_hand"}));
+  EXPECT_EQ(j["episodes"][0]["instruction"], with.instruction);
+  EXPECT_EQ(j["episodes"][0]["has_images"], true);
+  EXPECT_EQ(j["episodes"][0]["has_proprio"], true);
+  for (const char* key : {"instruction", "has_images", "has_proprio"}) {
+    EXPECT_FALSE(j["episodes"][1].contains(key)) << key;
+  }
+  EXPECT_FALSE(InfoToJson(MakeInfo()).contains("cameras"));
+
+  const Dataset ds = OpenDataset(dir);
+  EXPECT_EQ(ds.info.cameras, CameraInfo().cameras);
+  const Episode back = LoadEpisode(ds, ds.metas[0]);
+  ExpectSameEpisode(back, with);
+  EXPECT_EQ(back.instruction, with.instruction);
+  ASSERT_TRUE(back.images && back.proprio);
+  EXPECT_EQ(back.images->shape, (std::vector<int64_t>{6, 2, 4, 4, 3}));
+  EXPECT_EQ(back.images->data, with.images->data);
+  EXPECT_EQ(*back.proprio, *with.proprio);
+  const Episode plain = LoadEpisode(ds, ds.metas[1]);
+  EXPECT_FALSE(plain.images || plain.proprio);
+  EXPECT_TRUE(plain.instruction.empty());
+  // a resumed writer must agree on the cameras
+  DatasetInfo other = CameraInfo();
+  other.cameras = {"agentview"};
+  EXPECT_THAT(ErrorOf([&] { DatasetWriter w(dir, other); }),
+              AllOf(HasSubstr("dataset.json"), HasSubstr("cameras")));
+}
+
+TEST(Dataset, BadImagesAndProprioAreRejectedNamingTheField) {
+  TempDir tmp;
+  const std::string dir = tmp / "ds";
+  {
+    DatasetWriter w(dir, CameraInfo());
+    auto write_error = [&](const Episode& e) { return ErrorOf([&] { w.Write(e); }); };
+    Episode e = WithImages(3, 2, 4);
+    e.images->shape = {e.length, 2, 4, 5, 3};  // not square
+    EXPECT_THAT(write_error(e), HasSubstr("episode 3: images: shape"));
+    e.images->shape = {e.length, 1, 4, 4, 3};  // one camera of two
+    EXPECT_THAT(write_error(e), HasSubstr("episode 3: images: shape"));
+    e.images->shape = {e.length + 1, 2, 4, 4, 3};
+    EXPECT_THAT(write_error(e), HasSubstr("episode 3: images: shape"));
+    e = WithImages(3, 2, 4);
+    e.images->data.pop_back();
+    EXPECT_THAT(write_error(e), HasSubstr("episode 3: images: data has"));
+    e = WithImages(3, 2, 4);
+    (*e.proprio)(1, 4) = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_THAT(write_error(e), HasSubstr("episode 3: proprio: NaN"));
+    e = WithImages(3, 2, 4);
+    e.proprio = Ramp(e.length - 1, 10, 0.f);
+    EXPECT_THAT(write_error(e), HasSubstr("episode 3: proprio: shape"));
+    EXPECT_FALSE(w.Has(3));
+    w.Write(WithImages(0, 2, 4));
+  }
+  {
+    DatasetWriter w(tmp / "no_cameras", MakeInfo());
+    EXPECT_THAT(ErrorOf([&] { w.Write(WithImages(0, 2, 4)); }),
+                HasSubstr("images: given but the dataset lists no cameras"));
+  }
+  const Dataset ds = OpenDataset(dir);
+  auto load_error = [&] { return ErrorOf([&] { LoadEpisode(ds, ds.metas[0]); }); };
+  const std::string images = dir + "/ep_000000/images.npy", proprio = dir + "/ep_000000/proprio.npy";
+  const std::string good_images = testing::ReadBytes(images);
+  // float32 pixels
+  const std::vector<float> fpix(6 * 2 * 4 * 4 * 3, 0.5f);
+  WriteNpyF32(images, {6, 2, 4, 4, 3}, fpix.data());
+  EXPECT_THAT(load_error(), AllOf(HasSubstr("images.npy"), HasSubstr("dtype"), HasSubstr("uint8")));
+  // the wrong size: not square, the wrong camera count, 4 channels, the wrong length, rank 4
+  const std::vector<uint8_t> pix(6 * 2 * 5 * 5 * 4, 1);
+  for (const std::vector<int64_t>& shape : std::vector<std::vector<int64_t>>{
+           {6, 2, 4, 5, 3}, {6, 1, 4, 4, 3}, {6, 2, 4, 4, 4}, {5, 2, 4, 4, 3}}) {
+    WriteNpyU8(images, shape, pix.data());
+    EXPECT_THAT(load_error(), AllOf(HasSubstr("images.npy"), HasSubstr("shape"))) << shape[1];
+  }
+  WriteNpyU8(images, {6, 2, 4, 12}, pix.data());
+  EXPECT_THAT(load_error(), AllOf(HasSubstr("images.npy"), HasSubstr("rank 5")));
+  testing::WriteBytes(images, good_images);
+  EXPECT_NO_THROW(LoadEpisode(ds, ds.metas[0]));
+  // NaN proprioception
+  MatrixF bad = Ramp(6, 10, 0.f);
+  bad(2, 3) = std::numeric_limits<float>::quiet_NaN();
+  WriteNpyF32(proprio, {6, 10}, bad.data());
+  EXPECT_THAT(load_error(), AllOf(HasSubstr("proprio.npy"), HasSubstr("NaN")));
+  fs::remove(proprio);
+  EXPECT_THAT(load_error(), AllOf(HasSubstr("proprio.npy"), HasSubstr("missing")));
+  // a manifest that lists images without cameras
+  json m = json::parse(testing::ReadBytes(dir + "/dataset.json"));
+  m.erase("cameras");
+  testing::WriteBytes(dir + "/dataset.json", m.dump(2));
+  EXPECT_THAT(ErrorOf([&] { OpenDataset(dir); }),
+              HasSubstr("episodes[0].has_images: is true but the dataset lists no cameras"));
+  m["cameras"] = {"agentview", "agentview"};
+  testing::WriteBytes(dir + "/dataset.json", m.dump(2));
+  EXPECT_THAT(ErrorOf([&] { OpenDataset(dir); }), HasSubstr("cameras: duplicate camera"));
+}
+
 TEST(Dataset, ManifestJsonLayout) {
   TempDir tmp;
   WriteDataset(tmp.path(), 2);

@@ -3,6 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cstring>
 #include <numeric>
 
@@ -13,6 +16,7 @@ namespace fdb::core {
 namespace {
 
 using testing::ErrorOf;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 using testing::TempDir;
 
@@ -175,13 +179,38 @@ TEST(NpyErrors, MalformedHeader) {
 }
 
 TEST(NpyErrors, UnsupportedDtype) {
-  for (const char* descr : {"<f8", ">f4", "<i8", "|u1"}) {
+  for (const char* descr : {"<f8", ">f4", "<i8", "<u2", "|b1"}) {
     const std::string dict =
         std::string("{'descr': '") + descr + "', 'fortran_order': False, 'shape': (2,), }";
     const std::string msg = ErrorOf([&] { DecodeNpy(WithDict(dict) + F32Bytes({1, 2}), "d.npy"); });
     EXPECT_THAT(msg, HasSubstr("d.npy"));
     EXPECT_THAT(msg, HasSubstr("unsupported dtype '" + std::string(descr) + "'"));
   }
+}
+
+// camera images: uint8 '|u1' as numpy writes it, one byte per value
+TEST(Npy, EncodesUint8ImagesExactlyAndMemoryMappedReadersRefuseThem) {
+  const std::vector<uint8_t> v = {0, 1, 127, 128, 255, 7};
+  const std::string bytes = EncodeNpy(NpyDtype::kUInt8, {1, 2, 3}, v.data());
+  const std::string dict = "{'descr': '|u1', 'fortran_order': False, 'shape': (1, 2, 3), }";
+  EXPECT_EQ(bytes.substr(10, dict.size()), dict);
+  EXPECT_EQ(bytes.size() % 64, v.size());
+  EXPECT_EQ(bytes.substr(bytes.size() - v.size()), std::string(v.begin(), v.end()));
+  const NpyArray a = DecodeNpy(bytes, "u.npy");
+  EXPECT_EQ(a.dtype, NpyDtype::kUInt8);
+  EXPECT_EQ(a.shape, (std::vector<int64_t>{1, 2, 3}));
+  EXPECT_EQ(a.u8, v);
+  EXPECT_TRUE(a.f32.empty());
+  TempDir tmp;
+  WriteNpyU8(tmp / "u.npy", {1, 2, 3}, v.data());
+  EXPECT_EQ(ReadNpy(tmp / "u.npy").u8, v);
+  EXPECT_THAT(ErrorOf([&] { DecodeNpy(bytes.substr(0, bytes.size() - 1), "t.npy"); }),
+              HasSubstr("truncated"));
+  const int fd = ::open((tmp / "u.npy").c_str(), O_RDONLY);
+  ASSERT_GE(fd, 0);
+  EXPECT_THAT(ErrorOf([&] { ReadNpyHeader(fd, bytes.size(), "u.npy"); }),
+              AllOf(HasSubstr("u.npy"), HasSubstr("uint8")));
+  ::close(fd);
 }
 
 TEST(NpyErrors, FortranOrder) {
@@ -241,6 +270,8 @@ TEST(NpyNumpy, NumpyLoadsOurFilesAndWeLoadNumpys) {
   const float s = 2.5f;
   WriteNpyF32(tmp / "ours_s.npy", {}, &s);
   WriteNpyF32(tmp / "ours_z.npy", {0, 5}, nullptr);
+  const std::vector<uint8_t> u = {0, 9, 255, 128};
+  WriteNpyU8(tmp / "ours_u.npy", {2, 2}, u.data());
 
   // numpy checks our files, writes its own, and saves what np.save writes for byte comparison
   const std::string script = tmp / "check.py";
@@ -257,6 +288,9 @@ TEST(NpyNumpy, NumpyLoadsOurFilesAndWeLoadNumpys) {
            "assert s.shape == () and s == 2.5\n"
            "z = np.load(d + '/ours_z.npy')\n"
            "assert z.shape == (0, 5) and z.dtype == np.float32\n"
+           "u = np.load(d + '/ours_u.npy')\n"
+           "assert u.dtype == np.uint8 and u.ravel().tolist() == [0, 9, 255, 128]\n"
+           "np.save(d + '/theirs_u.npy', np.array([[3, 250], [0, 1]], dtype=np.uint8))\n"
            "np.save(d + '/theirs.npy', np.arange(6, dtype=np.float32).reshape(3, 2) / 4)\n"
            "np.save(d + '/theirs_i.npy', np.array([[1, -2], [3, 4]], dtype=np.int32))\n"
            "np.save(d + '/same.npy', (0.5 * np.arange(24, dtype=np.float32) - 3).reshape(2, 3, "
@@ -271,6 +305,9 @@ TEST(NpyNumpy, NumpyLoadsOurFilesAndWeLoadNumpys) {
   const NpyArray ti = ReadNpy(tmp / "theirs_i.npy");
   EXPECT_EQ(ti.dtype, NpyDtype::kInt32);
   EXPECT_EQ(ti.i32, (std::vector<int32_t>{1, -2, 3, 4}));
+  const NpyArray tu = ReadNpy(tmp / "theirs_u.npy");
+  EXPECT_EQ(tu.dtype, NpyDtype::kUInt8);
+  EXPECT_EQ(tu.u8, (std::vector<uint8_t>{3, 250, 0, 1}));
   // the installed numpy writes exactly our bytes
   EXPECT_EQ(testing::ReadBytes(tmp / "same.npy"), testing::ReadBytes(tmp / "ours.npy"));
 }
