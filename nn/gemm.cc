@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cstring>
 
-#if defined(__AVX512F__)
+#include <cmath>
+
+#if defined(__AVX512F__) || (defined(__AVX2__) && defined(__FMA__))
 #include <immintrin.h>
 #endif
 
@@ -50,15 +52,80 @@ void Kernel(int64_t kc, const float* __restrict a, const float* __restrict b, fl
     _mm512_storeu_ps(cj + 16, c1[j]);
   }
 }
+#elif defined(__AVX2__) && defined(__FMA__)
+// AVX2 + FMA (16 ymm registers): the same 32 x 12 tile, as four 16 x 6 sub-tiles (12
+// accumulators, two loads of op(A) and six broadcasts of op(B) per depth step), taken over
+// kAvx2Chunk depths at a time, so that the chunk of both slivers (A 16 KB, B 6 KB) is read from L1
+// by all four; between chunks the accumulators rest in a scratch tile (exact: a store and a load).
+// Each element's sum is still one FMA per p, sequential over p from zero, then added to C: the
+// AVX-512 kernel's sums, bit for bit.
+// 128 measured against 64 and 512 (whole depth block, no chunks) on this project's AVX2 machine
+// (AMD EPYC, Zen 3): 512 loses 5-25 % on the conv shapes (docs/gemm.md); 64 and 128 are close.
+constexpr int64_t kAvx2Chunk = 128;
+
+// acc (16 x 6) = `from` (ld kMr; zero when null) + a b over kc depths; then stored to `to` (ld),
+// added to what is there when `add`.
+inline void SubTile(int64_t kc, const float* __restrict a, const float* __restrict b, const float* from,
+                    float* to, int64_t ld, bool add) {
+  __m256 c0[6], c1[6];
+#pragma GCC unroll 6
+  for (int j = 0; j < 6; ++j) {
+    c0[j] = from ? _mm256_loadu_ps(from + j * kMr) : _mm256_setzero_ps();
+    c1[j] = from ? _mm256_loadu_ps(from + j * kMr + 8) : _mm256_setzero_ps();
+  }
+  for (int64_t p = 0; p < kc; ++p) {
+    const __m256 a0 = _mm256_loadu_ps(a), a1 = _mm256_loadu_ps(a + 8);
+#pragma GCC unroll 6
+    for (int j = 0; j < 6; ++j) {
+      const __m256 bj = _mm256_broadcast_ss(b + j);
+      c0[j] = _mm256_fmadd_ps(a0, bj, c0[j]);
+      c1[j] = _mm256_fmadd_ps(a1, bj, c1[j]);
+    }
+    a += kMr;
+    b += kNr;
+  }
+#pragma GCC unroll 6
+  for (int j = 0; j < 6; ++j) {
+    float* tj = to + j * ld;
+    if (add) {
+      c0[j] = _mm256_add_ps(_mm256_loadu_ps(tj), c0[j]);
+      c1[j] = _mm256_add_ps(_mm256_loadu_ps(tj + 8), c1[j]);
+    }
+    _mm256_storeu_ps(tj, c0[j]);
+    _mm256_storeu_ps(tj + 8, c1[j]);
+  }
+}
+
+void Kernel(int64_t kc, const float* __restrict a, const float* __restrict b, float* c, int64_t ldc,
+            bool overwrite) {
+  alignas(32) float acc[kNr * kMr];
+  for (int64_t p0 = 0; p0 < kc; p0 += kAvx2Chunk) {
+    const int64_t pc = std::min(kAvx2Chunk, kc - p0);
+    const bool first = p0 == 0, last = p0 + pc == kc;
+    for (int64_t jb = 0; jb < kNr; jb += 6) {
+      for (int64_t ib = 0; ib < kMr; ib += 16) {
+        float* t = acc + ib + jb * kMr;
+        if (last) {
+          SubTile(pc, a + p0 * kMr + ib, b + p0 * kNr + jb, first ? nullptr : t, c + ib + jb * ldc, ldc, !overwrite);
+        } else {
+          SubTile(pc, a + p0 * kMr + ib, b + p0 * kNr + jb, first ? nullptr : t, t, kMr, false);
+        }
+      }
+    }
+  }
+}
 #else
-// Portable form of the same sums (same order: sequential over p, one multiply-add each).
+// Portable form of the same sums (same order: sequential over p, one fused multiply-add each),
+// so that it gives the vector kernels' bits. std::fma, not `acc += a * b`: whether that is
+// contracted into an FMA is up to the compiler's -ffp-contract and the target (without an FMA
+// instruction the product and the sum would be rounded separately).
 void Kernel(int64_t kc, const float* __restrict a, const float* __restrict b, float* c, int64_t ldc,
             bool overwrite) {
   float acc[kNr][kMr] = {};
   for (int64_t p = 0; p < kc; ++p) {
     for (int j = 0; j < kNr; ++j) {
       const float bj = b[j];
-      for (int i = 0; i < kMr; ++i) acc[j][i] += a[i] * bj;
+      for (int i = 0; i < kMr; ++i) acc[j][i] = std::fma(a[i], bj, acc[j][i]);
     }
     a += kMr;
     b += kNr;

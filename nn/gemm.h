@@ -7,7 +7,10 @@
 // on the LSTM's shapes, 55-60 % of the FMA peak, and these products are 90 % of a training
 // step's arithmetic at input 4096. This one is the usual packed, blocked scheme (BLIS's loop
 // order): op(B) is packed in kc x 12 slivers, op(A) in 32 x kc slivers, and a 32 x 12
-// register-blocked micro-kernel (24 accumulators) runs over them.
+// register-blocked micro-kernel (24 accumulators) runs over them. On AVX2 + FMA CPUs without
+// AVX-512 (16 ymm registers) an AVX2 kernel runs the same 32 x 12 tile as four 16 x 6 sub-tiles,
+// 128 depths at a time; elsewhere a portable kernel uses std::fma. The three compute the same
+// sums in the same order, so they give the same bits (docs/gemm.md has the kernels and figures).
 //
 // Determinism: every element of C is summed over k in the same order (depth blocks of kKc, each
 // summed sequentially with FMAs, added to C in block order) whatever the number of threads;

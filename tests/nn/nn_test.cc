@@ -352,6 +352,66 @@ TEST(Gemm, SameBitsOnOneAndTwoThreads) {
   EXPECT_EQ(std::memcmp(one.data(), two.data(), size_t(one.size()) * sizeof(float)), 0);
 }
 
+// The sums every nn::Gemm kernel (AVX-512, AVX2, portable) computes, in their order: per element,
+// depth blocks of 512, each summed from zero with one fused multiply-add per p, sequentially, and
+// added to C in block order (the first block overwrites C unless accumulating).
+void ReferenceGemm(Trans ta, Trans tb, int64_t m, int64_t n, int64_t k, const Mat& a, const Mat& b, Mat& c,
+                   bool accumulate) {
+  constexpr int64_t kKc = 512;
+  for (int64_t j = 0; j < n; ++j) {
+    for (int64_t i = 0; i < m; ++i) {
+      float out = accumulate ? c(i, j) : 0.f;
+      for (int64_t p0 = 0; p0 < k; p0 += kKc) {
+        float acc = 0.f;
+        for (int64_t p = p0; p < std::min(k, p0 + kKc); ++p) {
+          const float x = ta == Trans::kNo ? a(i, p) : a(p, i), y = tb == Trans::kNo ? b(p, j) : b(j, p);
+          acc = std::fmaf(x, y, acc);
+        }
+        out = p0 == 0 && !accumulate ? acc : out + acc;
+      }
+      c(i, j) = out;
+    }
+  }
+}
+
+// nn::Gemm (called directly, so narrow products do not go to Eigen) gives exactly the reference's
+// bits, on full and edge tiles (m, n, k not multiples of 32, 12 or 512; k across depth blocks; n
+// across the 3072-column block), for every transpose, overwriting and accumulating, on one and on
+// two threads.
+TEST(Gemm, BitwiseEqualToTheFusedMultiplyAddReferenceOnEveryThreadCount) {
+  struct Shape { int64_t m, n, k; };
+  const std::vector<Shape> shapes = {{1, 1, 1},     {33, 13, 7},     {32, 12, 512}, {37, 29, 1100},
+                                     {64, 130, 513}, {257, 25, 1025}, {70, 3100, 600}};
+  const int old = SetThreads(1);
+  int case_no = 0;
+  for (const Shape& sh : shapes) {
+    for (Trans ta : {Trans::kNo, Trans::kYes}) {
+      for (Trans tb : {Trans::kNo, Trans::kYes}) {
+        ++case_no;
+        const Mat a = ta == Trans::kNo ? RandomMat(int(sh.m), int(sh.k), 500 + case_no)
+                                       : RandomMat(int(sh.k), int(sh.m), 500 + case_no);
+        const Mat b = tb == Trans::kNo ? RandomMat(int(sh.k), int(sh.n), 600 + case_no)
+                                       : RandomMat(int(sh.n), int(sh.k), 600 + case_no);
+        const Mat c0 = RandomMat(int(sh.m), int(sh.n), 700 + case_no);
+        for (bool accumulate : {false, true}) {
+          Mat want = c0;
+          ReferenceGemm(ta, tb, sh.m, sh.n, sh.k, a, b, want, accumulate);
+          for (int threads : {1, 2}) {
+            SetThreads(threads);
+            Mat got = c0;
+            Gemm(ta, tb, sh.m, sh.n, sh.k, a.data(), a.rows(), b.data(), b.rows(), got.data(), got.rows(),
+                 accumulate);
+            EXPECT_EQ(std::memcmp(got.data(), want.data(), size_t(want.size()) * sizeof(float)), 0)
+                << sh.m << "x" << sh.n << "x" << sh.k << " ta " << int(ta) << " tb " << int(tb) << " acc "
+                << accumulate << " threads " << threads;
+          }
+        }
+      }
+    }
+  }
+  SetThreads(old);
+}
+
 INSTANTIATE_TEST_SUITE_P(AllBackbones, SequenceGradTest,
                          ::testing::Values("lstm", "gru", "transformer", "mlp"));
 
