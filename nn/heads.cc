@@ -267,7 +267,7 @@ void CategoricalHead::Decode(const float* p, const Mat& h, float temperature, co
             break;
           }
         }
-        // never pick a bin of zero probability (cum can reach target only through rounding)
+        // the fallback (rounding left cum below target) must not land on a bin of zero probability
         while (q(tok) == 0.f && tok > 0) --tok;
       }
       out->tokens[size_t(c)] = tok;
@@ -328,7 +328,7 @@ void TimeEmbedding(float t, int dim, float* out) {
   for (int k = 0; k < half; ++k) {
     const double frac = half > 1 ? double(k) / double(half - 1) : 0.0;
     const double period = 4e-3 * std::pow(4.0 / 4e-3, frac);
-    const double arg = 2.0 * M_PI * double(t) / period;
+    const double arg = 6.283185307179586 * double(t) / period;  // 2 pi t / P_k
     out[k] = float(std::sin(arg));
     out[half + k] = float(std::cos(arg));
   }
