@@ -7,7 +7,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config git
   libmujoco-dev libosmesa6-dev libglu1-mesa-dev
-  libeigen3-dev nlohmann-json3-dev
+  libeigen3-dev nlohmann-json3-dev libopenblas-dev
   libopencv-dev ffmpeg
   gnuplot-nox chromium
   libgtest-dev libgmock-dev libbenchmark-dev

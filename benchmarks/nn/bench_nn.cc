@@ -1,6 +1,19 @@
 // The machine's float32 GEMM rate through Eigen and through nn::Gemm, and one Hide-and-Seek LSTM
 // training step (batch 64, 100 windows, hidden 256) at input 256 and 4096, with achieved GFLOP/s.
+// BM_GemmShapes puts nn::Gemm, Eigen and (when built with it) OpenBLAS's cblas_sgemm side by side
+// on one thread on the shapes in use (docs/gemm.md has the figures); BM_OpenBlasThreadBits says
+// whether OpenBLAS's results depend on its thread count.
 #include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#if defined(FDB_HAVE_OPENBLAS)
+#include <cblas.h>
+#endif
 
 #include "core/random.h"
 #include "nn/adamw.h"
@@ -44,6 +57,134 @@ void BM_LstmInputGemm(benchmark::State& state) {
   state.counters["GFLOP/s"] = benchmark::Counter(2.0 * H4 * D * W / 1e9, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_LstmInputGemm)->ArgsProduct({{0, 1}, {1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The products of nn's users, C [m x n] = op(A) op(B), column-major.
+struct GemmShape {
+  const char* name;
+  int64_t m, n, k;
+  Trans ta, tb;
+};
+const std::vector<GemmShape>& GemmShapes() {
+  // conv encoder of 64 images 3 x 64 x 64, im2col: forward W [Cout x K] cols [K x B Ho Wo], weight
+  // gradient dY [Cout x B Ho Wo] cols^T [B Ho Wo x K]
+  static const std::vector<GemmShape> shapes = {
+      {"square_1024", 1024, 1024, 1024, Trans::kNo, Trans::kNo},
+      {"lstm_proj", 1024, 6400, 4096, Trans::kNo, Trans::kNo},
+      {"lstm_wgrad", 1024, 4096, 6400, Trans::kNo, Trans::kYes},
+      {"conv1_fwd", 32, 64 * 32 * 32, 75, Trans::kNo, Trans::kNo},
+      {"conv2_fwd", 64, 64 * 16 * 16, 288, Trans::kNo, Trans::kNo},
+      {"conv3_fwd", 64, 64 * 16 * 16, 576, Trans::kNo, Trans::kNo},
+      {"conv1_wgrad", 32, 75, 64 * 32 * 32, Trans::kNo, Trans::kYes},
+      {"conv2_wgrad", 64, 288, 64 * 16 * 16, Trans::kNo, Trans::kYes},
+      {"conv3_wgrad", 64, 576, 64 * 16 * 16, Trans::kNo, Trans::kYes},
+  };
+  return shapes;
+}
+
+struct GemmOperands {
+  Mat a, b, c;
+  explicit GemmOperands(const GemmShape& s)
+      : a(s.ta == Trans::kNo ? Mat::Random(s.m, s.k) : Mat::Random(s.k, s.m)),
+        b(s.tb == Trans::kNo ? Mat::Random(s.k, s.n) : Mat::Random(s.n, s.k)),
+        c(Mat::Zero(s.m, s.n)) {}
+};
+
+enum GemmImpl { kNnGemm = 0, kEigen = 1, kOpenBlas = 2 };
+
+void RunGemm(const GemmShape& s, GemmImpl impl, GemmOperands& o) {
+  switch (impl) {
+    case kNnGemm:  // called directly: MatMul would send n < 128 (conv1_wgrad) to Eigen
+      Gemm(s.ta, s.tb, s.m, s.n, s.k, o.a.data(), o.a.rows(), o.b.data(), o.b.rows(), o.c.data(), s.m, false);
+      break;
+    case kEigen:
+      if (s.tb == Trans::kNo) o.c.noalias() = o.a * o.b;
+      else o.c.noalias() = o.a * o.b.transpose();
+      break;
+    case kOpenBlas:
+#if defined(FDB_HAVE_OPENBLAS)
+      cblas_sgemm(CblasColMajor, s.ta == Trans::kNo ? CblasNoTrans : CblasTrans,
+                  s.tb == Trans::kNo ? CblasNoTrans : CblasTrans, blasint(s.m), blasint(s.n), blasint(s.k), 1.f,
+                  o.a.data(), blasint(o.a.rows()), o.b.data(), blasint(o.b.rows()), 0.f, o.c.data(), blasint(s.m));
+#endif
+      break;
+  }
+}
+
+// Args: {shape (GemmShapes()), implementation (GemmImpl)}, on one thread.
+void BM_GemmShapes(benchmark::State& state) {
+  const GemmShape& s = GemmShapes()[size_t(state.range(0))];
+  const auto impl = GemmImpl(state.range(1));
+  SetThreads(1);
+#if defined(FDB_HAVE_OPENBLAS)
+  openblas_set_num_threads(1);
+#endif
+  GemmOperands o(s);
+  for (auto _ : state) {
+    RunGemm(s, impl, o);
+    benchmark::DoNotOptimize(o.c.data());
+  }
+  const char* impls[] = {"nn::Gemm", "Eigen", "OpenBLAS"};
+  state.SetLabel(std::string(s.name) + " " + impls[impl]);
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(2.0 * double(s.m) * double(s.n) * double(s.k) / 1e9, benchmark::Counter::kIsIterationInvariantRate);
+}
+void GemmShapeArgs(benchmark::internal::Benchmark* b) {
+  for (int64_t shape = 0; shape < int64_t(GemmShapes().size()); ++shape) {
+    b->Args({shape, kNnGemm});
+    b->Args({shape, kEigen});
+#if defined(FDB_HAVE_OPENBLAS)
+    b->Args({shape, kOpenBlas});
+#endif
+  }
+}
+// CPU time, not real time: every implementation runs on the calling thread here, and on a shared
+// machine the CPU time is what the product itself costs.
+BENCHMARK(BM_GemmShapes)->Apply(GemmShapeArgs)->Unit(benchmark::kMillisecond);
+
+// The same product on 1 and on 2 threads, compared bit for bit: counters `differing` (elements
+// whose bits differ) and `max_rel` (largest relative difference). Args: {shape, implementation}.
+void BM_ThreadBits(benchmark::State& state) {
+  const GemmShape& s = GemmShapes()[size_t(state.range(0))];
+  const auto impl = GemmImpl(state.range(1));
+  GemmOperands o(s);
+  double differing = 0, max_rel = 0;
+  for (auto _ : state) {
+    Mat out[2];
+    for (int t = 0; t < 2; ++t) {
+      SetThreads(t + 1);
+#if defined(FDB_HAVE_OPENBLAS)
+      openblas_set_num_threads(t + 1);
+#endif
+      o.c.setZero();
+      RunGemm(s, impl, o);
+      out[t] = o.c;
+    }
+    differing = 0;
+    max_rel = 0;
+    for (int64_t i = 0; i < out[0].size(); ++i) {
+      const float x = out[0].data()[i], y = out[1].data()[i];
+      if (std::memcmp(&x, &y, sizeof x) != 0) {
+        ++differing;
+        max_rel = std::max(max_rel, std::abs(double(x) - double(y)) / std::max(1e-30, std::abs(double(x))));
+      }
+    }
+  }
+  SetThreads(1);
+  const char* impls[] = {"nn::Gemm", "Eigen", "OpenBLAS"};
+  state.SetLabel(std::string(s.name) + " " + impls[impl]);
+  state.counters["differing"] = differing;
+  state.counters["elements"] = double(s.m * s.n);
+  state.counters["max_rel"] = max_rel;
+}
+void ThreadBitsArgs(benchmark::internal::Benchmark* b) {
+  for (int64_t shape = 0; shape < int64_t(GemmShapes().size()); ++shape) {
+    b->Args({shape, kNnGemm});
+#if defined(FDB_HAVE_OPENBLAS)
+    b->Args({shape, kOpenBlas});
+#endif
+  }
+}
+BENCHMARK(BM_ThreadBits)->Apply(ThreadBitsArgs)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Args: {input dim, threads}.
 void BM_LstmTrainStep(benchmark::State& state) {
