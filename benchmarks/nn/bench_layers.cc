@@ -2,7 +2,8 @@
 // same im2col products done as one GEMM each over the whole batch, with GFLOP/s on one thread:
 // the ratio BM_Conv2dTrainStep / BM_Im2colGemm is what im2col, col2im and the per-image split
 // cost. Both count the same FLOPs: forward 2 MACs, dW 2 MACs, dx 2 MACs (MACs = batch *
-// Conv2d::MacsPerImage()).
+// Conv2d::MacsPerImage()). The one-thread rates are per CPU second (no UseRealTime): on a shared
+// machine that is the figure that does not depend on how much of a core the process was given.
 #include <benchmark/benchmark.h>
 
 #include <vector>
@@ -56,7 +57,7 @@ void BM_Conv2dTrainStep(benchmark::State& state) {
   }
   SetFlops(state, conv);
 }
-BENCHMARK(BM_Conv2dTrainStep)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Conv2dTrainStep)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 
 // Forward only (the policy's inference path).
 void BM_Conv2dForward(benchmark::State& state) {
@@ -78,15 +79,19 @@ void BM_Conv2dForward(benchmark::State& state) {
   const double macs = double(kBatch) * conv.MacsPerImage();
   state.counters["GFLOP/s"] = benchmark::Counter(2 * macs / 1e9, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_Conv2dForward)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Conv2dForward)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 
 // The layer's three products as single nn::Gemm calls over the whole batch (N = B*Ho*Wo
-// positions, K = C*k*k, M = out channels), with the operands in the orientations Conv2d uses:
+// positions, K = C*k*k, M = out channels). Args: {layer, orientation}. Orientation 0 puts the
+// positions on the rows of the forward and dx products, as Conv2d does per image:
 //   forward  Y [N, M] = cols [N, K] W^T
 //   dW         [M, K] += dY^T [M, N] cols [N, K]
 //   dx    dcols [N, K] = dY [N, M] W [M, K]   (W^T stored, as Conv2d does)
+// orientation 1 puts them on the columns (Y^T = W cols^T, dcols^T = W^T dY^T), the other way
+// nn::Gemm could be used; dW is the same product in both.
 void BM_Im2colGemm(benchmark::State& state) {
   const Layer& l = kEncoder[state.range(0)];
+  const bool columns = state.range(1) == 1;
   SetThreads(1);
   const Conv2d conv(l.in, l.out, l.k, l.s, l.p);
   const ImageShape o = conv.out_shape();
@@ -94,16 +99,24 @@ void BM_Im2colGemm(benchmark::State& state) {
   const Mat cols = Mat::Random(N, K), w = Mat::Random(M, K), wt = w.transpose(), dyv = Mat::Random(N, M);
   Mat y(N, M), dw = Mat::Zero(M, K), dcols(N, K);
   for (auto _ : state) {
-    Gemm(Trans::kNo, Trans::kYes, N, M, K, cols.data(), N, w.data(), M, y.data(), N, false);
+    if (columns) {
+      Gemm(Trans::kNo, Trans::kYes, M, N, K, w.data(), M, cols.data(), N, y.data(), M, false);
+    } else {
+      Gemm(Trans::kNo, Trans::kYes, N, M, K, cols.data(), N, w.data(), M, y.data(), N, false);
+    }
     Gemm(Trans::kYes, Trans::kNo, M, K, N, dyv.data(), N, cols.data(), N, dw.data(), M, true);
-    Gemm(Trans::kNo, Trans::kYes, N, K, M, dyv.data(), N, wt.data(), K, dcols.data(), N, false);
+    if (columns) {
+      Gemm(Trans::kNo, Trans::kYes, K, N, M, wt.data(), K, dyv.data(), N, dcols.data(), K, false);
+    } else {
+      Gemm(Trans::kNo, Trans::kYes, N, K, M, dyv.data(), N, wt.data(), K, dcols.data(), N, false);
+    }
     benchmark::DoNotOptimize(y.data());
     benchmark::DoNotOptimize(dw.data());
     benchmark::DoNotOptimize(dcols.data());
   }
   SetFlops(state, conv);
 }
-BENCHMARK(BM_Im2colGemm)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Im2colGemm)->ArgsProduct({{0, 1, 2, 3}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 // The whole encoder's four layers, forward and backward (dx of every layer, the first one's
 // included although training would skip it), on 1 and 2 threads.
