@@ -54,7 +54,8 @@ struct Geometry {
   int64_t TapOffset(int ci, int ky, int kx) const {
     return ((int64_t(ci) * s + ky % s) * s + kx % s) * PlaneSize() + int64_t(ky / s) * wq() + kx / s;
   }
-  // visits every image position: f(index in the image, index in the planes)
+  // visits every image position: f(index in the image, index in the planes); per row, the
+  // columns of one phase at a time (x + pad = px mod s), so there is no division per pixel
   template <typename F>
   void ForEachPixel(F&& f) const {
     for (int ci = 0; ci < c; ++ci)
@@ -62,9 +63,10 @@ struct Geometry {
         const int iy = y + pad;
         const int64_t plane_row = ((int64_t(ci) * s + iy % s) * s) * PlaneSize() + int64_t(iy / s) * wq();
         const int64_t image_row = (int64_t(ci) * h + y) * w;
-        for (int x = 0; x < w; ++x) {
-          const int ix = x + pad;
-          f(image_row + x, plane_row + (ix % s) * PlaneSize() + ix / s);
+        for (int px = 0; px < s; ++px) {
+          const int x0 = ((px - pad) % s + s) % s;  // the first x of this phase
+          int64_t q = plane_row + px * PlaneSize() + (x0 + pad) / s;
+          for (int x = x0; x < w; x += s, ++q) f(image_row + x, q);
         }
       }
   }
