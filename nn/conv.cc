@@ -41,6 +41,12 @@ bool Parallel(int64_t images, int64_t macs) { return images > 1 && double(images
 // (ky % s, kx % s) at (oy + ky / s, ox + kx / s): for every stride, each output row of a tap is
 // one contiguous run of a plane, a branch-free loop the compiler vectorises, in im2col and in
 // its adjoint alike. (Stride 1 without padding reads the image itself.)
+// The forward and the backward pass share Cache::scratch with different sizes: it only grows,
+// so that alternating passes do not free and fault in tens of megabytes each time.
+void GrowScratch(Mat& scratch, int64_t size) {
+  if (scratch.size() < size) scratch.resize(size, 1);
+}
+
 struct Geometry {
   int c, h, w, k, s, pad, ho, wo;
   int64_t P() const { return int64_t(ho) * wo; }
@@ -143,7 +149,7 @@ void Conv2d::Forward(const float* p, const Mat& x, Mat& y, Cache& cache) const {
   const float* bias = p + b_.offset;
   // each image's phase planes
   const int64_t split = g.SplitSize();
-  cache.scratch.resize(std::max<int64_t>(split * B, 1), 1);
+  GrowScratch(cache.scratch, split * B);
 #pragma omp parallel for schedule(static) num_threads(Threads()) if (Parallel(B, P * ckk * cout))
   for (int64_t b = 0; b < B; ++b) {
     float* cols = cache.cols.col(b).data();
@@ -180,7 +186,7 @@ void Conv2d::Backward(const float* p, const Mat& x, const Mat& dy, Cache& cache,
   // scratch: W^T [ckk, cout], one dcols block [P, ckk] per image, then each image's planes
   const int64_t wt_size = (ckk * cout + 15) / 16 * 16, dcols_size = (P * ckk + 15) / 16 * 16;
   const int64_t split = g.SplitSize();
-  cache.scratch.resize(wt_size + (dcols_size + split) * B, 1);
+  GrowScratch(cache.scratch, wt_size + (dcols_size + split) * B);
   float* wt = cache.scratch.data();
   MapMat(wt, ckk, cout) = View(p, w_).transpose();
   dx->resize(in_.size(), B);
