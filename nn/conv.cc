@@ -35,18 +35,18 @@ namespace {
 // same code, so this only changes the speed.
 bool Parallel(int64_t images, int64_t macs) { return images > 1 && double(images) * double(macs) > 4e6; }
 
-// An image's "phase planes": the zero-padded image [c, hp, wp] split, per channel, into s*s
-// planes [hq, wq], plane (py, px) holding the padded positions (y s + py, x s + px). Kernel tap
-// (ky, kx) of output (oy, ox) reads padded position (oy s + ky, ox s + kx), which is plane
-// (ky % s, kx % s) at (oy + ky / s, ox + kx / s): for every stride, each output row of a tap is
-// one contiguous run of a plane, a branch-free loop the compiler vectorises, in im2col and in
-// its adjoint alike. (Stride 1 without padding reads the image itself.)
 // The forward and the backward pass share Cache::scratch with different sizes: it only grows,
 // so that alternating passes do not free and fault in tens of megabytes each time.
 void GrowScratch(Mat& scratch, int64_t size) {
   if (scratch.size() < size) scratch.resize(size, 1);
 }
 
+// An image's "phase planes": the zero-padded image [c, hp, wp] split, per channel, into s*s
+// planes [hq, wq], plane (py, px) holding the padded positions (y s + py, x s + px). Kernel tap
+// (ky, kx) of output (oy, ox) reads padded position (oy s + ky, ox s + kx), which is plane
+// (ky % s, kx % s) at (oy + ky / s, ox + kx / s): for every stride, each output row of a tap is
+// one contiguous run of a plane, a branch-free loop the compiler vectorises, in im2col and in
+// its adjoint alike. (Stride 1 without padding reads the image itself.)
 struct Geometry {
   int c, h, w, k, s, pad, ho, wo;
   int64_t P() const { return int64_t(ho) * wo; }
