@@ -11,3 +11,7 @@ target_link_libraries(fdb_policies PUBLIC fdb::sim fdb::core Eigen3::Eigen)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/replay/CMakeLists.txt)
   add_subdirectory(replay)
 endif()
+# the learned behaviour-cloned policies (issue 15) live in their own target on nn/
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/learned/CMakeLists.txt)
+  add_subdirectory(learned)
+endif()

@@ -18,17 +18,17 @@ namespace {
 
 constexpr int kBatch = 64;
 
-// The encoder on 3x64x64 images: conv(3->32, k5, s2, p2) -> 32x32, conv(32->64, k3, s2, p1) ->
-// 16x16, conv(64->64, k3, s1, p1) -> 16x16, conv(64->64, k3, s2, p1) -> 8x8.
+// The learned policies' encoder (policies/learned/model.h defaults) on 3x64x64 images:
+// conv(3->16, k5, s2, p2) -> 32x32, conv(16->32, k3, s2, p1) -> 16x16, conv(32->64, k3, s2, p1)
+// -> 8x8.
 struct Layer {
   ImageShape in;
   int out, k, s, p;
 };
 const Layer kEncoder[] = {
-    {{3, 64, 64}, 32, 5, 2, 2},
-    {{32, 32, 32}, 64, 3, 2, 1},
-    {{64, 16, 16}, 64, 3, 1, 1},
-    {{64, 16, 16}, 64, 3, 2, 1},
+    {{3, 64, 64}, 16, 5, 2, 2},
+    {{16, 32, 32}, 32, 3, 2, 1},
+    {{32, 16, 16}, 64, 3, 2, 1},
 };
 
 void SetFlops(benchmark::State& state, const Conv2d& conv) {
@@ -57,7 +57,7 @@ void BM_Conv2dTrainStep(benchmark::State& state) {
   }
   SetFlops(state, conv);
 }
-BENCHMARK(BM_Conv2dTrainStep)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Conv2dTrainStep)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
 // Forward only (the policy's inference path).
 void BM_Conv2dForward(benchmark::State& state) {
@@ -79,7 +79,7 @@ void BM_Conv2dForward(benchmark::State& state) {
   const double macs = double(kBatch) * conv.MacsPerImage();
   state.counters["GFLOP/s"] = benchmark::Counter(2 * macs / 1e9, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_Conv2dForward)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Conv2dForward)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
 // The layer's three products as single nn::Gemm calls over the whole batch (N = B*Ho*Wo
 // positions, K = C*k*k, M = out channels). Args: {layer, orientation}. Orientation 0 puts the
@@ -116,9 +116,9 @@ void BM_Im2colGemm(benchmark::State& state) {
   }
   SetFlops(state, conv);
 }
-BENCHMARK(BM_Im2colGemm)->ArgsProduct({{0, 1, 2, 3}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Im2colGemm)->ArgsProduct({{0, 1, 2}, {0, 1}})->Unit(benchmark::kMillisecond);
 
-// The whole encoder's four layers, forward and backward (dx of every layer, the first one's
+// The whole encoder's layers, forward and backward (dx of every layer, the first one's
 // included although training would skip it), on 1 and 2 threads.
 void BM_EncoderTrainStep(benchmark::State& state) {
   SetThreads(int(state.range(0)));

@@ -1,0 +1,429 @@
+// The learned policies' network, files and trainer on tiny synthetic data (the simulator-backed
+// overfitting test is in tests/bench/learned_rollout_test.cc).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <cstring>
+#include <fstream>
+
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/files.h"
+#include "core/random.h"
+#include "nn/gradcheck.h"
+#include "nn/threads.h"
+#include "policies/learned/inputs.h"
+#include "policies/learned/learned_policy.h"
+#include "policies/learned/model.h"
+#include "policies/learned/policy_file.h"
+#include "policies/learned/train.h"
+#include "sim/registry.h"
+
+namespace fdb::policies::learned {
+namespace {
+
+namespace fs = std::filesystem;
+using nn::Mat;
+
+ModelConfig Tiny(const std::string& arch) {
+  ModelConfig c;
+  c.arch = arch;
+  c.image_size = 16;
+  c.channels = {3, 4};
+  c.kernels = {3, 3};
+  c.strides = {2, 1};
+  c.width = 8;
+  c.trunk_layers = 2;
+  c.word_dim = 4;
+  c.vocab = 6;
+  c.bins = 8;
+  c.horizon = 2;
+  c.flow_layers = 2;
+  c.euler_steps = 3;
+  return c;
+}
+
+Inputs RandomInputs(const ModelConfig& c, int B, core::Rng& rng) {
+  Inputs in;
+  for (int cam = 0; cam < c.cameras; ++cam) {
+    in.images.emplace_back(3 * c.image_size * c.image_size, B);
+    for (int64_t i = 0; i < in.images.back().size(); ++i) in.images.back().data()[i] = float(rng.Uniform(-1, 1));
+  }
+  in.proprio.resize(c.proprio_dim, B);
+  for (int64_t i = 0; i < in.proprio.size(); ++i) in.proprio.data()[i] = float(rng.Normal());
+  for (int b = 0; b < B; ++b) {
+    std::vector<int32_t> w;
+    for (int k = 0; k <= b % 3; ++k) w.push_back(rng.UniformInt(0, c.vocab - 1));
+    in.words.push_back(w);
+  }
+  return in;
+}
+
+TEST(LearnedModel, ConfigJsonRoundTripsAndRejectsUnknownOrBadFields) {
+  const ModelConfig c = Tiny("flow");
+  const ModelConfig back = ModelConfigFromJson(ToJson(c));
+  EXPECT_EQ(ToJson(back), ToJson(c));
+  nlohmann::json j = ToJson(c);
+  j["colour"] = 1;
+  EXPECT_THROW(ModelConfigFromJson(j), Error);
+  j = ToJson(c);
+  j["arch"] = "diffusion";
+  try {
+    ModelConfigFromJson(j);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("arch"), std::string::npos) << e.what();
+  }
+  j = ToJson(c);
+  j.erase("width");
+  EXPECT_THROW(ModelConfigFromJson(j), Error);
+}
+
+// the whole network (encoders, words, FiLM trunk and head) against central differences
+class LearnedGradTest : public testing::TestWithParam<std::string> {};
+
+TEST_P(LearnedGradTest, TrunkAndHeadGradientsMatchFiniteDifferences) {
+  const ModelConfig c = Tiny(GetParam());
+  const VlaNet net(c);
+  std::vector<float> p(size_t(net.param_count()));
+  net.Init(p.data(), 3);
+  // FiLM starts at the identity; move it off so its gradient is exercised
+  core::Rng rng(5, "test");
+  for (float& v : p) v += 0.05f * float(rng.Normal());
+  const int B = 3;
+  const Inputs in = RandomInputs(c, B, rng);
+  std::vector<int32_t> targets;
+  for (int i = 0; i < B * c.action_dim; ++i) targets.push_back(rng.UniformInt(0, c.bins - 1));
+  const int chunk = c.horizon * c.action_dim;
+  Mat actions(chunk, B), eps(chunk, B);
+  nn::Vec t(B);
+  for (int64_t i = 0; i < actions.size(); ++i) {
+    actions.data()[i] = float(rng.Uniform(-1, 1));
+    eps.data()[i] = float(rng.Normal());
+  }
+  for (int b = 0; b < B; ++b) t[b] = 0.2f + 0.3f * b;
+  auto run = [&](const std::vector<float>& params, float* grad) {
+    VlaNet::Cache cache;
+    const Mat& h = net.Trunk(params.data(), in, cache);
+    Mat dh;
+    double loss;
+    if (c.arch == "openvla") {
+      nn::CategoricalHead::Cache hc;
+      loss = net.token_head()->Loss(params.data(), h, targets, hc, grad, grad ? &dh : nullptr);
+    } else {
+      nn::FlowHead::Cache hc;
+      loss = net.flow_head()->LossGiven(params.data(), h, actions, eps, t, hc, grad, grad ? &dh : nullptr);
+    }
+    if (grad) net.TrunkBackward(params.data(), in, dh, cache, grad);
+    return loss;
+  };
+  std::vector<float> g(p.size(), 0.f);
+  run(p, g.data());
+  auto loss = [&](const std::vector<float>& q) { return run(q, nullptr); };
+  const auto res = nn::CheckGradient(loss, p, g, 600, 1e-2f);
+  EXPECT_LT(res.rel_error, 2e-2) << "max abs " << res.max_abs_error;
+  // a mis-scaled gradient is caught
+  auto bad = g;
+  for (size_t i = 0; i < bad.size(); i += 2) bad[i] *= 1.5f;
+  EXPECT_GT(nn::CheckGradient(loss, p, bad, 600, 1e-2f).rel_error, 2e-2);
+}
+
+INSTANTIATE_TEST_SUITE_P(Archs, LearnedGradTest, testing::Values("openvla", "flow"));
+
+TEST(LearnedInputs, WordsVocabularyAndShiftAugmentation) {
+  const auto vocab = BuildVocab({"Put the bowl on the plate.", "open the drawer"});
+  EXPECT_EQ(vocab.front(), "<unk>");
+  EXPECT_EQ(vocab.size(), 8u);  // unk + bowl drawer on open plate put the
+  const auto ids = WordIds(vocab, "put THE mug");
+  ASSERT_EQ(ids.size(), 3u);
+  EXPECT_EQ(vocab[ids[0]], "put");
+  EXPECT_EQ(vocab[ids[1]], "the");
+  EXPECT_EQ(ids[2], 0);
+  EXPECT_EQ(WordIds(vocab, ""), std::vector<int32_t>{0});
+  // a shift of (pad, pad) is the identity; (pad + 1, pad) moves the picture one pixel left
+  const int S = 8;
+  std::vector<uint8_t> img(3 * S * S);
+  for (size_t i = 0; i < img.size(); ++i) img[i] = uint8_t(i % 251);
+  std::vector<float> a(3 * S * S), b(3 * S * S);
+  ImageToInput(img.data(), S, a.data());
+  ImageToInput(img.data(), S, b.data(), 4, Shift{4, 4});
+  EXPECT_EQ(a, b);
+  ImageToInput(img.data(), S, b.data(), 4, Shift{5, 4});
+  for (int c = 0; c < 3; ++c)
+    for (int y = 0; y < S; ++y)
+      for (int x = 0; x < S; ++x)
+        EXPECT_EQ(b[(c * S + y) * S + x], a[(c * S + y) * S + std::min(x + 1, S - 1)]);
+  EXPECT_FLOAT_EQ(a[0], img[0] * 2.f / 255.f - 1.f);
+}
+
+// a tiny demonstration folder with images, proprioception and actions
+std::string WriteDemos(const std::string& name, int episodes, int length, int size) {
+  const std::string dir = testing::TempDir() + "/" + name;
+  fs::remove_all(dir);
+  core::DatasetInfo info;
+  info.suite = "unit";
+  info.policy = "scripted";
+  info.embed_dim = 2;
+  info.action_dim = 7;
+  info.control_hz = 20;
+  info.tasks = {{0, "pick", "pick up the red cube"}, {1, "place", "place the cube in the bowl"}};
+  info.cameras = {"agentview", "eye_in_hand"};
+  core::DatasetWriter w(dir, info);
+  for (int e = 0; e < episodes; ++e) {
+    core::Episode ep;
+    ep.id = e;
+    ep.task = e % 2;
+    ep.seed = 100 + e;
+    ep.success = true;
+    ep.length = length;
+    ep.instruction = info.tasks[e % 2].instruction;
+    ep.embeddings = core::MatrixF::Zero(length, 2);
+    ep.actions.resize(length, 7);
+    ep.proprio = core::MatrixF(length, 10);
+    core::ImagesU8 im;
+    im.shape = {length, 2, size, size, 3};
+    im.data.resize(size_t(im.size()));
+    core::Rng rng(e, "demo");
+    for (int t = 0; t < length; ++t) {
+      for (int j = 0; j < 7; ++j) ep.actions(t, j) = float(std::sin(0.3 * t + j + e));
+      ep.actions(t, 6) = t < length / 2 ? -1.f : 1.f;
+      for (int j = 0; j < 10; ++j) (*ep.proprio)(t, j) = float(0.1 * t - 0.05 * j + e);
+    }
+    for (auto& v : im.data) v = uint8_t(rng.UniformInt(0, 255));
+    ep.images = std::move(im);
+    w.Write(ep);
+  }
+  return dir;
+}
+
+TrainConfig TinyTrain(const std::string& arch, const std::string& demos, const std::string& out) {
+  TrainConfig c;
+  c.arch = arch;
+  c.demos = demos;
+  c.epochs = 3;
+  c.batch = 8;
+  c.width = 16;
+  c.trunk_layers = 2;
+  c.horizon = 4;
+  c.warmup_steps = 2;
+  c.out = out;
+  c.quiet = true;
+  return c;
+}
+
+class LearnedTrainTest : public testing::TestWithParam<std::string> {};
+
+TEST_P(LearnedTrainTest, SameBitsOnOneAndTwoThreadsAndAcrossAKillAndResume) {
+  const std::string demos = WriteDemos("learned_demos_" + GetParam(), 4, 10, 16);
+  const std::string dir = testing::TempDir() + "/learned_train_" + GetParam();
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  TrainConfig c = TinyTrain(GetParam(), demos, dir + "/one.policy");
+  c.threads = 1;
+  const TrainResult r1 = TrainPolicy(c);
+  ASSERT_TRUE(r1.finished);
+  ASSERT_EQ(r1.epoch_loss.size(), 3u);
+  EXPECT_EQ(r1.samples, 40);
+  c.threads = 2;
+  c.out = dir + "/two.policy";
+  TrainPolicy(c);
+  // stopped after 4 steps (a checkpoint is left), then resumed to the end
+  c.threads = 1;
+  c.out = dir + "/resumed.policy";
+  c.stop_after_steps = 4;
+  const TrainResult part = TrainPolicy(c);
+  EXPECT_FALSE(part.finished);
+  EXPECT_TRUE(fs::exists(c.out + ".ckpt"));
+  EXPECT_FALSE(fs::exists(c.out));
+  c.stop_after_steps = 0;
+  const TrainResult rest = TrainPolicy(c);
+  EXPECT_TRUE(rest.finished);
+  EXPECT_EQ(rest.resumed_from_step, 4);
+  EXPECT_FALSE(fs::exists(c.out + ".ckpt"));
+  const PolicyFile one = LoadPolicy(dir + "/one.policy", GetParam());
+  const PolicyFile two = LoadPolicy(dir + "/two.policy", GetParam());
+  const PolicyFile resumed = LoadPolicy(dir + "/resumed.policy", GetParam());
+  EXPECT_TRUE(one.params == two.params);
+  EXPECT_TRUE(one.params == resumed.params);
+  EXPECT_EQ(one.training.at("epoch_loss"), resumed.training.at("epoch_loss"));
+  EXPECT_EQ(one.demos_hash, two.demos_hash);
+  EXPECT_EQ(one.vocab, two.vocab);
+  // training moved the weights and the loss fell
+  EXPECT_LT(r1.epoch_loss.back(), r1.epoch_loss.front());
+}
+
+INSTANTIATE_TEST_SUITE_P(Archs, LearnedTrainTest, testing::Values("openvla", "flow"));
+
+TEST(LearnedTrain, BadDemonstrationsAndOptionsFailNamingTheInput) {
+  const std::string dir = testing::TempDir() + "/learned_bad";
+  fs::remove_all(dir);
+  fs::create_directories(dir + "/empty");
+  auto expect_error = [](TrainConfig c, const std::string& needle) {
+    try {
+      TrainPolicy(c);
+      ADD_FAILURE() << "no error for " << needle;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  TrainConfig c = TinyTrain("openvla", dir + "/empty", dir + "/x.policy");
+  expect_error(c, dir + "/empty");  // an empty folder: no dataset.json
+  const std::string demos = WriteDemos("learned_bad_demos", 2, 6, 16);
+  c.demos = demos;
+  c.arch = "diffusion";
+  expect_error(c, "--arch");
+  c.arch = "openvla";
+  c.suite = "libero10";
+  expect_error(c, "suite");
+  c.suite = "";
+  c.tasks = {7};
+  expect_error(c, "no successful demonstration");
+  c.tasks = {};
+  // images of another size in one episode
+  {
+    const std::string mixed = WriteDemos("learned_bad_mixed", 2, 6, 16);
+    core::DatasetInfo info = core::OpenDataset(mixed).info;
+    core::DatasetWriter w(mixed, info);
+    core::Episode ep = core::LoadEpisode(core::OpenDataset(mixed), core::OpenDataset(mixed).metas[0]);
+    ep.id = 9;
+    ep.images->shape = {6, 2, 24, 24, 3};
+    ep.images->data.assign(size_t(ep.images->size()), 7);
+    w.Write(ep);
+    c.demos = mixed;
+    expect_error(c, "episode 9");
+  }
+  // a NaN action in a demonstration's array on disk
+  {
+    const std::string nan = WriteDemos("learned_bad_nan", 2, 6, 16);
+    const core::Dataset ds = core::OpenDataset(nan);
+    const std::string path = nan + "/" + ds.metas[1].dir + "/actions.npy";
+    std::string bytes = core::ReadFile(path);
+    const float bad = std::nanf("");
+    std::memcpy(&bytes[bytes.size() - 4 * 7 * 3], &bad, 4);
+    core::WriteFileAtomic(path, bytes);
+    c.demos = nan;
+    try {
+      TrainPolicy(c);
+      ADD_FAILURE() << "NaN accepted";
+    } catch (const Error& e) {
+      // the dataset reader or the trainer names the episode's array
+      EXPECT_NE(std::string(e.what()).find("actions"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_FALSE(fs::exists(dir + "/x.policy"));
+}
+
+TEST(LearnedPolicyFile, RoundTripAndBadFilesFailNamingTheFile) {
+  const std::string demos = WriteDemos("learned_file_demos", 2, 6, 16);
+  const std::string dir = testing::TempDir() + "/learned_file";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  TrainConfig c = TinyTrain("flow", demos, dir + "/flow.policy");
+  c.epochs = 1;
+  TrainPolicy(c);
+  const PolicyFile f = LoadPolicy(c.out);
+  EXPECT_EQ(f.model.arch, "flow");
+  EXPECT_EQ(f.model.width, 16);
+  EXPECT_EQ(f.execute_steps, 4);  // min(5, horizon 4)
+  EXPECT_EQ(f.suite, "unit");
+  EXPECT_EQ(f.training.at("config").at("epochs"), 1);
+  SavePolicy(dir + "/copy.policy", f);
+  EXPECT_EQ(core::ReadFile(dir + "/copy.policy"), core::ReadFile(c.out));
+  auto expect_error = [&](const std::string& path, const std::string& needle, const std::string& arch = "") {
+    try {
+      LoadPolicy(path, arch);
+      ADD_FAILURE() << "accepted " << path;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expect_error(c.out, "architecture", "openvla");
+  expect_error(dir + "/missing.policy", "missing.policy");
+  const std::string bytes = core::ReadFile(c.out);
+  core::WriteFileAtomic(dir + "/truncated.policy", bytes.substr(0, bytes.size() - 100));
+  expect_error(dir + "/truncated.policy", "truncated");
+  std::string corrupt = bytes;
+  corrupt[corrupt.size() - 10] ^= 0x40;
+  core::WriteFileAtomic(dir + "/corrupt.policy", corrupt);
+  expect_error(dir + "/corrupt.policy", "checksum");
+  core::WriteFileAtomic(dir + "/detector.policy", "FDBENCH-HIDE-AND-SEEK\n2\n{}\n");
+  expect_error(dir + "/detector.policy", "magic");
+  // another format version: rewrite the header with version 99
+  {
+    PolicyFile g = f;
+    SavePolicy(dir + "/v.policy", g);
+    std::string s = core::ReadFile(dir + "/v.policy");
+    const std::string key = "\"format_version\":1";
+    const size_t at = s.find(key);
+    ASSERT_NE(at, std::string::npos);
+    s.replace(at, key.size(), "\"format_version\":9");
+    core::WriteFileAtomic(dir + "/v.policy", s);
+    expect_error(dir + "/v.policy", "format version 9");
+  }
+}
+
+TEST(LearnedPolicy, ActsFromImagesWithTheDatasetContractsOutputs) {
+  const auto tasks = sim::SuiteTasks("libero10");
+  const sim::Task* task = tasks.front().get();
+  for (const std::string arch : {"openvla", "flow"}) {
+    const std::string demos = WriteDemos("learned_act_demos", 2, 6, 16);
+    const std::string out = testing::TempDir() + "/learned_act_" + arch + ".policy";
+    fs::remove(out);
+    TrainConfig c = TinyTrain(arch, demos, out);
+    c.epochs = 1;
+    TrainPolicy(c);
+    LearnedPolicyOptions o;
+    o.samples = 3;
+    o.layers = true;
+    auto policy = LearnedPolicy::FromFile("tiny", out, o);
+    EXPECT_EQ(policy->ImageSize(), 16);
+    EXPECT_EQ(policy->EmbedDim(), 16);
+    EXPECT_EQ(policy->NumLayers(), 2);
+    sim::Observation obs;
+    const std::string instruction = "pick up the red cube";
+    obs.instruction = &instruction;
+    for (int cam = 0; cam < 2; ++cam) {
+      sim::Image im;
+      im.width = im.height = 16;
+      im.rgb.assign(16 * 16 * 3, uint8_t(40 + 80 * cam));
+      obs.images.push_back(im);
+    }
+    auto run = [&](uint64_t seed) {
+      std::vector<PolicyOutput> outs;
+      policy->Reset(*task, seed);
+      for (int t = 0; t < 6; ++t) outs.push_back(policy->Act(obs));
+      return outs;
+    };
+    const auto a = run(1), b = run(1);
+    for (int t = 0; t < 6; ++t) {
+      EXPECT_EQ(a[t].embedding, b[t].embedding);
+      EXPECT_EQ(a[t].embedding.size(), 16u);
+      ASSERT_TRUE(a[t].layers.has_value());
+      EXPECT_EQ(a[t].layers->size(), 32u);
+      for (double v : a[t].action) EXPECT_TRUE(v >= -1 && v <= 1);
+      if (arch == "openvla") {
+        ASSERT_TRUE(a[t].samples && a[t].token_prob && a[t].token_entropy);
+        EXPECT_EQ(a[t].samples->size(), 3u * 7);
+        for (float pr : *a[t].token_prob) EXPECT_TRUE(pr > 0 && pr <= 1);
+      } else {
+        // a 4-step chunk, all executed: inference at steps 0 and 4
+        EXPECT_EQ(a[t].samples.has_value(), t % 4 == 0) << t;
+        if (a[t].samples) {
+          EXPECT_EQ(a[t].samples->size(), 3u * 4 * 7);
+        }
+        if (t % 4 != 0) {
+          EXPECT_EQ(a[t].embedding, a[t - 1].embedding);
+        }
+      }
+    }
+    // images of the wrong size are an error naming the policy
+    obs.images[1].width = 8;
+    policy->Reset(*task, 1);
+    EXPECT_THROW(policy->Act(obs), Error);
+  }
+}
+
+}  // namespace
+}  // namespace fdb::policies::learned
