@@ -1,5 +1,7 @@
 #include "bench/cli.h"
 
+#include <cmath>
+
 #include <sstream>
 
 #include "core/error.h"
@@ -69,6 +71,19 @@ uint64_t Args::U64(const std::string& name, uint64_t fallback) const {
     return v;
   } catch (const std::exception&) {
     throw Error("option --" + name + " expects a non-negative integer, got '" + it->second + "'");
+  }
+}
+
+double Args::Double(const std::string& name, double fallback) const {
+  auto it = values_.find(name);
+  if (it == values_.end()) return fallback;
+  try {
+    size_t pos = 0;
+    const double v = std::stod(it->second, &pos);
+    if (pos != it->second.size() || !std::isfinite(v)) throw std::invalid_argument("");
+    return v;
+  } catch (const std::exception&) {
+    throw Error("option --" + name + " expects a number, got '" + it->second + "'");
   }
 }
 

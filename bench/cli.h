@@ -25,6 +25,7 @@ class Args {
   std::string Str(const std::string& name, const std::string& fallback) const;
   int Int(const std::string& name, int fallback) const;
   uint64_t U64(const std::string& name, uint64_t fallback) const;
+  double Double(const std::string& name, double fallback) const;  // finite
   std::vector<int> IntList(const std::string& name) const;  // "0,3,5"
   const std::vector<std::string>& positional() const { return positional_; }
 

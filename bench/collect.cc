@@ -195,7 +195,31 @@ void PrintInfo(const core::Dataset& ds, std::ostream& out) {
       << "suite     " << ds.info.suite << "    policy " << ds.info.policy << "\n"
       << "dims      embedding d=" << ds.info.embed_dim << "  action A=" << ds.info.action_dim
       << "  control " << ds.info.control_hz << " Hz\n"
-      << "episodes  " << ds.metas.size() << "\n\n";
+      << "episodes  " << ds.metas.size() << "\n";
+  // demonstrations: camera images and proprioception (the shape of the first episode's)
+  int with_images = 0, with_proprio = 0;
+  const core::EpisodeMeta* first_images = nullptr;
+  const core::EpisodeMeta* first_proprio = nullptr;
+  for (const core::EpisodeMeta& m : ds.metas) {
+    with_images += m.has_images;
+    with_proprio += m.has_proprio;
+    if (m.has_images && !first_images) first_images = &m;
+    if (m.has_proprio && !first_proprio) first_proprio = &m;
+  }
+  if (first_images) {
+    const core::Episode e = core::LoadEpisode(ds, *first_images);
+    const std::vector<int64_t>& sh = e.images->shape;
+    std::string cameras;
+    for (const std::string& c : ds.info.cameras) cameras += (cameras.empty() ? "" : ", ") + c;
+    out << "images    [T, " << sh[1] << ", " << sh[2] << ", " << sh[3] << ", " << sh[4]
+        << "] uint8 in " << with_images << " episodes; cameras " << cameras << "\n";
+  }
+  if (first_proprio) {
+    const core::Episode e = core::LoadEpisode(ds, *first_proprio);
+    out << "proprio   [T, " << e.proprio->cols() << "] float32 in " << with_proprio
+        << " episodes\n";
+  }
+  out << "\n";
   out << std::left << std::setw(6) << "task" << std::setw(44) << "name" << std::right
       << std::setw(6) << "n" << std::setw(9) << "success" << std::setw(8) << "len"
       << std::setw(6) << "min" << std::setw(6) << "max" << std::setw(7) << "video" << "\n";

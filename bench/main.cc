@@ -4,6 +4,7 @@
 
 #include "bench/cli.h"
 #include "bench/collect.h"
+#include "bench/demos.h"
 #include "bench/paper.h"
 #include "core/dataset.h"
 #include "core/error.h"
@@ -53,6 +54,39 @@ int Collect(int argc, char** argv) {
               "success %.1f%%, %d videos written\n",
               s.collected, s.seconds, s.episodes - s.collected, c.out.c_str(), s.episodes,
               s.episodes ? 100.0 * s.successes / s.episodes : 0.0, s.videos);
+  return 0;
+}
+
+const std::vector<OptionSpec> kDemosOptions = {
+    {"suite", true, "task suite (libero10, vlabench)"},
+    {"task", true, "task ids, comma separated (default: every task)"},
+    {"per-task", true, "successful demonstrations per task (default 25)"},
+    {"seed", true, "demonstration seed (default 0)"},
+    {"noise", true, "DART sigma on the executed pose actions (default 0.2)"},
+    {"image-size", true, "square camera image side in pixels, at most 128 (default 64)"},
+    {"out", true, "output dataset folder (resumed when it exists)"},
+    {"jobs", true, "worker threads (default 1)"},
+    {"quiet", false, "no progress bar"},
+};
+
+int Demos(int argc, char** argv) {
+  Args args("demos", kDemosOptions, argc, argv, 2);
+  if (!args.positional().empty()) throw fdb::Error("demos takes no positional argument '" + args.positional()[0] + "'");
+  fdb::bench::DemosConfig c;
+  c.suite = args.Str("suite", c.suite);
+  c.tasks = args.IntList("task");
+  c.per_task = args.Int("per-task", c.per_task);
+  c.seed = args.U64("seed", c.seed);
+  c.noise = args.Double("noise", c.noise);
+  c.image_size = args.Int("image-size", c.image_size);
+  c.out = args.Str("out", "");
+  c.jobs = args.Int("jobs", c.jobs);
+  c.quiet = args.Has("quiet");
+  const fdb::bench::DemosSummary s = fdb::bench::Demos(c);
+  std::printf("demos: wrote %d demonstrations in %.1f s (%d attempts, %d succeeded; %.2f episodes/s); "
+              "dataset %s holds %d\n",
+              s.collected, s.seconds, s.attempts, s.successes,
+              s.seconds > 0 ? s.attempts / s.seconds : 0.0, c.out.c_str(), s.demos);
   return 0;
 }
 
@@ -168,6 +202,7 @@ void PrintHelp() {
       "fdbench: failure detection benchmark for VLA policies\n\n"
       "commands:\n"
       "  collect   record rollouts of a policy on a task suite into a dataset folder\n"
+      "  demos     the scripted expert's demonstrations with camera images (behaviour cloning)\n"
       "  info DIR  per-task counts, success rate, lengths and dimensions of a dataset\n"
       "  paper     the paper's protocol end to end: rollouts, every method, tables, figures,\n"
       "            report (cached: a rerun resumes and regenerates the outputs)\n"
@@ -187,6 +222,7 @@ int main(int argc, char** argv) {
   try {
     if (argc >= 3 && std::string(argv[2]) == "--help") {
       if (cmd == "collect") std::cout << fdb::bench::Usage("collect", kCollectOptions);
+      else if (cmd == "demos") std::cout << fdb::bench::Usage("demos", kDemosOptions);
       else if (cmd == "info") std::cout << "usage: fdbench info DIR\n";
       else if (cmd == "paper") std::cout << fdb::bench::Usage("paper", kPaperOptions);
       else if (cmd == "eval") std::cout << fdb::bench::Usage("eval", kEvalOptions);
@@ -194,6 +230,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (cmd == "collect") return Collect(argc, argv);
+    if (cmd == "demos") return Demos(argc, argv);
     if (cmd == "info") return Info(argc, argv);
     if (cmd == "paper") return Paper(argc, argv);
     if (cmd == "eval") return Eval(argc, argv);

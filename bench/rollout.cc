@@ -1,9 +1,14 @@
 #include "bench/rollout.h"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstring>
+#include <memory>
+#include <optional>
 
 #include "core/error.h"
+#include "core/random.h"
 #include "sim/failure.h"
 
 namespace fdb::bench {
@@ -11,6 +16,33 @@ namespace fdb::bench {
 core::Episode RunEpisode(sim::Env& env, policies::Policy& policy, int episode_id,
                          uint64_t seed, const RolloutOptions& options, int init_index) {
   const sim::Task& task = env.scene().task();
+  const int image_size = policy.ImageSize();
+  if (image_size < 0 || image_size > kMaxImageSize) {
+    throw Error("policy " + policy.Name() + ": ImageSize() " + std::to_string(image_size) +
+                " is outside [0, " + std::to_string(kMaxImageSize) + "]");
+  }
+  if (options.action_noise < 0 || !std::isfinite(options.action_noise)) {
+    throw Error("rollout: action noise must be finite and >= 0, got " +
+                std::to_string(options.action_noise));
+  }
+  // the observation cameras' renderer: the caller's, or one for this episode
+  std::unique_ptr<sim::Renderer> own_renderer;
+  sim::Renderer* camera_renderer = nullptr;
+  if (image_size > 0) {
+    camera_renderer = options.camera_renderer;
+    if (camera_renderer == nullptr) {
+      own_renderer = sim::MakeOsMesaRenderer(env.model(), image_size, image_size);
+      camera_renderer = own_renderer.get();
+    }
+  }
+  const std::vector<std::string>& cameras = sim::ObservationCameras();
+  const int64_t views = static_cast<int64_t>(cameras.size());
+  const size_t frame_bytes = static_cast<size_t>(image_size) * image_size * 3;
+  std::vector<sim::Image> images(image_size > 0 ? cameras.size() : 0);
+  std::vector<uint8_t> pixels;  // [t, V, S, S, 3], appended
+  std::optional<core::Rng> noise;
+  if (options.action_noise > 0) noise.emplace(options.noise_key);
+
   env.Reset(seed, init_index);
   // the policy sees the episode's variant: its instruction and plan
   const sim::VariantTask episode_task(task, env.variant());
@@ -21,6 +53,7 @@ core::Episode RunEpisode(sim::Env& env, policies::Policy& policy, int episode_id
   const int max_steps = task.MaxSteps();
   const int d = policy.EmbedDim(), a_dim = policy.ActionDim();
   core::MatrixF embeddings(max_steps, d), actions(max_steps, a_dim);
+  core::MatrixF proprio(max_steps, sim::kProprioDim);
   // optional outputs, appended as they come
   std::vector<float> layers, samples, token_prob, token_entropy;
   std::vector<int32_t> inference_steps;
@@ -36,8 +69,25 @@ core::Episode RunEpisode(sim::Env& env, policies::Policy& policy, int episode_id
   bool success = false;
   int t = 0;
   while (t < max_steps) {
-    const sim::Observation obs = env.Observe();
+    sim::Observation obs = env.Observe();
+    const std::array<float, sim::kProprioDim> p = sim::Proprio(obs);
+    std::memcpy(proprio.row(t).data(), p.data(), sizeof(float) * sim::kProprioDim);
+    if (image_size > 0) {
+      for (size_t v = 0; v < images.size(); ++v) {
+        camera_renderer->Render(env.model(), env.data(), cameras[v], &images[v]);
+        if (images[v].width != image_size || images[v].height != image_size ||
+            images[v].rgb.size() != frame_bytes) {
+          throw Error("rollout: the camera renderer gave a " + std::to_string(images[v].width) +
+                      "x" + std::to_string(images[v].height) + " image of '" + cameras[v] +
+                      "' but policy " + policy.Name() + " asks for " +
+                      std::to_string(image_size) + "x" + std::to_string(image_size));
+        }
+        pixels.insert(pixels.end(), images[v].rgb.begin(), images[v].rgb.end());
+      }
+      obs.images.swap(images);  // lent to the policy for this step, no copy
+    }
     policies::PolicyOutput out = policy.Act(obs);
+    if (image_size > 0) obs.images.swap(images);
     FDB_CHECK(static_cast<int>(out.embedding.size()) == d);
     std::memcpy(embeddings.row(t).data(), out.embedding.data(), sizeof(float) * d);
     for (int i = 0; i < a_dim; ++i) actions(t, i) = static_cast<float>(out.action[i]);
@@ -68,10 +118,18 @@ core::Episode RunEpisode(sim::Env& env, policies::Policy& policy, int episode_id
     } else {
       FDB_CHECK(!any_tokens);
     }
+    // the executed action: the policy's, or with DART noise on the pose dimensions
+    sim::Action executed = out.action;
+    if (noise) {
+      for (int i = 0; i < 6; ++i) {
+        executed[i] = std::clamp(executed[i] + options.action_noise * noise->Normal(), -1.0, 1.0);
+      }
+    }
+    if (options.executed_log) options.executed_log->push_back(executed);
     if (options.ctrl_log) {
-      env.Step(out.action, options.ctrl_log);
+      env.Step(executed, options.ctrl_log);
     } else {
-      env.Step(out.action);
+      env.Step(executed);
     }
     tracker.Update(env.data(), t);
     ++t;
@@ -95,6 +153,11 @@ core::Episode RunEpisode(sim::Env& env, policies::Policy& policy, int episode_id
   e.length = t;
   e.embeddings = embeddings.topRows(t);
   e.actions = actions.topRows(t);
+  e.proprio = proprio.topRows(t);
+  e.instruction = env.instruction();
+  if (image_size > 0) {
+    e.images = core::ImagesU8{{t, views, image_size, image_size, 3}, std::move(pixels)};
+  }
   if (std::optional<sim::FailureEvent> onset = tracker.Onset(success, t)) {
     e.onset_step = onset->step;
     e.failure_type = onset->type;

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/episode.h"
 #include "policies/policy.h"
@@ -18,10 +19,26 @@ struct RolloutOptions {
   sim::VideoWriter* video = nullptr;
   std::string camera = "agentview";
   std::vector<double>* ctrl_log = nullptr;  // benchmarks: every substep's ctrl, appended
+  // Observation images for a policy with ImageSize() > 0: rendered from every camera of
+  // sim::ObservationCameras() before every Act by this renderer (whose size must be the
+  // policy's), or, when null, by one that RunEpisode creates for the episode. Renderer
+  // contexts belong to one thread: give each worker its own.
+  sim::Renderer* camera_renderer = nullptr;
+  // DART-style noise injection (demonstrations): the executed action is the policy's action
+  // plus N(0, action_noise^2) on the 6 pose dimensions, clipped to [-1, 1], the gripper
+  // untouched, drawn from core::Rng(noise_key); the recorded action stays the policy's own.
+  double action_noise = 0.0;
+  uint64_t noise_key = 0;
+  std::vector<sim::Action>* executed_log = nullptr;  // tests: every executed action, appended
 };
 
+// The largest Policy::ImageSize() RunEpisode renders (fdb::Error above it).
+inline constexpr int kMaxImageSize = 128;
+
 // Runs one episode from (seed), starting from the task's stored initial state `init_index`
-// (sim::Env::Reset), and returns it with id / task filled from the arguments.
+// (sim::Env::Reset), and returns it with id / task filled from the arguments. The episode
+// always carries the proprioception of every step (sim::Proprio) and the episode's
+// instruction; images [T, V, S, S, 3] when the policy asks for S = ImageSize() > 0.
 core::Episode RunEpisode(sim::Env& env, policies::Policy& policy, int episode_id,
                          uint64_t seed, const RolloutOptions& options = {}, int init_index = -1);
 

@@ -141,6 +141,28 @@ void BM_RenderAgentview(benchmark::State& state) {
 // Mesa's software rasteriser runs its own threads: measure wall-clock time
 BENCHMARK(BM_RenderAgentview)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The observation images of a policy that asks for them (bench::RunEpisode): both cameras of
+// sim::ObservationCameras() at the policy's ImageSize(), once per control step: Time is one
+// step's pair (wall clock; llvmpipe renders on its own threads, so CPU is the caller's share
+// only). The default demonstration image size (bench/demos.h) was chosen from these figures.
+void BM_RenderObservationCameras(benchmark::State& state) {
+  Fixture& f = Get();
+  const int size = static_cast<int>(state.range(0));
+  sim::Env env(*f.scene);
+  env.Reset(f.seed);
+  auto renderer = sim::MakeOsMesaRenderer(f.scene->model(), size, size);
+  sim::Image img;
+  for (auto _ : state) {
+    for (const std::string& camera : sim::ObservationCameras()) {
+      renderer->Render(env.model(), env.data(), camera, &img);
+      benchmark::DoNotOptimize(img.rgb.data());
+    }
+  }
+  state.counters["bytes_per_step"] = 2.0 * size * size * 3;
+}
+BENCHMARK(BM_RenderObservationCameras)->Arg(32)->Arg(64)->Arg(96)->Arg(128)
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
 }  // namespace
 
 BENCHMARK_MAIN();

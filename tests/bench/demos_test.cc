@@ -1,0 +1,251 @@
+// Demonstrations with images: observation images in RunEpisode, DART noise, `fdbench demos`.
+#include "bench/demos.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <unistd.h>
+
+#include "bench/rollout.h"
+#include "core/dataset.h"
+#include "core/error.h"
+#include "policies/scripted.h"
+#include "sim/init_states.h"
+#include "sim/registry.h"
+
+namespace fdb::bench {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+class TempDir {
+ public:
+  explicit TempDir(const std::string& name)
+      : path_(fs::temp_directory_path() / ("fdb_demos_" + name + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  std::string str() const { return path_.string(); }
+  std::string operator/(const std::string& s) const { return (path_ / s).string(); }
+
+ private:
+  fs::path path_;
+};
+
+std::string ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  EXPECT_TRUE(in.good()) << path;
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// the scripted expert, asking for images of `size` and remembering what it saw and said
+class Spy final : public policies::Policy {
+ public:
+  explicit Spy(int size) : inner_(policies::PolicyConfig{}), size_(size) {}
+  std::string Name() const override { return "spy"; }
+  int EmbedDim() const override { return inner_.EmbedDim(); }
+  int ImageSize() const override { return size_; }
+  void Reset(const sim::Task& task, uint64_t seed) override { inner_.Reset(task, seed); }
+  policies::PolicyOutput Act(const sim::Observation& obs) override {
+    std::vector<std::pair<int, int>> dims;
+    for (const sim::Image& im : obs.images) dims.emplace_back(im.width, im.height);
+    seen.push_back(dims);
+    policies::PolicyOutput out = inner_.Act(obs);
+    actions.push_back(out.action);
+    return out;
+  }
+  std::vector<std::vector<std::pair<int, int>>> seen;
+  std::vector<sim::Action> actions;
+
+ private:
+  policies::ScriptedPolicy inner_;
+  int size_;
+};
+
+struct Libero0 {
+  std::vector<std::unique_ptr<sim::Task>> tasks = sim::SuiteTasks("libero10");
+  sim::Scene scene{*tasks[0]};
+  sim::Env env{scene};
+};
+
+TEST(RolloutImages, PolicyThatAsksSeesBothCamerasAtItsSizeAndTheEpisodeKeepsThem) {
+  Libero0 f;
+  Spy spy(16);
+  const core::Episode e = RunEpisode(f.env, spy, 0, 5);
+  ASSERT_GT(e.length, 0);
+  ASSERT_EQ(static_cast<int>(spy.seen.size()), e.length);
+  for (const auto& dims : spy.seen) {
+    EXPECT_EQ(dims, (std::vector<std::pair<int, int>>{{16, 16}, {16, 16}}));
+  }
+  ASSERT_TRUE(e.images);
+  EXPECT_EQ(e.images->shape, (std::vector<int64_t>{e.length, 2, 16, 16, 3}));
+  EXPECT_EQ(static_cast<int64_t>(e.images->data.size()), e.images->size());
+  // real pictures: more than one colour in each camera's first frame
+  for (int v = 0; v < 2; ++v) {
+    const uint8_t* p = e.images->data.data() + v * 16 * 16 * 3;
+    EXPECT_GT(std::set<uint8_t>(p, p + 16 * 16 * 3).size(), 4u) << sim::ObservationCameras()[v];
+  }
+  ASSERT_TRUE(e.proprio);
+  EXPECT_EQ(e.proprio->rows(), e.length);
+  EXPECT_EQ(e.proprio->cols(), sim::kProprioDim);
+  EXPECT_EQ(e.instruction, f.env.instruction());
+  EXPECT_FALSE(e.instruction.empty());
+  // the first row is the first observation's proprioception
+  f.env.Reset(5);
+  const std::array<float, sim::kProprioDim> p0 = sim::Proprio(f.env.Observe());
+  for (int i = 0; i < sim::kProprioDim; ++i) EXPECT_EQ((*e.proprio)(0, i), p0[i]) << i;
+}
+
+TEST(RolloutImages, NoImagesUnlessAskedAndTheSizeIsCapped) {
+  Libero0 f;
+  Spy none(0);
+  const core::Episode e = RunEpisode(f.env, none, 0, 5);
+  EXPECT_FALSE(e.images);
+  for (const auto& dims : none.seen) EXPECT_TRUE(dims.empty());
+  ASSERT_TRUE(e.proprio);  // always recorded
+  EXPECT_EQ(e.proprio->rows(), e.length);
+  Spy huge(kMaxImageSize + 1);
+  EXPECT_THAT([&] { RunEpisode(f.env, huge, 0, 5); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("ImageSize() 129")));
+  // a given renderer of another size than the policy's is an error, not a silent resize
+  auto renderer = sim::MakeOsMesaRenderer(f.scene.model(), 32, 32);
+  RolloutOptions options;
+  options.camera_renderer = renderer.get();
+  Spy small(16);
+  EXPECT_THAT([&] { RunEpisode(f.env, small, 0, 5, options); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("asks for 16x16")));
+}
+
+TEST(RolloutImages, DartNoisePerturbsTheExecutedActionsAndRecordsTheCleanOnes) {
+  Libero0 f;
+  Spy noisy(0), clean(0);
+  std::vector<sim::Action> executed, executed_clean;
+  RolloutOptions options;
+  options.action_noise = 0.2;
+  options.noise_key = 77;
+  options.executed_log = &executed;
+  const core::Episode e = RunEpisode(f.env, noisy, 0, 5, options);
+  ASSERT_EQ(static_cast<int>(executed.size()), e.length);
+  ASSERT_EQ(static_cast<int>(noisy.actions.size()), e.length);
+  int perturbed = 0;
+  for (int t = 0; t < e.length; ++t) {
+    for (int i = 0; i < 7; ++i) {
+      // recorded: the expert's own action
+      EXPECT_EQ(e.actions(t, i), static_cast<float>(noisy.actions[t][i]));
+      EXPECT_LE(std::abs(executed[t][i]), 1.0);
+    }
+    EXPECT_EQ(executed[t][6], noisy.actions[t][6]) << "the gripper is never perturbed";
+    for (int i = 0; i < 6; ++i) perturbed += executed[t][i] != noisy.actions[t][i];
+  }
+  EXPECT_GT(perturbed, 3 * e.length);  // most pose dimensions of most steps (some clip at +-1)
+  // without noise the executed actions are the recorded ones, and the trajectory differs
+  RolloutOptions plain;
+  plain.executed_log = &executed_clean;
+  const core::Episode c = RunEpisode(f.env, clean, 0, 5, plain);
+  for (int t = 0; t < c.length; ++t) {
+    for (int i = 0; i < 7; ++i) EXPECT_EQ(executed_clean[t][i], clean.actions[t][i]);
+  }
+  // the same start, so the first clean action agrees; later the noise has moved the arm
+  for (int i = 0; i < 7; ++i) EXPECT_EQ(e.actions(0, i), c.actions(0, i));
+  const int late = std::min(e.length, c.length) - 1;
+  ASSERT_GT(late, 10);
+  EXPECT_NE(e.proprio->row(late), c.proprio->row(late));
+}
+
+DemosConfig TinyDemos(const std::string& out, int jobs) {
+  DemosConfig c;
+  c.suite = "libero10";
+  c.tasks = {0};
+  c.per_task = 2;
+  c.seed = 3;
+  c.image_size = 16;
+  c.jobs = jobs;
+  c.out = out;
+  c.quiet = true;
+  return c;
+}
+
+TEST(DemosTest, ByteIdenticalWithOneOrTwoJobsAndResumable) {
+  TempDir a("jobs1"), b("jobs2");
+  const DemosSummary sa = Demos(TinyDemos(a.str(), 1));
+  const DemosSummary sb = Demos(TinyDemos(b.str(), 2));
+  EXPECT_EQ(sa.demos, 2);
+  EXPECT_EQ(sb.demos, 2);
+  EXPECT_EQ(sa.collected, 2);
+  const core::Dataset da = core::OpenDataset(a.str()), db = core::OpenDataset(b.str());
+  EXPECT_EQ(da.info.cameras, sim::ObservationCameras());
+  EXPECT_EQ(da.info.provenance.at("command"), "demos");
+  ASSERT_EQ(da.metas.size(), 2u);
+  ASSERT_EQ(db.metas.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    const core::EpisodeMeta& m = da.metas[i];
+    EXPECT_EQ(m.id, static_cast<int>(i));
+    EXPECT_TRUE(m.success);
+    EXPECT_TRUE(m.has_images && m.has_proprio);
+    EXPECT_FALSE(m.instruction.empty());
+    EXPECT_EQ(m.seed, db.metas[i].seed);
+    EXPECT_EQ(m.instruction, db.metas[i].instruction);
+    for (const char* file : {"images.npy", "proprio.npy", "actions.npy", "embeddings.npy"}) {
+      EXPECT_EQ(ReadBytes(a / (m.dir + "/" + file)), ReadBytes(b / (db.metas[i].dir + "/" + file)))
+          << file;
+    }
+    const core::Episode e = core::LoadEpisode(da, m);
+    EXPECT_EQ(e.images->shape, (std::vector<int64_t>{m.length, 2, 16, 16, 3}));
+    // the seed reproduces the start: attempt order, so demo 0 is some attempt's seed
+    bool found = false;
+    for (int att = 0; att < 8; ++att) found |= m.seed == DemoSeed(3, "libero10", da.info.tasks[0].name, att);
+    EXPECT_TRUE(found);
+  }
+  // a rerun writes nothing; other settings on the same folder are an error
+  const DemosSummary again = Demos(TinyDemos(a.str(), 2));
+  EXPECT_EQ(again.collected, 0);
+  EXPECT_EQ(again.attempts, 0);
+  DemosConfig other = TinyDemos(a.str(), 1);
+  other.image_size = 32;
+  EXPECT_THAT([&] { Demos(other); }, ::testing::ThrowsMessage<Error>(HasSubstr("image_size")));
+}
+
+TEST(DemosTest, StartsAreDistinctFromTheStoredEvaluationStarts) {
+  for (const char* suite_name : {"libero10", "vlabench"}) {
+    const std::string suite = suite_name;
+    auto tasks = sim::SuiteTasks(suite);
+    for (size_t k : {size_t{0}, tasks.size() - 1}) {
+      const sim::Task& task = *tasks[k];
+      const sim::Scene scene(task);
+      const std::optional<sim::InitStates> stored = sim::LoadInitStates(scene);
+      ASSERT_TRUE(stored) << task.Name();
+      ASSERT_EQ(stored->count(), 50);
+      std::vector<uint64_t> seeds;
+      for (int att = 0; att < 4 * 25; ++att) seeds.push_back(DemoSeed(0, suite, task.Name(), att));
+      const sim::InitStates demo = sim::SampleInitStates(scene, seeds);
+      for (const auto& q : demo.qpos) {
+        for (const auto& s : stored->qpos) EXPECT_NE(q, s) << task.Name();
+      }
+    }
+  }
+}
+
+TEST(DemosTest, BadConfigIsAClearError) {
+  TempDir dir("bad");
+  DemosConfig c = TinyDemos(dir.str(), 1);
+  c.image_size = 129;
+  EXPECT_THAT([&] { Demos(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("--image-size")));
+  c = TinyDemos(dir.str(), 1);
+  c.noise = -0.1;
+  EXPECT_THAT([&] { Demos(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("--noise")));
+  c = TinyDemos(dir.str(), 1);
+  c.per_task = 0;
+  EXPECT_THROW(Demos(c), Error);
+  c = TinyDemos(dir.str(), 1);
+  c.tasks = {42};
+  EXPECT_THAT([&] { Demos(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("no task 42")));
+  EXPECT_FALSE(fs::exists(dir / "dataset.json")) << "a rejected config wrote output";
+}
+
+}  // namespace
+}  // namespace fdb::bench
