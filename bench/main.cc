@@ -5,6 +5,7 @@
 #include "bench/cli.h"
 #include "bench/collect.h"
 #include "bench/demos.h"
+#include "bench/train_policy_cli.h"
 #include "bench/paper.h"
 #include "core/dataset.h"
 #include "core/error.h"
@@ -203,6 +204,7 @@ void PrintHelp() {
       "commands:\n"
       "  collect   record rollouts of a policy on a task suite into a dataset folder\n"
       "  demos     the scripted expert's demonstrations with camera images (behaviour cloning)\n"
+      "  train-policy  behaviour-clone a VLA-like policy (openvla tokens or flow chunks) on demos\n"
       "  info DIR  per-task counts, success rate, lengths and dimensions of a dataset\n"
       "  paper     the paper's protocol end to end: rollouts, every method, tables, figures,\n"
       "            report (cached: a rerun resumes and regenerates the outputs)\n"
@@ -223,6 +225,7 @@ int main(int argc, char** argv) {
     if (argc >= 3 && std::string(argv[2]) == "--help") {
       if (cmd == "collect") std::cout << fdb::bench::Usage("collect", kCollectOptions);
       else if (cmd == "demos") std::cout << fdb::bench::Usage("demos", kDemosOptions);
+      else if (cmd == "train-policy") std::cout << fdb::bench::Usage("train-policy", fdb::bench::kTrainPolicyOptions);
       else if (cmd == "info") std::cout << "usage: fdbench info DIR\n";
       else if (cmd == "paper") std::cout << fdb::bench::Usage("paper", kPaperOptions);
       else if (cmd == "eval") std::cout << fdb::bench::Usage("eval", kEvalOptions);
@@ -231,6 +234,7 @@ int main(int argc, char** argv) {
     }
     if (cmd == "collect") return Collect(argc, argv);
     if (cmd == "demos") return Demos(argc, argv);
+    if (cmd == "train-policy") return fdb::bench::TrainPolicyCommand(argc, argv);
     if (cmd == "info") return Info(argc, argv);
     if (cmd == "paper") return Paper(argc, argv);
     if (cmd == "eval") return Eval(argc, argv);
