@@ -282,10 +282,14 @@ void CategoricalHead::Decode(const float* p, const Mat& h, float temperature, co
 // FlowHead
 
 namespace {
-// slots_: in.wx, in.wt, in.wh, in.b, then (w, b) for each further hidden layer, then out.w, out.b
-enum FlowSlot : size_t { kFx, kFt, kFh, kFb, kFFirstHidden };
+// slots_: in.wx, in.wt, in.wh, in.b, cond.wh, cond.wt, cond.b, then (w, b, u) for each further
+// hidden layer, then out.w, out.b
+enum FlowSlot : size_t { kFx, kFt, kFh, kFb, kFCh, kFCt, kFCb, kFFirstHidden };
+constexpr size_t kFStride = 3;  // w, b, u per hidden layer l >= 2
 // cache.m: fixed matrices, then (z, a) per hidden layer
-enum FlowMat : size_t { kXt, kTemb, kV, kDCur, kDNext, kHTerm, kTTerm, kFLayers };
+enum FlowMat : size_t {
+  kXt, kTemb, kV, kDCur, kDNext, kHTerm, kTTerm, kZc, kCv, kDc, kCh, kUc, kFLayers
+};
 }  // namespace
 
 FlowHead::FlowHead(const FlowHeadConfig& config) : c_(config) {
@@ -300,9 +304,13 @@ void FlowHead::Register(ParamLayout& layout, const std::string& name) {
   slots_.push_back(layout.Add(name + ".in.wt", W, c_.time_dim));
   slots_.push_back(layout.Add(name + ".in.wh", W, c_.in_dim));
   slots_.push_back(layout.Add(name + ".in.b", W, 1));
+  slots_.push_back(layout.Add(name + ".cond.wh", W, c_.in_dim));
+  slots_.push_back(layout.Add(name + ".cond.wt", W, c_.time_dim));
+  slots_.push_back(layout.Add(name + ".cond.b", W, 1));
   for (int l = 1; l < c_.layers; ++l) {
     slots_.push_back(layout.Add(name + ".hidden" + std::to_string(l) + ".w", W, W));
     slots_.push_back(layout.Add(name + ".hidden" + std::to_string(l) + ".b", W, 1));
+    slots_.push_back(layout.Add(name + ".hidden" + std::to_string(l) + ".u", W, W));
   }
   slots_.push_back(layout.Add(name + ".out.w", chunk_size(), W));
   slots_.push_back(layout.Add(name + ".out.b", chunk_size(), 1));
@@ -310,10 +318,17 @@ void FlowHead::Register(ParamLayout& layout, const std::string& name) {
 
 void FlowHead::Init(float* p, core::Rng& rng) const {
   FDB_CHECK(!slots_.empty());
-  // the first layer is one Linear over the concatenation [x_t; temb; h]
+  // the first layer is one Linear over [x_t; temb; h], the conditioning one over [h; temb],
+  // each further hidden layer one over [a_{l-1}; c]
   const float b0 = 1.f / std::sqrt(float(chunk_size() + c_.time_dim + c_.in_dim));
+  const float bc = 1.f / std::sqrt(float(c_.in_dim + c_.time_dim));
+  const float bl = 1.f / std::sqrt(float(2 * c_.width));
   const float bw = 1.f / std::sqrt(float(c_.width));
-  for (size_t s = 0; s < slots_.size(); ++s) FillUniform(p, slots_[s], s < kFFirstHidden ? b0 : bw, rng);
+  const size_t so = kFFirstHidden + kFStride * size_t(c_.layers - 1);
+  for (size_t s = 0; s < slots_.size(); ++s) {
+    const float bound = s < kFCh ? b0 : s < kFFirstHidden ? bc : s < so ? bl : bw;
+    FillUniform(p, slots_[s], bound, rng);
+  }
 }
 
 float FlowHead::SampleTime(core::Rng& rng) {
@@ -351,7 +366,16 @@ double FlowHead::LossGiven(const float* p, const Mat& h, const Mat& actions, con
     xt.col(b) = t(b) * eps.col(b) + (1.f - t(b)) * actions.col(b);
     TimeEmbedding(t(b), c_.time_dim, temb.col(b).data());
   }
-  // z_1 = Wx x_t + Wt temb + Wh h + b; a_l = gelu(z_l); z_{l+1} = W_l a_l + b_l
+  // conditioning vector c = gelu(Wch h + Wct temb + bc)
+  Mat& zc = m[kZc];
+  Mat& cv = m[kCv];
+  zc.noalias() = View(p, slots_[kFCh]) * h;
+  zc.noalias() += View(p, slots_[kFCt]) * temb;
+  zc.colwise() += ViewVec(p, slots_[kFCb]);
+  cv.resize(zc.rows(), zc.cols());
+  GeluForward(zc, cv);
+  // z_1 = Wx x_t + Wt temb + Wh h + b; a_1 = gelu(z_1);
+  // z_l = W_l a_{l-1} + b_l + U_l c; a_l = a_{l-1} + gelu(z_l), l >= 2
   Mat& z0 = m[kFLayers];
   z0.noalias() = View(p, slots_[kFx]) * xt;
   z0.noalias() += View(p, slots_[kFt]) * temb;
@@ -362,13 +386,16 @@ double FlowHead::LossGiven(const float* p, const Mat& h, const Mat& actions, con
     Mat& a = m[kFLayers + 2 * l + 1];
     a.resize(z.rows(), z.cols());
     GeluForward(z, a);
+    if (l > 0) a += m[kFLayers + 2 * l - 1];
     if (l + 1 < L) {
+      const size_t sw = kFFirstHidden + kFStride * size_t(l);
       Mat& zn = m[kFLayers + 2 * (l + 1)];
-      zn.noalias() = View(p, slots_[kFFirstHidden + 2 * l]) * a;
-      zn.colwise() += ViewVec(p, slots_[kFFirstHidden + 2 * l + 1]);
+      zn.noalias() = View(p, slots_[sw]) * a;
+      zn.noalias() += View(p, slots_[sw + 2]) * cv;
+      zn.colwise() += ViewVec(p, slots_[sw + 1]);
     }
   }
-  const size_t so = kFFirstHidden + 2 * size_t(L - 1);
+  const size_t so = kFFirstHidden + kFStride * size_t(L - 1);
   const Mat& alast = m[kFLayers + 2 * L - 1];
   Mat& v = m[kV];
   v.noalias() = View(p, slots_[so]) * alast;
@@ -378,29 +405,40 @@ double FlowHead::LossGiven(const float* p, const Mat& h, const Mat& actions, con
   v += actions;
   const double loss = double(v.squaredNorm()) / double(B * C);
   if (!grad) return loss;
-  Mat& d = m[kDCur];
+  Mat& d = m[kDCur];  // dL/da_l
   d = v * (2.f / float(B * C));
   View(grad, slots_[so]).noalias() += d * alast.transpose();
   ViewVec(grad, slots_[so + 1]) += d.rowwise().sum();
   Mat& dn = m[kDNext];
   dn.noalias() = View(p, slots_[so]).transpose() * d;
   std::swap(d, dn);
-  for (int64_t l = L; l-- > 0;) {
-    GeluBackwardInPlace(m[kFLayers + 2 * l], d);  // d is now dL/dz_l
-    if (l > 0) {
-      const Mat& aprev = m[kFLayers + 2 * l - 1];
-      const size_t sw = kFFirstHidden + 2 * size_t(l - 1);
-      View(grad, slots_[sw]).noalias() += d * aprev.transpose();
-      ViewVec(grad, slots_[sw + 1]) += d.rowwise().sum();
-      dn.noalias() = View(p, slots_[sw]).transpose() * d;
-      std::swap(d, dn);
-    }
+  Mat& dc = m[kDc];
+  dc.setZero(zc.rows(), zc.cols());
+  for (int64_t l = L; l-- > 1;) {
+    // d = dL/da_l; dn = dL/dz_l
+    dn = d;
+    GeluBackwardInPlace(m[kFLayers + 2 * l], dn);
+    const Mat& aprev = m[kFLayers + 2 * l - 1];
+    const size_t sw = kFFirstHidden + kFStride * size_t(l - 1);
+    View(grad, slots_[sw]).noalias() += dn * aprev.transpose();
+    ViewVec(grad, slots_[sw + 1]) += dn.rowwise().sum();
+    View(grad, slots_[sw + 2]).noalias() += dn * cv.transpose();
+    dc.noalias() += View(p, slots_[sw + 2]).transpose() * dn;
+    d.noalias() += View(p, slots_[sw]).transpose() * dn;  // the residual path plus W_l^T dz_l
   }
+  GeluBackwardInPlace(m[kFLayers], d);  // d is now dL/dz_1
   View(grad, slots_[kFx]).noalias() += d * xt.transpose();
   View(grad, slots_[kFt]).noalias() += d * temb.transpose();
   View(grad, slots_[kFh]).noalias() += d * h.transpose();
   ViewVec(grad, slots_[kFb]) += d.rowwise().sum();
-  if (dh) dh->noalias() = View(p, slots_[kFh]).transpose() * d;
+  GeluBackwardInPlace(zc, dc);  // dL/dzc
+  View(grad, slots_[kFCh]).noalias() += dc * h.transpose();
+  View(grad, slots_[kFCt]).noalias() += dc * temb.transpose();
+  ViewVec(grad, slots_[kFCb]) += dc.rowwise().sum();
+  if (dh) {
+    dh->noalias() = View(p, slots_[kFh]).transpose() * d;
+    dh->noalias() += View(p, slots_[kFCh]).transpose() * dc;
+  }
   return loss;
 }
 
@@ -427,22 +465,35 @@ void FlowHead::Sample(const float* p, const Mat& h, const Mat& noise, Cache& cac
   FDB_CHECK(noise.rows() == C && h.rows() == c_.in_dim && (h.cols() == N || h.cols() == 1));
   auto& m = cache.m;
   At(m, kFLayers + 2 * size_t(L));
-  // the terms that do not change over the Euler steps: Wh h + b, once
+  // the terms that do not change over the Euler steps, once: Wh h + b and Wch h + bc
   Mat& hterm = m[kHTerm];
   hterm.noalias() = View(p, slots_[kFh]) * h;
   hterm.colwise() += ViewVec(p, slots_[kFb]);
-  Vec temb(c_.time_dim);
+  Mat& chterm = m[kCh];
+  chterm.noalias() = View(p, slots_[kFCh]) * h;
+  chterm.colwise() += ViewVec(p, slots_[kFCb]);
+  Vec temb(c_.time_dim), ctemb(c_.width);
   Mat& tterm = m[kTTerm];
+  Mat& zc = m[kZc];
+  Mat& cv = m[kCv];
+  Mat& uc = m[kUc];
   chunks = noise;
   const int S = c_.euler_steps;
   const float dt = -1.f / float(S);
-  const size_t so = kFFirstHidden + 2 * size_t(L - 1);
+  const size_t so = kFFirstHidden + kFStride * size_t(L - 1);
   const auto wx = View(p, slots_[kFx]), wt = View(p, slots_[kFt]), wo = View(p, slots_[so]);
+  const auto wct = View(p, slots_[kFCt]);
   const auto bo = ViewVec(p, slots_[so + 1]);
   Mat& v = m[kV];
   for (int k = 0; k < S; ++k) {
     const float t = 1.f - float(k) / float(S);
     TimeEmbedding(t, c_.time_dim, temb.data());
+    // c = gelu(Wch h + bc + Wct temb), [W, 1] when h is shared: once per step
+    ctemb.noalias() = wct * temb;
+    zc = chterm;
+    zc.colwise() += ctemb;
+    cv.resize(zc.rows(), zc.cols());
+    GeluForward(zc, cv);
     tterm.noalias() = wt * temb;
     Mat& z0 = m[kFLayers];
     z0.noalias() = wx * chunks;
@@ -454,10 +505,15 @@ void FlowHead::Sample(const float* p, const Mat& h, const Mat& noise, Cache& cac
       Mat& a = m[kFLayers + 2 * l + 1];
       a.resize(z.rows(), z.cols());
       GeluForward(z, a);
+      if (l > 0) a += m[kFLayers + 2 * l - 1];
       if (l + 1 < L) {
+        const size_t sw = kFFirstHidden + kFStride * size_t(l);
         Mat& zn = m[kFLayers + 2 * (l + 1)];
-        zn.noalias() = View(p, slots_[kFFirstHidden + 2 * l]) * a;
-        zn.colwise() += ViewVec(p, slots_[kFFirstHidden + 2 * l + 1]);
+        uc.noalias() = View(p, slots_[sw + 2]) * cv;
+        uc.colwise() += ViewVec(p, slots_[sw + 1]);
+        zn.noalias() = View(p, slots_[sw]) * a;
+        if (uc.cols() == N) zn += uc;
+        else zn.colwise() += uc.col(0);
       }
     }
     const Mat& alast = m[kFLayers + 2 * L - 1];

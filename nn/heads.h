@@ -20,15 +20,24 @@
 //   trained with the flow-matching objective x_t = t eps + (1 - t) a, target u = eps - a,
 //   t ~ Beta(1.5, 1) * 0.999 + 0.001, mean squared error; sampled by Euler steps from t = 1
 //   (noise) to t = 0, N chunks from N noise columns in one batched pass.
-//   Architecture (C = H A, W = width, L = layers), conditioning by concatenation:
+//   Architecture (C = H A, W = width, L = layers), conditioning on h and t at every hidden
+//   layer (pi0's action expert sees them at every layer) with residual hidden layers:
 //     temb(t) = [sin(2 pi t / P_k); cos(2 pi t / P_k)], k < time_dim / 2, periods P_k geometric
 //               from 4e-3 to 4 (openpi's posemb_sincos)
+//     c   = gelu(W_ch h + W_ct temb(t) + b_c)            the conditioning vector [W], once per
+//                                                        (sample, t); W_ch [W, in_dim]
 //     a_1 = gelu(W_x x_t + W_t temb(t) + W_h h + b_1)     one Linear over [x_t; temb; h]
-//     a_l = gelu(W_l a_{l-1} + b_l), l = 2..L             W_l [W, W]
+//     a_l = a_{l-1} + gelu(W_l a_{l-1} + U_l c + b_l),   l = 2..L, W_l, U_l [W, W]
 //     v = W_o a_L + b_o                                  W_o [C, W]
-//   Parameters "<name>.in.wx/.in.wt/.in.wh/.in.b", "<name>.hidden<l>.w/.b" (l = 1..L-1),
-//   "<name>.out.w/.out.b", U(-1/sqrt(fan_in), +) with fan_in = C + time_dim + in_dim for the
-//   first layer, W after. Sampling computes W_h h + b_1 once and W_t temb(t) once per step.
+//   (measured on 3 demonstrations, 1,500 steps: final flow loss 0.059 at width 128 / chunk
+//   4x7 and 0.16 at width 64 / chunk 8x7, against 0.091 and 0.56 with the conditioning at the
+//   first layer only and no residuals; residuals alone 0.060 and 0.22). Parameters
+//   "<name>.in.wx/.in.wt/.in.wh/.in.b", "<name>.cond.wh/.cond.wt/.cond.b",
+//   "<name>.hidden<l>.w/.b/.u" (l = 1..L-1, holding W_{l+1}, b_{l+1}, U_{l+1}), "<name>.out.w/.b",
+//   U(-1/sqrt(fan_in), +) with fan_in = C + time_dim + in_dim for in.*, in_dim + time_dim for
+//   cond.*, 2 W for hidden* (one Linear over [a_{l-1}; c]) and W for out.*. Sampling computes
+//   W_h h + b_1 and W_ch h + b_c once per call, and W_t temb(t), c and U_l c + b_l once per
+//   Euler step (one column when h is shared).
 // Backward passes accumulate (+=) into the caller's flat gradient buffer.
 #pragma once
 

@@ -372,9 +372,10 @@ MixtureStats Stats(const Mat& x) {
 
 // Flow matching recovers a bimodal 1-D distribution 0.5 N(-1, 0.1^2) + 0.5 N(1, 0.1^2) from a
 // constant h: 3,000 AdamW steps of 256 draws (lr 3e-3, then 7.5e-4 after 2/3, 1.5e-4 after
-// 9/10), then 2,000 samples. Measured over init seeds 7-10: weights 0.486-0.491, means within
-// 0.03 of +-1; standard deviations 0.110-0.129 with the default 10 Euler steps (the
-// discretisation widens the narrow modes) and 0.098-0.107 with 50 steps.
+// 9/10), then 2,000 samples. Measured over init seeds 7-10 (conditioning at every layer,
+// residual hidden layers): weights 0.485-0.494, means within 0.034 of +-1; standard deviations
+// 0.120-0.141 with the default 10 Euler steps (the discretisation widens the narrow modes) and
+// 0.099-0.111 with 50 steps.
 TEST(FlowHeadTest, TrainedFlowReproducesATwoComponentMixture) {
   const int old_threads = SetThreads(1);
   FlowHeadConfig cfg;
