@@ -68,28 +68,34 @@ struct WorkerState {
 
 }  // namespace
 
+std::vector<const sim::Task*> SelectTasks(const std::vector<std::unique_ptr<sim::Task>>& all,
+                                          const std::vector<int>& ids, const std::string& command,
+                                          const std::string& suite) {
+  std::vector<const sim::Task*> tasks;
+  if (ids.empty()) {
+    for (const auto& t : all) tasks.push_back(t.get());
+    return tasks;
+  }
+  for (int id : ids) {
+    auto it = std::find_if(all.begin(), all.end(), [&](const auto& t) { return t->Id() == id; });
+    if (it == all.end()) {
+      std::string known;
+      for (const auto& t : all) {
+        if (!known.empty()) known.push_back(',');
+        known.append(std::to_string(t->Id()));
+      }
+      throw Error(command + ": suite " + suite + " has no task " + std::to_string(id) + " (its tasks: " + known + ")");
+    }
+    tasks.push_back(it->get());
+  }
+  return tasks;
+}
+
 CollectSummary Collect(const CollectConfig& config) {
   Validate(config);
   const auto start = std::chrono::steady_clock::now();
   std::vector<std::unique_ptr<sim::Task>> all = sim::SuiteTasks(config.suite);
-  std::vector<const sim::Task*> tasks;
-  if (config.tasks.empty()) {
-    for (const auto& t : all) tasks.push_back(t.get());
-  } else {
-    for (int id : config.tasks) {
-      auto it = std::find_if(all.begin(), all.end(), [&](const auto& t) { return t->Id() == id; });
-      if (it == all.end()) {
-        std::string ids;
-        for (const auto& t : all) {
-          if (!ids.empty()) ids.push_back(',');
-          ids.append(std::to_string(t->Id()));
-        }
-        throw Error("collect: suite " + config.suite + " has no task " + std::to_string(id) +
-                    " (its tasks: " + ids + ")");
-      }
-      tasks.push_back(it->get());
-    }
-  }
+  const std::vector<const sim::Task*> tasks = SelectTasks(all, config.tasks, "collect", config.suite);
   policies::PolicyConfig pconfig;
   pconfig.embed_dim =
       config.embed_dim > 0 ? config.embed_dim : policies::DefaultEmbedDim(config.policy);

@@ -4,10 +4,12 @@
 
 #include <cstdint>
 #include <iosfwd>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "core/dataset.h"
+#include "sim/task.h"
 
 namespace fdb::bench {
 
@@ -39,6 +41,12 @@ struct CollectSummary {
 // StreamKey(seed, "episode/<suite>/<task>", k) and the id t * episodes_per_task + k.
 // Resumable: episodes already complete in `out` are skipped. Throws fdb::Error on bad config.
 CollectSummary Collect(const CollectConfig& config);
+
+// The tasks of a suite named by `ids` (all of them, in suite order, when empty); an unknown id
+// is an fdb::Error that names the command, the suite and its tasks.
+std::vector<const sim::Task*> SelectTasks(const std::vector<std::unique_ptr<sim::Task>>& all,
+                                          const std::vector<int>& ids, const std::string& command,
+                                          const std::string& suite);
 
 // The seed of episode k of a task, as Collect assigns it.
 uint64_t EpisodeSeed(uint64_t seed, const std::string& suite, const std::string& task, int k);

@@ -1,5 +1,7 @@
 #include "bench/demos.h"
 
+#include "bench/collect.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -99,21 +101,7 @@ DemosSummary Demos(const DemosConfig& config) {
   Validate(config);
   const auto start = std::chrono::steady_clock::now();
   std::vector<std::unique_ptr<sim::Task>> all = sim::SuiteTasks(config.suite);
-  std::vector<const sim::Task*> tasks;
-  if (config.tasks.empty()) {
-    for (const auto& t : all) tasks.push_back(t.get());
-  } else {
-    for (int id : config.tasks) {
-      auto it = std::find_if(all.begin(), all.end(), [&](const auto& t) { return t->Id() == id; });
-      if (it == all.end()) {
-        std::string ids;
-        for (const auto& t : all) ids += (ids.empty() ? "" : ",") + std::to_string(t->Id());
-        throw Error("demos: suite " + config.suite + " has no task " + std::to_string(id) +
-                    " (its tasks: " + ids + ")");
-      }
-      tasks.push_back(it->get());
-    }
-  }
+  const std::vector<const sim::Task*> tasks = SelectTasks(all, config.tasks, "demos", config.suite);
   policies::PolicyConfig pconfig;
   pconfig.embed_dim = policies::DefaultEmbedDim(kPolicy);
   auto probe = policies::MakePolicy(kPolicy, pconfig);
