@@ -58,7 +58,7 @@ TEST(LearnedRollout, TinyPolicyOverfitsThreeDemonstrationsAndSucceedsFromTheirSt
     tc.weight_decay = 0.f;
     tc.warmup_steps = 20;
     tc.shift_pad = 0;
-    tc.threads = 2;
+    tc.threads = 1;  // one thread: ctest runs tests side by side, and OpenMP spin-waits collapse then
     tc.out = dir + "/" + arch + ".policy";
     tc.quiet = true;
     const policies::learned::TrainResult r = policies::learned::TrainPolicy(tc);
