@@ -367,7 +367,6 @@ TrainResult TrainPolicy(const TrainConfig& cfg) {
     }
     if (!std::isfinite(loss)) throw Error("train-policy: the loss became non-finite at step " + std::to_string(step));
     net.TrunkBackward(file.params.data(), in, dh, cache, grad.data());
-    // the losses are batch means: scale to this batch's share when it is short
     nn::MapVec g(grad.data(), int64_t(grad.size()));
     if (cfg.grad_clip > 0) {
       const double norm = std::sqrt(g.cast<double>().squaredNorm());
