@@ -67,8 +67,10 @@ uint64_t Fnv1a64(const char* p, size_t n) {
   return h;
 }
 
-std::string HashHex(const std::string& s) {
-  const uint64_t h = Fnv1a64(s.data(), s.size());
+std::string HashHex(const std::string& s) { return HashHex(s.data(), s.size()); }
+
+std::string HashHex(const char* p, size_t n) {
+  const uint64_t h = Fnv1a64(p, n);
   char buf[20];
   std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
   return buf;

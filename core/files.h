@@ -23,5 +23,7 @@ uint64_t Fnv1a64(const char* p, size_t n);
 
 // FNV-1a 64-bit hash of a string, as 16 hex digits (cache keys).
 std::string HashHex(const std::string& s);
+// the same of n bytes where they lie (no copy into a string)
+std::string HashHex(const char* p, size_t n);
 
 }  // namespace fdb::core

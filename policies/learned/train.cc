@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <numeric>
@@ -125,9 +126,9 @@ Demos LoadDemos(const TrainConfig& cfg) {
     d.actions = std::move(e.actions);
     // the content hash covers what training reads
     std::string h = d.instruction;
-    h += core::HashHex(std::string(reinterpret_cast<const char*>(d.images.data()), d.images.size()));
-    h += core::HashHex(std::string(reinterpret_cast<const char*>(d.proprio.data()), d.proprio.size() * sizeof(float)));
-    h += core::HashHex(std::string(reinterpret_cast<const char*>(d.actions.data()), d.actions.size() * sizeof(float)));
+    h += core::HashHex(reinterpret_cast<const char*>(d.images.data()), d.images.size());
+    h += core::HashHex(reinterpret_cast<const char*>(d.proprio.data()), d.proprio.size() * sizeof(float));
+    h += core::HashHex(reinterpret_cast<const char*>(d.actions.data()), d.actions.size() * sizeof(float));
     hashes.push_back(h);
     out.episodes.push_back(std::move(d));
   }
