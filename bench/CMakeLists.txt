@@ -6,7 +6,7 @@ add_library(fdb::bench ALIAS fdb_bench)
 target_include_directories(fdb_bench PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 add_dependencies(fdb_bench fdb_git_version)
 target_include_directories(fdb_bench PRIVATE ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(fdb_bench PUBLIC fdb::learned fdb::baselines fdb::detector fdb::replay fdb::policies fdb::sim fdb::core PRIVATE ${OpenCV_LIBS})
+target_link_libraries(fdb_bench PUBLIC fdb::policy_registry fdb::learned fdb::baselines fdb::detector fdb::replay fdb::policies fdb::sim fdb::core PRIVATE ${OpenCV_LIBS})
 target_include_directories(fdb_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 add_executable(fdbench main.cc)

@@ -18,7 +18,9 @@
 #include "core/progress.h"
 #include "core/random.h"
 #include "core/thread_pool.h"
+#include "policies/learned/learned_policy.h"
 #include "policies/policy.h"
+#include "policies/registry.h"
 #include "sim/init_states.h"
 #include "sim/registry.h"
 
@@ -62,7 +64,8 @@ void Validate(const CollectConfig& c) {
 // what one worker keeps between episodes: an Env, a policy and a renderer per scene
 struct WorkerState {
   std::map<int, std::unique_ptr<sim::Env>> envs;
-  std::map<int, std::unique_ptr<sim::Renderer>> renderers;
+  std::map<int, std::unique_ptr<sim::Renderer>> renderers;         // video
+  std::map<int, std::unique_ptr<sim::Renderer>> camera_renderers;  // the policy's cameras
   std::unique_ptr<policies::Policy> policy;
 };
 
@@ -100,6 +103,14 @@ CollectSummary Collect(const CollectConfig& config) {
   pconfig.embed_dim =
       config.embed_dim > 0 ? config.embed_dim : policies::DefaultEmbedDim(config.policy);
   pconfig.layers = config.layers;
+  pconfig.weights = config.policy_file;
+  if (!config.policy_file.empty() && !policies::IsLearnedPolicy(config.policy))
+    throw Error("collect: --policy-file is for the learned policies, not '" + config.policy + "'");
+  const std::string trained_for = policies::PolicySuite(config.policy);
+  if (!trained_for.empty() && trained_for != config.suite)
+    throw Error("collect: policy " + config.policy + " is trained for suite " + trained_for + ", not " +
+                config.suite);
+  if (config.embed_dim == 0 && policies::IsLearnedPolicy(config.policy)) pconfig.embed_dim = 0;
   auto probe = policies::MakePolicy(config.policy, pconfig);  // validates the name early
 
   // scenes are loaded once and shared read-only by the workers
@@ -114,6 +125,12 @@ CollectSummary Collect(const CollectConfig& config) {
   info.control_hz = tasks.front()->ControlHz();
   for (const auto& t : all) info.tasks.push_back({t->Id(), t->Name(), t->Instruction()});
   info.provenance = MakeProvenance("collect", config.seed);
+  if (const auto* lp = dynamic_cast<const policies::learned::LearnedPolicy*>(probe.get())) {
+    // which weights drove the rollouts: the file and its content hash
+    info.provenance["policy_weights"] =
+        config.policy_file.empty() ? policies::ShippedWeights(config.policy) : config.policy_file;
+    info.provenance["policy_weights_hash"] = lp->WeightsHash();
+  }
   core::DatasetWriter writer(config.out, info);
 
   struct Job {
@@ -130,6 +147,7 @@ CollectSummary Collect(const CollectConfig& config) {
 
   core::ThreadPool pool(std::min<int>(config.jobs, std::max<size_t>(jobs.size(), 1)));
   std::vector<WorkerState> workers(pool.size());
+  std::vector<RolloutTimes> times(pool.size());
   core::ProgressBar bar("collect " + config.policy, jobs.size(), config.quiet);
   std::atomic<int> done{0}, successes{0}, videos{0};
   pool.ParallelFor(jobs.size(), [&](size_t i, int w) {
@@ -142,6 +160,13 @@ CollectSummary Collect(const CollectConfig& config) {
     const uint64_t seed = EpisodeSeed(config.seed, config.suite, job.task->Name(), job.k);
 
     RolloutOptions options;
+    options.record_images = config.images;
+    options.times = &times[w];
+    if (const int size = ws.policy->ImageSize(); size > 0) {
+      auto& r = ws.camera_renderers[job.task->Id()];
+      if (!r) r = sim::MakeOsMesaRenderer(scene.model(), size, size);
+      options.camera_renderer = r.get();
+    }
     std::unique_ptr<sim::VideoWriter> video;
     const std::string video_rel = core::DatasetWriter::VideoPath(job.id);
     const bool video_task = config.video_tasks.empty() ||
@@ -176,6 +201,7 @@ CollectSummary Collect(const CollectConfig& config) {
   s.episodes = static_cast<int>(writer.episodes().size());
   for (const core::EpisodeMeta& m : writer.episodes()) s.successes += m.success ? 1 : 0;
   s.videos = videos.load();
+  for (const RolloutTimes& t : times) s.times.Add(t);
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return s;
 }

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/rollout.h"
 #include "core/dataset.h"
 #include "sim/task.h"
 
@@ -25,6 +26,8 @@ struct CollectConfig {
   int jobs = 1;
   int embed_dim = 0;             // 0: the policy's default (policies::DefaultEmbedDim)
   bool layers = false;           // record per-layer features where the policy has them
+  std::string policy_file;       // learned policies: this weights file, not the shipped one
+  bool images = false;           // keep the camera images a learned policy sees (large)
   std::string out;
   bool quiet = false;
 };
@@ -35,6 +38,7 @@ struct CollectSummary {
   int successes = 0;
   int videos = 0;
   double seconds = 0;
+  RolloutTimes times;     // this run's episodes, summed over the workers
 };
 
 // Deterministic whatever `jobs` is: episode k of task t always gets the seed

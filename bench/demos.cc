@@ -21,6 +21,7 @@
 #include "core/progress.h"
 #include "core/random.h"
 #include "core/thread_pool.h"
+#include "policies/registry.h"
 #include "policies/policy.h"
 #include "sim/registry.h"
 #include "sim/render.h"

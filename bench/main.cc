@@ -21,7 +21,9 @@ using fdb::bench::OptionSpec;
 const std::vector<OptionSpec> kCollectOptions = {
     {"suite", true, "task suite (libero10)"},
     {"task", true, "task ids, comma separated (default: every task)"},
-    {"policy", true, "policy (scripted, openvla, pi0, pi05)"},
+    {"policy", true, "policy (scripted, openvla, pi0, pi05, openvla-bc, pi0-bc, pi05-bc)"},
+    {"policy-file", true, "learned policies: a weights file from fdbench train-policy instead of the shipped one"},
+    {"images", false, "learned policies: keep the camera images they see in the dataset (about 25 KB a step)"},
     {"episodes", true, "episodes per task (default 10)"},
     {"episodes-per-task", true, "same as --episodes"},
     {"seed", true, "collection seed (default 0)"},
@@ -29,7 +31,7 @@ const std::vector<OptionSpec> kCollectOptions = {
     {"video", true, "render the first K episodes of each task (default 0)"},
     {"video-size", true, "video frame size in pixels (default 256)"},
     {"jobs", true, "worker threads (default 1)"},
-    {"embed-dim", true, "embedding dimension d (default: scripted 64, stand-ins 256)"},
+    {"embed-dim", true, "embedding dimension d (default: scripted 64, stand-ins 256, learned: their width)"},
     {"layers", false, "also record per-layer features (openvla: L = 8)"},
     {"quiet", false, "no progress bar"},
 };
@@ -49,12 +51,23 @@ int Collect(int argc, char** argv) {
   c.jobs = args.Int("jobs", c.jobs);
   c.embed_dim = args.Int("embed-dim", c.embed_dim);
   c.layers = args.Has("layers");
+  c.policy_file = args.Str("policy-file", "");
+  c.images = args.Has("images");
   c.quiet = args.Has("quiet");
   fdb::bench::CollectSummary s = fdb::bench::Collect(c);
   std::printf("collected %d episodes in %.1f s (%d already complete); dataset %s holds %d, "
               "success %.1f%%, %d videos written\n",
               s.collected, s.seconds, s.episodes - s.collected, c.out.c_str(), s.episodes,
               s.episodes ? 100.0 * s.successes / s.episodes : 0.0, s.videos);
+  if (s.times.steps > 0) {
+    // per environment step, summed over the workers (so with --jobs J the parts add up to
+    // about J times the wall time per step)
+    const double ms = 1e3 / double(s.times.steps);
+    std::printf("per step (%lld steps, ms of worker time): physics %.2f, camera rendering %.2f, "
+                "policy %.2f, video %.2f\n",
+                static_cast<long long>(s.times.steps), s.times.physics * ms, s.times.cameras * ms,
+                s.times.policy * ms, s.times.video * ms);
+  }
   return 0;
 }
 
@@ -115,6 +128,7 @@ const std::vector<OptionSpec> kPaperOptions = {
     {"results", true, "where tables/, figures/, videos/ and index.html go (default: results for full, OUT/results otherwise)"},
     {"jobs", true, "worker threads (default 1)"},
     {"seed", true, "collection seed (default 0)"},
+    {"policies", true, "learned (openvla-bc, pi0-bc, pi05-bc) or standins (openvla, pi0, pi05; default)"},
     {"quiet", false, "no progress bars"},
 };
 
@@ -155,6 +169,8 @@ int Paper(int argc, char** argv) {
   c.results_dir = args.Str("results", c.preset.name == "full" ? "results" : c.run_dir + "/results");
   c.jobs = args.Int("jobs", 1);
   c.seed = args.U64("seed", 0);
+  c.policies = args.Str("policies", c.policies);
+  fdb::bench::PaperPolicies(c.policies);  // checks the name before any work
   c.quiet = args.Has("quiet");
   const auto s = fdb::bench::RunPaper(c);
   std::printf("paper (preset %s): %d tables, %d figures, %d errors in %.1f s; report %s/index.html\n",

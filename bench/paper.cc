@@ -24,6 +24,7 @@
 #include "core/progress.h"
 #include "detector/hide_and_seek.h"
 #include "detector/monitor.h"
+#include "policies/registry.h"
 #include "policies/replay/replay.h"
 
 namespace fdb::bench {
@@ -53,7 +54,7 @@ Preset GetPreset(const std::string& name) {
     p.margins_inter = {0.5f, 1.0f};
     p.margins_intra = {0.2f, 0.5f};
     p.windows = {4, 8};
-    p.layers = {0, 7};
+    p.layers = {0, -1};
     p.videos_per_task = 1;
     p.video_tasks = {0, 1};
   } else if (name == "quick") {
@@ -68,7 +69,7 @@ Preset GetPreset(const std::string& name) {
     p.margins_inter = {0.5f, 1.0f};
     p.margins_intra = {0.2f, 0.5f};
     p.windows = {4, 8};
-    p.layers = {0, 4, 7};
+    p.layers = {0, 4, -1};
     p.videos_per_task = 1;
     p.video_tasks = {0, 1, 2};
   } else if (name == "full") {
@@ -113,7 +114,10 @@ struct Data {
   }
 };
 
-std::string HnsPresetFor(const std::string& suite, const std::string& policy) {
+std::string HnsPresetFor(const std::string& suite, const std::string& name) {
+  // a learned stand-in takes the paper's settings for the VLA it stands in for
+  const std::string policy = name.size() > 3 && name.compare(name.size() - 3, 3, "-bc") == 0
+                                 ? name.substr(0, name.size() - 3) : name;
   if (policy == "openvla") return "openvla-libero";
   if (policy == "pi0") return "pi0-libero";
   if (policy == "pi05" || suite == "vlabench") return "pi05-vlabench";
@@ -597,8 +601,8 @@ void CollectData(const Data& d, const Preset& p, int jobs, bool quiet, uint64_t 
   c.video_per_task = p.videos_per_task;
   c.video_tasks = p.video_tasks;
   c.jobs = jobs;
-  c.embed_dim = p.embed_dim;
-  c.layers = d.policy == "openvla";
+  c.layers = d.policy == "openvla" || d.policy == "openvla-bc";
+  c.embed_dim = policies::IsLearnedPolicy(d.policy) ? 0 : p.embed_dim;  // learned: their width
   c.out = d.dir;
   c.quiet = quiet;
   const CollectSummary s = Collect(c);
@@ -850,10 +854,14 @@ void EpisodeStrips(Pipeline& pl, const Data& d, const VariantResult& hns, int ma
   }
 }
 
-void WriteReport(Pipeline& pl, const json& provenance, const std::string& title) {
+void WriteReport(Pipeline& pl, const json& provenance, const std::string& title, const std::string& policies) {
   Report r(title);
-  r.Paragraph("Every table below is also in results/tables/ as Markdown, LaTeX, CSV and JSON. "
-              "Numbers come from the scripted stand-ins of docs/policies.md, not from real VLAs; "
+  r.Paragraph(std::string("Every table below is also in results/tables/ as Markdown, LaTeX, CSV and JSON. ") +
+              (policies == "learned"
+                   ? "Numbers come from small vision-language policies behaviour-cloned on the scripted "
+                     "expert's demonstrations (openvla-bc, pi0-bc, pi05-bc; docs/learned-policies.md), "
+                     "failing by themselves, not from real VLAs; "
+                   : "Numbers come from the scripted competence stand-ins of docs/policies.md, not from real VLAs; ") +
               "see the README for how they compare with the paper.");
   r.Section("tables", "Tables");
   for (const Table& t : pl.tables) r.AddTable(t);
@@ -875,6 +883,12 @@ void WriteReport(Pipeline& pl, const json& provenance, const std::string& title)
 
 }  // namespace
 
+std::vector<std::pair<std::string, std::string>> PaperPolicies(const std::string& policies) {
+  if (policies == "learned") return {{"libero10", "openvla-bc"}, {"libero10", "pi0-bc"}, {"vlabench", "pi05-bc"}};
+  if (policies == "standins") return {{"libero10", "openvla"}, {"libero10", "pi0"}, {"vlabench", "pi05"}};
+  throw Error("paper: --policies must be learned or standins, not '" + policies + "'");
+}
+
 PaperSummary RunPaper(const PaperConfig& config) {
   const auto start = std::chrono::steady_clock::now();
   const Preset& p = config.preset;
@@ -885,9 +899,8 @@ PaperSummary RunPaper(const PaperConfig& config) {
 
   // 1. rollouts (resumable)
   std::vector<Data> data;
-  data.push_back(MakeData("libero10", "openvla", config.run_dir));
-  data.push_back(MakeData("libero10", "pi0", config.run_dir));
-  data.push_back(MakeData("vlabench", "pi05", config.run_dir));
+  for (const auto& [suite, policy] : PaperPolicies(config.policies))
+    data.push_back(MakeData(suite, policy, config.run_dir));
   for (const Data& d : data) CollectData(d, p, config.jobs, config.quiet, config.seed);
   const std::string cache_root = (fs::path(config.run_dir) / "cache").string();
   for (Data& d : data) {
@@ -1111,21 +1124,29 @@ PaperSummary RunPaper(const PaperConfig& config) {
     const int L = e0.layers ? int(e0.layers->shape[1]) : 0;
     Table t;
     t.id = "ablation_layers";
-    t.title = "Ablation: openvla layers against their average";
-    t.caption = Caption(p, {&d}, p.ablation_seeds, ae, "Hide-and-Seek trained on one layer's features h_t^(l) per row; the last row uses the layer average (the default embedding).");
+    const bool learned = policies::IsLearnedPolicy(d.policy);
+    t.title = learned ? "Ablation: " + d.policy + " trunk layers against its embedding"
+                      : "Ablation: openvla layers against their average";
+    t.caption = Caption(p, {&d}, p.ablation_seeds, ae,
+                        learned ? "Hide-and-Seek trained on one trunk layer's state z_t^(l) per row; the last row uses "
+                                  "the policy's embedding (the head's states at the 7 token predictions, averaged)."
+                                : "Hide-and-Seek trained on one layer's features h_t^(l) per row; the last row uses the layer average (the default embedding).");
     t.columns = {{{"", "Input"}}};
     for (auto& c : BaccColumns({&d})) t.columns.push_back(c);
     std::vector<double> xs, seen_b, unseen_b;
     double avg_seen = kNaN, avg_unseen = kNaN;
     const auto splits = pl.Splits(d, p.ablation_seeds, {});
     std::vector<int> layers;
-    for (int l = 0; l < L; ++l)
-      if (p.layers.empty() || std::count(p.layers.begin(), p.layers.end(), l)) layers.push_back(l);
+    for (int l = 0; l < L; ++l)  // a preset's negative layer counts from the last
+      if (p.layers.empty() || std::count(p.layers.begin(), p.layers.end(), l) ||
+          std::count(p.layers.begin(), p.layers.end(), l - L))
+        layers.push_back(l);
     layers.push_back(-1);  // the average
     core::ProgressBar bar("layers " + d.name, layers.size() * splits.size(), config.quiet);
     for (int l : layers) {
       const bool average = l < 0;
-      const std::string label = average ? "layer average (ours)" : "layer " + std::to_string(l);
+      const std::string label =
+          average ? (learned ? "policy embedding (ours)" : "layer average (ours)") : "layer " + std::to_string(l);
       VariantResult v = pl.runner.Run(d, {label, "hide-and-seek", HnsJson(d, ae, aw), l}, splits, &bar);
       std::vector<Cell> row = {TextCell(label)};
       for (auto& c : MetricCells(v, false)) row.push_back(c);
@@ -1178,6 +1199,7 @@ PaperSummary RunPaper(const PaperConfig& config) {
   json prov = MakeProvenance("fdbench paper --preset " + p.name, config.seed, p.name);
   prov["split_seeds"] = p.seeds;
   prov["ablation_split_seeds"] = p.ablation_seeds;
+  prov["policies"] = config.policies;
   prov["episodes_per_task"] = p.episodes_per_task;
   prov["epochs"] = p.epochs;
   prov["ablation_epochs"] = p.ablation_epochs;
@@ -1186,7 +1208,8 @@ PaperSummary RunPaper(const PaperConfig& config) {
   prov["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   prov["method_seconds"] = pl.runner.method_seconds;
   core::WriteFileAtomic((fs::path(config.results_dir) / "provenance.json").string(), prov.dump(2) + "\n");
-  WriteReport(pl, prov, "fdbench: Hide-and-Seek and baselines on simulated VLA rollouts (preset " + p.name + ")");
+  WriteReport(pl, prov, "fdbench: Hide-and-Seek and baselines on simulated VLA rollouts (preset " + p.name + ")",
+              config.policies);
 
   PaperSummary s;
   s.tables = int(pl.tables.size());

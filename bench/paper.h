@@ -41,7 +41,13 @@ struct PaperConfig {
   int jobs = 1;
   bool quiet = false;
   uint64_t seed = 0;                    // collection seed
+  // "learned": the behaviour-cloned openvla-bc, pi0-bc and pi05-bc (default); "standins":
+  // the competence stand-ins openvla, pi0 and pi05 (docs/policies.md)
+  std::string policies = "standins";
 };
+// The three (suite, policy) datasets of a paper run: LIBERO-10 with the OpenVLA and pi0
+// stand-ins, VLABench with the pi0.5 one; fdb::Error on another `policies`.
+std::vector<std::pair<std::string, std::string>> PaperPolicies(const std::string& policies);
 
 struct PaperSummary {
   double seconds = 0;

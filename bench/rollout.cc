@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -66,6 +67,10 @@ core::Episode RunEpisode(sim::Env& env, policies::Policy& policy, int episode_id
     return "t=" + std::to_string(env.step()) + " " + task.Name() + " " + status;
   };
 
+  using Clock = std::chrono::steady_clock;
+  RolloutTimes times;
+  auto since = [](Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); };
+  const bool keep_images = options.record_images;
   bool success = false;
   int t = 0;
   while (t < max_steps) {
@@ -73,6 +78,7 @@ core::Episode RunEpisode(sim::Env& env, policies::Policy& policy, int episode_id
     const std::array<float, sim::kProprioDim> p = sim::Proprio(obs);
     std::memcpy(proprio.row(t).data(), p.data(), sizeof(float) * sim::kProprioDim);
     if (image_size > 0) {
+      const Clock::time_point t_render = Clock::now();
       for (size_t v = 0; v < images.size(); ++v) {
         camera_renderer->Render(env.model(), env.data(), cameras[v], &images[v]);
         if (images[v].width != image_size || images[v].height != image_size ||
@@ -82,11 +88,14 @@ core::Episode RunEpisode(sim::Env& env, policies::Policy& policy, int episode_id
                       "' but policy " + policy.Name() + " asks for " +
                       std::to_string(image_size) + "x" + std::to_string(image_size));
         }
-        pixels.insert(pixels.end(), images[v].rgb.begin(), images[v].rgb.end());
+        if (keep_images) pixels.insert(pixels.end(), images[v].rgb.begin(), images[v].rgb.end());
       }
+      times.cameras += since(t_render);
       obs.images.swap(images);  // lent to the policy for this step, no copy
     }
+    const Clock::time_point t_policy = Clock::now();
     policies::PolicyOutput out = policy.Act(obs);
+    times.policy += since(t_policy);
     if (image_size > 0) obs.images.swap(images);
     FDB_CHECK(static_cast<int>(out.embedding.size()) == d);
     std::memcpy(embeddings.row(t).data(), out.embedding.data(), sizeof(float) * d);
@@ -126,6 +135,7 @@ core::Episode RunEpisode(sim::Env& env, policies::Policy& policy, int episode_id
       }
     }
     if (options.executed_log) options.executed_log->push_back(executed);
+    const Clock::time_point t_physics = Clock::now();
     if (options.ctrl_log) {
       env.Step(executed, options.ctrl_log);
     } else {
@@ -134,9 +144,12 @@ core::Episode RunEpisode(sim::Env& env, policies::Policy& policy, int episode_id
     tracker.Update(env.data(), t);
     ++t;
     success = env.Success();
+    times.physics += since(t_physics);
     if (video) {
+      const Clock::time_point t_video = Clock::now();
       options.renderer->Render(env.model(), env.data(), options.camera, &frame);
       options.video->Write(frame, caption(success ? "success" : "running"));
+      times.video += since(t_video);
     }
     if (success) break;
   }
@@ -155,7 +168,9 @@ core::Episode RunEpisode(sim::Env& env, policies::Policy& policy, int episode_id
   e.actions = actions.topRows(t);
   e.proprio = proprio.topRows(t);
   e.instruction = env.instruction();
-  if (image_size > 0) {
+  times.steps = t;
+  if (options.times) options.times->Add(times);
+  if (image_size > 0 && keep_images) {
     e.images = core::ImagesU8{{t, views, image_size, image_size, 3}, std::move(pixels)};
   }
   if (std::optional<sim::FailureEvent> onset = tracker.Onset(success, t)) {

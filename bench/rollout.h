@@ -14,6 +14,18 @@
 
 namespace fdb::bench {
 
+// Wall seconds of an episode's parts, accumulated over the episodes it is passed to.
+struct RolloutTimes {
+  double physics = 0;  // Env::Step, the failure tracker and the success predicate
+  double cameras = 0;  // the policy's camera images (off-screen rendering)
+  double policy = 0;   // Policy::Act (the network, for learned policies)
+  double video = 0;    // rendering and encoding the episode's video
+  int64_t steps = 0;
+  void Add(const RolloutTimes& o) {
+    physics += o.physics, cameras += o.cameras, policy += o.policy, video += o.video, steps += o.steps;
+  }
+};
+
 struct RolloutOptions {
   sim::Renderer* renderer = nullptr;   // with video: renders the camera below every step
   sim::VideoWriter* video = nullptr;
@@ -30,6 +42,10 @@ struct RolloutOptions {
   double action_noise = 0.0;
   uint64_t noise_key = 0;
   std::vector<sim::Action>* executed_log = nullptr;  // tests: every executed action, appended
+  // keep the rendered camera images in the episode (demonstrations); the policy sees them
+  // either way
+  bool record_images = true;
+  RolloutTimes* times = nullptr;  // accumulates the episode's per-part wall time when set
 };
 
 // The largest Policy::ImageSize() RunEpisode renders (fdb::Error above it).
@@ -38,7 +54,8 @@ inline constexpr int kMaxImageSize = 128;
 // Runs one episode from (seed), starting from the task's stored initial state `init_index`
 // (sim::Env::Reset), and returns it with id / task filled from the arguments. The episode
 // always carries the proprioception of every step (sim::Proprio) and the episode's
-// instruction; images [T, V, S, S, 3] when the policy asks for S = ImageSize() > 0.
+// instruction; images [T, V, S, S, 3] when the policy asks for S = ImageSize() > 0 and
+// options.record_images.
 core::Episode RunEpisode(sim::Env& env, policies::Policy& policy, int episode_id,
                          uint64_t seed, const RolloutOptions& options = {}, int init_index = -1);
 

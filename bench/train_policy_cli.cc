@@ -76,10 +76,6 @@ int TrainPolicyCommand(int argc, char** argv) {
   c.checkpoint_seconds = Float(args, "checkpoint-seconds", float(c.checkpoint_seconds));
   c.out = args.Str("out", "");
   c.quiet = args.Has("quiet");
-  for (int i = 0; i < argc; ++i) {
-    if (i > 0) c.command += ' ';
-    c.command += argv[i];
-  }
   const auto r = policies::learned::TrainPolicy(c);
   std::printf("train-policy: %s policy %s, %d samples per epoch, %lld steps (%s), final epoch loss %.5f, "
               "%.1f s\n",

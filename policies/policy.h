@@ -24,8 +24,9 @@ struct PolicyOutput {
 };
 
 struct PolicyConfig {
-  int embed_dim = 64;
+  int embed_dim = 64;   // learned policies: 0 or their weights' width
   bool layers = false;  // expose per-layer features where the policy has them (openvla)
+  std::string weights;  // learned policies: a policy file instead of the shipped one
 };
 
 class Policy {
@@ -46,12 +47,5 @@ class Policy {
   virtual void Reset(const sim::Task& task, uint64_t seed) = 0;
   virtual PolicyOutput Act(const sim::Observation& obs) = 0;
 };
-
-// The registry of policies (STYLE.md 2): names in order, and a factory that throws
-// fdb::Error naming an unknown policy.
-std::vector<std::string> PolicyNames();
-std::unique_ptr<Policy> MakePolicy(const std::string& name, const PolicyConfig& config = {});
-// The embedding dimension a policy records when none is asked for (scripted 64, stand-ins 256).
-int DefaultEmbedDim(const std::string& name);
 
 }  // namespace fdb::policies

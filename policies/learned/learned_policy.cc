@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "core/random.h"
 #include "nn/action_codec.h"
 #include "policies/learned/inputs.h"
@@ -23,7 +24,14 @@ std::unique_ptr<LearnedPolicy> LearnedPolicy::FromFile(const std::string& name, 
   return std::make_unique<LearnedPolicy>(name, LoadPolicy(path, expect_arch), options);
 }
 
-void LearnedPolicy::Reset(const sim::Task&, uint64_t seed) {
+std::string LearnedPolicy::WeightsHash() const {
+  return core::HashHex(reinterpret_cast<const char*>(file_.params.data()), file_.params.size() * sizeof(float));
+}
+
+void LearnedPolicy::Reset(const sim::Task& task, uint64_t seed) {
+  if (!file_.suite.empty() && task.Suite() != file_.suite)
+    throw Error("policy " + name_ + " was trained on suite '" + file_.suite + "', not on " + task.Suite() +
+                "'s task " + task.Name());
   seed_ = seed;
   inferences_ = 0;
   chunk_pos_ = 0;

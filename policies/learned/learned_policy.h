@@ -40,6 +40,8 @@ class LearnedPolicy final : public Policy {
   void Reset(const sim::Task& task, uint64_t seed) override;
   PolicyOutput Act(const sim::Observation& obs) override;
   const PolicyFile& file() const { return file_; }
+  // content hash of the weights (core::HashHex of the float32 parameters)
+  std::string WeightsHash() const;
 
  private:
   void Infer(const sim::Observation& obs);

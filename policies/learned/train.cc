@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <numeric>
@@ -67,6 +68,7 @@ struct Demos {
   std::vector<std::string> vocab;
   std::vector<Demo> episodes;
   std::string hash;
+  json recipe;  // how the folder was made (fdbench demos' settings), for DemosCommand
 };
 
 Demos LoadDemos(const TrainConfig& cfg) {
@@ -77,6 +79,9 @@ Demos LoadDemos(const TrainConfig& cfg) {
   Demos out;
   out.suite = ds.info.suite;
   out.control_hz = ds.info.control_hz;
+  out.recipe = {{"suite", ds.info.suite}};
+  for (const char* key : {"seed", "per_task", "noise", "image_size"})
+    if (ds.info.provenance.contains(key)) out.recipe[key] = ds.info.provenance.at(key);
   if (!cfg.suite.empty() && cfg.suite != ds.info.suite)
     throw Error("demonstrations " + cfg.demos + " are of suite '" + ds.info.suite + "', not '" + cfg.suite + "'");
   std::map<int, int> taken;  // task -> demonstrations kept
@@ -162,7 +167,45 @@ std::string CheckpointKey(const TrainConfig& c, const ModelConfig& m, const std:
   return core::HashHex(j.dump());
 }
 
+// the shortest decimal that reads back as the same float
+std::string FloatText(double v) {
+  char b[40];
+  for (int digits = 1; digits <= 9; ++digits) {
+    std::snprintf(b, sizeof(b), "%.*g", digits, v);
+    if (static_cast<float>(std::strtod(b, nullptr)) == static_cast<float>(v)) break;
+  }
+  return b;
+}
+
 }  // namespace
+
+std::string DemosCommand(const json& r) {
+  std::string s = "fdbench demos --suite " + r.value("suite", std::string("?"));
+  if (r.contains("per_task")) s += " --per-task " + std::to_string(r.at("per_task").get<int>());
+  if (r.contains("seed")) s += " --seed " + std::to_string(r.at("seed").get<uint64_t>());
+  if (r.contains("noise")) s += " --noise " + FloatText(r.at("noise").get<double>());
+  if (r.contains("image_size")) s += " --image-size " + std::to_string(r.at("image_size").get<int>());
+  return s + " --out DEMOS";
+}
+
+std::string TrainCommand(const TrainConfig& c) {
+  std::string s = "fdbench train-policy --arch " + c.arch;
+  if (!c.suite.empty()) s += " --suite " + c.suite;
+  s += " --demos DEMOS";
+  if (c.demos_per_task > 0) s += " --demos-per-task " + std::to_string(c.demos_per_task);
+  if (!c.tasks.empty()) {
+    s += " --task ";
+    for (size_t i = 0; i < c.tasks.size(); ++i) s += (i ? "," : "") + std::to_string(c.tasks[i]);
+  }
+  s += " --epochs " + std::to_string(c.epochs) + " --batch " + std::to_string(c.batch) + " --width " +
+       std::to_string(c.width) + " --trunk-layers " + std::to_string(c.trunk_layers);
+  if (c.arch == "flow")
+    s += " --horizon " + std::to_string(c.horizon) + " --execute-steps " + std::to_string(c.execute_steps);
+  s += " --lr " + FloatText(c.lr) + " --weight-decay " + FloatText(c.weight_decay) + " --warmup " +
+       std::to_string(c.warmup_steps) + " --shift " + std::to_string(c.shift_pad);
+  if (c.color_jitter) s += " --color-jitter";
+  return s + " --seed " + std::to_string(c.seed) + " --out OUT";
+}
 
 TrainResult TrainPolicy(const TrainConfig& cfg) {
   if (cfg.arch != "openvla" && cfg.arch != "flow")
@@ -405,14 +448,19 @@ TrainResult TrainPolicy(const TrainConfig& cfg) {
   result.epoch_loss = epoch_loss;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.finished = true;
-  file.training = {{"config", ToJson(cfg)},
-                   {"command", cfg.command},
+  // only what the weights depend on: no folder, time or thread count (DemosCommand)
+  TrainConfig canonical = cfg;
+  canonical.suite = demos.suite;
+  json recorded = ToJson(canonical);
+  recorded.erase("demos");
+  file.training = {{"config", recorded},
+                   {"demos", demos.recipe},
+                   {"demos_command", DemosCommand(demos.recipe)},
+                   {"command", TrainCommand(canonical)},
                    {"epoch_loss", epoch_loss},
                    {"steps", total},
                    {"samples_per_epoch", n},
-                   {"demonstrations", demos.episodes.size()},
-                   {"seconds", prior_seconds + result.seconds},
-                   {"threads", cfg.threads}};
+                   {"demonstrations", demos.episodes.size()}};
   SavePolicy(cfg.out, file);
   std::filesystem::remove(ckpt);
   return result;

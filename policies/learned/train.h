@@ -37,10 +37,18 @@ struct TrainConfig {
   double checkpoint_seconds = 120;  // a checkpoint at the first step boundary past this
   int64_t stop_after_steps = 0;   // tests: stop (leaving the checkpoint) after this many steps
   std::string out;                // the policy file; its checkpoint is out + ".ckpt"
-  std::string command;            // the command line, recorded in the policy file
   bool quiet = false;
 };
 nlohmann::json ToJson(const TrainConfig& c);
+
+// The command lines that regenerate a policy file bit for bit, with the placeholders DEMOS and
+// OUT for the folders: `fdbench demos` as the demonstrations' provenance records it (suite,
+// per_task, seed, noise, image_size) and `fdbench train-policy` with every option that
+// changes the weights spelt out (the thread count and checkpoint interval do not). The policy
+// file records both, and nothing that depends on the machine or the run (no paths, times or
+// thread counts), so a rerun anywhere writes the same bytes.
+std::string DemosCommand(const nlohmann::json& demos_recipe);
+std::string TrainCommand(const TrainConfig& c);
 
 struct TrainResult {
   std::vector<double> epoch_loss;  // mean training loss per epoch

@@ -11,6 +11,7 @@
 
 #include "bench/collect.h"
 #include "core/dataset.h"
+#include "policies/registry.h"
 #include "policies/policy.h"
 
 namespace fdb::bench {
@@ -99,7 +100,7 @@ void CheckEpisodes(const core::Dataset& ds, const std::string& policy, int* succ
 
 TEST(StandinTest, RegistryNamesTheStandins) {
   EXPECT_THAT(policies::PolicyNames(),
-              ::testing::ElementsAre("scripted", "openvla", "pi0", "pi05"));
+              ::testing::ElementsAre("scripted", "openvla", "pi0", "pi05", "openvla-bc", "pi0-bc", "pi05-bc"));
   for (const char* name : {"openvla", "pi0", "pi05"}) {
     EXPECT_EQ(policies::MakePolicy(name, {256})->Name(), name);
     EXPECT_EQ(policies::DefaultEmbedDim(name), 256);

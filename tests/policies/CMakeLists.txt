@@ -1,4 +1,4 @@
 add_executable(policies_test learned_test.cc)
-target_link_libraries(policies_test PRIVATE fdb::learned GTest::gtest_main)
+target_link_libraries(policies_test PRIVATE fdb::policy_registry fdb::learned GTest::gtest_main)
 gtest_discover_tests(policies_test DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "FDB_ASSETS=${FDB_SOURCE_ASSETS}")

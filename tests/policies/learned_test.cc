@@ -3,8 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 
 #include "core/dataset.h"
@@ -18,6 +19,7 @@
 #include "policies/learned/model.h"
 #include "policies/learned/policy_file.h"
 #include "policies/learned/train.h"
+#include "policies/registry.h"
 #include "sim/registry.h"
 
 namespace fdb::policies::learned {
@@ -158,11 +160,12 @@ TEST(LearnedInputs, WordsVocabularyAndShiftAugmentation) {
 }
 
 // a tiny demonstration folder with images, proprioception and actions
-std::string WriteDemos(const std::string& name, int episodes, int length, int size) {
+std::string WriteDemos(const std::string& name, int episodes, int length, int size,
+                       const std::string& suite = "unit") {
   const std::string dir = testing::TempDir() + "/" + name;
   fs::remove_all(dir);
   core::DatasetInfo info;
-  info.suite = "unit";
+  info.suite = suite;
   info.policy = "scripted";
   info.embed_dim = 2;
   info.action_dim = 7;
@@ -246,6 +249,22 @@ TEST_P(LearnedTrainTest, SameBitsOnOneAndTwoThreadsAndAcrossAKillAndResume) {
   const PolicyFile resumed = LoadPolicy(dir + "/resumed.policy", GetParam());
   EXPECT_TRUE(one.params == two.params);
   EXPECT_TRUE(one.params == resumed.params);
+  // nothing machine- or run-dependent is recorded: the files are the same bytes
+  EXPECT_EQ(core::ReadFile(dir + "/one.policy"), core::ReadFile(dir + "/two.policy"));
+  EXPECT_EQ(core::ReadFile(dir + "/one.policy"), core::ReadFile(dir + "/resumed.policy"));
+  EXPECT_FALSE(one.training.contains("seconds"));
+  EXPECT_FALSE(one.training.contains("threads"));
+  EXPECT_FALSE(one.training.at("config").contains("demos"));
+  // the recorded command is the canonical recipe, with placeholders for the folders
+  TrainConfig canonical = TinyTrain(GetParam(), "ignored", "ignored");
+  canonical.suite = "unit";
+  const std::string command = one.training.at("command").get<std::string>();
+  EXPECT_EQ(command, TrainCommand(canonical));
+  EXPECT_NE(command.find("--demos DEMOS"), std::string::npos) << command;
+  EXPECT_NE(command.find("--out OUT"), std::string::npos) << command;
+  EXPECT_NE(command.find("--lr 0.0003 "), std::string::npos) << command;
+  EXPECT_EQ(command.find("--jobs"), std::string::npos) << command;
+  EXPECT_EQ(GetParam() == "flow", command.find("--horizon 4 --execute-steps 0") != std::string::npos) << command;
   EXPECT_EQ(one.training.at("epoch_loss"), resumed.training.at("epoch_loss"));
   EXPECT_EQ(one.demos_hash, two.demos_hash);
   EXPECT_EQ(one.vocab, two.vocab);
@@ -364,22 +383,33 @@ TEST(LearnedPolicyFile, RoundTripAndBadFilesFailNamingTheFile) {
   }
 }
 
-TEST(LearnedPolicy, ActsFromImagesWithTheDatasetContractsOutputs) {
+TEST(LearnedTrain, DemosCommandSpellsTheRecipe) {
+  const nlohmann::json r = {{"suite", "libero10"}, {"per_task", 25}, {"seed", 0}, {"noise", 0.2}, {"image_size", 64}};
+  EXPECT_EQ(DemosCommand(r),
+            "fdbench demos --suite libero10 --per-task 25 --seed 0 --noise 0.2 --image-size 64 --out DEMOS");
+}
+
+// width 1024 (the paper's larger embedding) works as 16 does
+class LearnedPolicyTest : public testing::TestWithParam<int> {};
+
+TEST_P(LearnedPolicyTest, ActsFromImagesWithTheDatasetContractsOutputs) {
+  const int width = GetParam();
   const auto tasks = sim::SuiteTasks("libero10");
   const sim::Task* task = tasks.front().get();
   for (const std::string arch : {"openvla", "flow"}) {
-    const std::string demos = WriteDemos("learned_act_demos", 2, 6, 16);
+    const std::string demos = WriteDemos("learned_act_demos", 2, 6, 16, "libero10");
     const std::string out = testing::TempDir() + "/learned_act_" + arch + ".policy";
     fs::remove(out);
     TrainConfig c = TinyTrain(arch, demos, out);
     c.epochs = 1;
+    c.width = width;
     TrainPolicy(c);
     LearnedPolicyOptions o;
     o.samples = 3;
     o.layers = true;
     auto policy = LearnedPolicy::FromFile("tiny", out, o);
     EXPECT_EQ(policy->ImageSize(), 16);
-    EXPECT_EQ(policy->EmbedDim(), 16);
+    EXPECT_EQ(policy->EmbedDim(), width);
     EXPECT_EQ(policy->NumLayers(), 2);
     sim::Observation obs;
     const std::string instruction = "pick up the red cube";
@@ -399,9 +429,10 @@ TEST(LearnedPolicy, ActsFromImagesWithTheDatasetContractsOutputs) {
     const auto a = run(1), b = run(1);
     for (int t = 0; t < 6; ++t) {
       EXPECT_EQ(a[t].embedding, b[t].embedding);
-      EXPECT_EQ(a[t].embedding.size(), 16u);
+      EXPECT_EQ(a[t].embedding.size(), size_t(width));
+      for (float v : a[t].embedding) EXPECT_TRUE(std::isfinite(v));
       ASSERT_TRUE(a[t].layers.has_value());
-      EXPECT_EQ(a[t].layers->size(), 32u);
+      EXPECT_EQ(a[t].layers->size(), 2u * width);
       for (double v : a[t].action) EXPECT_TRUE(v >= -1 && v <= 1);
       if (arch == "openvla") {
         ASSERT_TRUE(a[t].samples && a[t].token_prob && a[t].token_entropy);
@@ -422,7 +453,70 @@ TEST(LearnedPolicy, ActsFromImagesWithTheDatasetContractsOutputs) {
     obs.images[1].width = 8;
     policy->Reset(*task, 1);
     EXPECT_THROW(policy->Act(obs), Error);
+    // a task of another suite than the policy was trained on
+    const auto vlab = sim::SuiteTasks("vlabench");
+    try {
+      policy->Reset(*vlab.front(), 1);
+      ADD_FAILURE() << "a libero10 policy accepted a vlabench task";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("trained on suite 'libero10'"), std::string::npos) << e.what();
+    }
   }
+}
+
+INSTANTIATE_TEST_SUITE_P(Widths, LearnedPolicyTest, testing::Values(16, 1024));
+
+// the registry's learned stand-ins: shipped or given weights, checked for architecture,
+// suite and width
+TEST(LearnedRegistry, LearnedStandinsLoadTheirWeightsAndRejectTheWrongOnes) {
+  const std::string dir = testing::TempDir() + "/learned_registry";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto train = [&](const std::string& arch, const std::string& suite) {
+    const std::string out = dir + "/" + arch + "-" + suite + ".policy";
+    TrainConfig c = TinyTrain(arch, WriteDemos("learned_registry_demos_" + suite, 2, 6, 16, suite), out);
+    c.epochs = 1;
+    TrainPolicy(c);
+    return out;
+  };
+  const std::string ov = train("openvla", "libero10"), flow = train("flow", "libero10");
+  const std::string unit = train("openvla", "unit");
+  auto expect_error = [&](const std::string& name, PolicyConfig config, const std::string& needle) {
+    try {
+      MakePolicy(name, config);
+      ADD_FAILURE() << name << " accepted " << config.weights;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  PolicyConfig c;
+  c.embed_dim = 0;
+  c.weights = ov;
+  auto p = MakePolicy("openvla-bc", c);
+  EXPECT_EQ(p->Name(), "openvla-bc");
+  EXPECT_EQ(p->EmbedDim(), 16);
+  EXPECT_EQ(p->NumSamples(), 10);  // N = 10 sampled actions per step
+  c.embed_dim = 16;
+  EXPECT_EQ(MakePolicy("openvla-bc", c)->EmbedDim(), 16);
+  c.weights = flow;
+  EXPECT_EQ(MakePolicy("pi0-bc", c)->Horizon(), 4);
+  expect_error("openvla-bc", c, "architecture");
+  expect_error("pi05-bc", c, "trained on suite 'libero10', not 'vlabench'");
+  c.weights = unit;
+  expect_error("openvla-bc", c, "not 'libero10'");
+  c.weights = ov;
+  c.embed_dim = 256;
+  expect_error("openvla-bc", c, "has width 16");
+  c.weights = dir + "/missing.policy";
+  expect_error("openvla-bc", c, "missing.policy");
+  // shipped weights that are absent: the error says how to make them
+  const char* old = std::getenv("FDB_ASSETS");
+  const std::string saved = old ? old : "";
+  setenv("FDB_ASSETS", dir.c_str(), 1);
+  expect_error("pi05-bc", PolicyConfig{0, false, ""}, "train-policies.sh");
+  if (old) setenv("FDB_ASSETS", saved.c_str(), 1);
+  else unsetenv("FDB_ASSETS");
+  expect_error("openvla-xx", {}, "unknown policy 'openvla-xx'");
 }
 
 }  // namespace
