@@ -18,6 +18,7 @@
 #include "core/progress.h"
 #include "core/random.h"
 #include "core/thread_pool.h"
+#include "nn/threads.h"
 #include "policies/learned/learned_policy.h"
 #include "policies/policy.h"
 #include "policies/registry.h"
@@ -148,6 +149,14 @@ CollectSummary Collect(const CollectConfig& config) {
   core::ThreadPool pool(std::min<int>(config.jobs, std::max<size_t>(jobs.size(), 1)));
   std::vector<WorkerState> workers(pool.size());
   std::vector<RolloutTimes> times(pool.size());
+  // the workers are the parallelism: a learned policy's products run on one thread each
+  // (OpenMP teams inside every worker oversubscribe the cores and spin; the bits do not
+  // depend on the thread count)
+  const int prev_threads = nn::SetThreads(1);
+  struct RestoreThreads {
+    int n;
+    ~RestoreThreads() { nn::SetThreads(n); }
+  } restore_threads{prev_threads};
   core::ProgressBar bar("collect " + config.policy, jobs.size(), config.quiet);
   std::atomic<int> done{0}, successes{0}, videos{0};
   pool.ParallelFor(jobs.size(), [&](size_t i, int w) {
