@@ -15,6 +15,7 @@
 #include "baselines/registry.h"
 #include "bench/collect.h"
 #include "bench/experiment.h"
+#include "bench/latent.h"
 #include "bench/plot.h"
 #include "bench/provenance.h"
 #include "bench/report.h"
@@ -1193,6 +1194,13 @@ PaperSummary RunPaper(const PaperConfig& config) {
     TradeoffFigure(pl, *d, rows);
     DynamicsFigure(pl, *d, rows.front());
     EpisodeStrips(pl, *d, rows.front(), d->suite == "vlabench" ? 1 : 2);
+    pl.figures.Try("latent_" + d->name + ".png",
+                   "Latent visualisation of " + d->name + ": every episode's step embeddings, PCA to 2-D, "
+                   "coloured by the trajectory's label (left) and with failed episodes' steps before the "
+                   "simulator's onset counted as nominal (right).",
+                   [&](const std::string& path) {
+                     WriteLatentFigure(ProjectLatents(d->eps), "Latent visualisation, " + d->Title(), path);
+                   });
   }
 
   // 6. report and provenance
