@@ -32,7 +32,9 @@ done
 [ -x "$fdbench" ] || { echo "train-policies: $fdbench is not built (cmake --build build)" >&2; exit 2; }
 
 # The recipes, in the canonical form fdbench train-policy records (DEMOS and OUT are
-# placeholders for the folders). Why these knobs: docs/learned-policies.md.
+# placeholders for the folders). Why these knobs: docs/learned-policies.md ("First training
+# round"). openvla-bc and pi0-bc are the first round's default recipe, which does not succeed
+# yet; they are not shipped.
 demos_recipe() {
   case "$1" in
     openvla-bc|pi0-bc) echo "fdbench demos --suite libero10 --per-task 25 --seed 0 --noise 0.2 --image-size 64 --out DEMOS" ;;
@@ -44,7 +46,7 @@ train_recipe() {
   case "$1" in
     openvla-bc) echo "fdbench train-policy --arch openvla --suite libero10 --demos DEMOS --epochs 20 --batch 64 --width 256 --trunk-layers 4 --lr 0.0003 --weight-decay 0.0001 --warmup 100 --shift 4 --seed 0 --out OUT" ;;
     pi0-bc) echo "fdbench train-policy --arch flow --suite libero10 --demos DEMOS --epochs 20 --batch 64 --width 256 --trunk-layers 4 --horizon 50 --execute-steps 5 --lr 0.0003 --weight-decay 0.0001 --warmup 100 --shift 4 --seed 0 --out OUT" ;;
-    pi05-bc) echo "fdbench train-policy --arch flow --suite vlabench --demos DEMOS --epochs 20 --batch 64 --width 256 --trunk-layers 4 --horizon 50 --execute-steps 5 --lr 0.0003 --weight-decay 0.0001 --warmup 100 --shift 4 --seed 0 --out OUT" ;;
+    pi05-bc) echo "fdbench train-policy --arch flow --suite vlabench --demos DEMOS --epochs 100 --batch 64 --width 256 --trunk-layers 4 --horizon 10 --execute-steps 5 --lr 0.0003 --weight-decay 0.0001 --warmup 100 --shift 4 --seed 0 --out OUT" ;;
     *) return 2 ;;
   esac
 }

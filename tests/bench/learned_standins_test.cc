@@ -1,0 +1,114 @@
+// The shipped learned stand-ins (assets/policies/*.policy). pi05-bc: it loads its weights, acts
+// deterministically given a seed, keeps the dataset manifest's shapes with finite values, and
+// reproduces a small fixed set of episodes from stored starts (outcome, length and the first
+// step's embedding), so an accidental change of weights, preprocessing or rendering is caught.
+// The expected values were recorded from the shipped file (scripts/train-policies.sh makes it);
+// a deliberate retraining updates them here. openvla-bc and pi0-bc are not shipped yet: asking
+// for them is an error that says how to train them.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "bench/collect.h"
+#include "bench/rollout.h"
+#include "core/error.h"
+#include "policies/registry.h"
+#include "sim/env.h"
+#include "sim/registry.h"
+#include "sim/scene.h"
+
+namespace fdb::bench {
+namespace {
+
+struct Recorded {
+  int task, start;
+  bool success;
+  int length;
+  std::array<float, 4> embedding0;  // the first step's embedding, dimensions 0..3
+};
+
+// seed 0 of collection: EpisodeSeed(0, "vlabench", task, start) from stored start `start`;
+// recorded on AMD EPYC Zen 5 (an AVX-512 build)
+const Recorded kPi05[] = {
+    {7, 0, true, 51, {4.231839f, 6.128834f, 4.601931f, 4.224228f}},
+    {7, 1, true, 74, {3.458266f, 6.353036f, 4.584594f, 3.998970f}},
+    {2, 0, true, 42, {3.572786f, 5.230050f, 3.894739f, 3.380111f}},
+    {0, 0, false, 200, {3.306635f, 4.679596f, 3.826988f, 4.326193f}},
+};
+
+#if defined(__AVX512F__)
+constexpr bool kRecordingIsa = true;
+#else
+constexpr bool kRecordingIsa = false;
+#endif
+
+core::Episode RunRecorded(const Recorded& r, policies::Policy& policy) {
+  const auto tasks = sim::SuiteTasks("vlabench");
+  const sim::Task& task = *tasks.at(r.task);
+  const sim::Scene scene(task);
+  sim::Env env(scene);
+  return RunEpisode(env, policy, 0, EpisodeSeed(0, "vlabench", task.Name(), r.start), {}, r.start);
+}
+
+TEST(LearnedStandins, Pi05bcReproducesItsRecordedEpisodesWithTheManifestsShapes) {
+  for (const Recorded& r : kPi05) {
+    SCOPED_TRACE("task " + std::to_string(r.task) + " start " + std::to_string(r.start));
+    auto policy = policies::MakePolicy("pi05-bc", {0, false, ""});
+    const core::Episode e = RunRecorded(r, *policy);
+    std::printf("{%d, %d, %s, %d, {%.6ff, %.6ff, %.6ff, %.6ff}},\n", r.task, r.start, e.success ? "true" : "false",
+                e.length, e.embeddings(0, 0), e.embeddings(0, 1), e.embeddings(0, 2), e.embeddings(0, 3));
+    // the first step depends on one rendered frame and one network pass: within 1e-3 on any
+    // machine (Eigen's packet reductions change the last bits with the vector width)
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(e.embeddings(0, i), r.embedding0[i], 1e-3f) << i;
+    // a closed loop of 40-200 steps amplifies those last bits, so outcomes and lengths are
+    // compared exactly where the build's vector width is the recording's
+    if (kRecordingIsa) {
+      EXPECT_EQ(e.success, r.success);
+      EXPECT_EQ(e.length, r.length);
+    } else {
+      std::printf("outcome and length not compared: this build is not AVX-512, the recording's\n");
+    }
+    // the manifest's shapes (docs/rollout-format.md), finite
+    const int T = e.length;
+    EXPECT_EQ(policy->EmbedDim(), 256);
+    EXPECT_EQ(e.embeddings.rows(), T);
+    EXPECT_EQ(e.embeddings.cols(), 256);
+    EXPECT_TRUE(e.embeddings.allFinite());
+    EXPECT_LE(e.actions.cwiseAbs().maxCoeff(), 1.0f);
+    ASSERT_TRUE(e.samples.has_value());
+    // N = 10 chunks of 10 actions per inference, one inference every 5 steps
+    EXPECT_EQ(e.samples->shape, (std::vector<int64_t>{(T + 4) / 5, 10, 10, 7}));
+    for (float v : e.samples->data) ASSERT_TRUE(std::isfinite(v));
+    EXPECT_FALSE(e.token_prob.has_value());
+  }
+}
+
+TEST(LearnedStandins, SameSeedSameEpisode) {
+  const Recorded* shortest = &kPi05[0];
+  for (const Recorded& r : kPi05)
+    if (r.length < shortest->length) shortest = &r;
+  auto a = policies::MakePolicy("pi05-bc", {0, false, ""});
+  auto b = policies::MakePolicy("pi05-bc", {0, false, ""});
+  const core::Episode ea = RunRecorded(*shortest, *a), eb = RunRecorded(*shortest, *b);
+  ASSERT_EQ(ea.length, eb.length);
+  EXPECT_TRUE(ea.embeddings == eb.embeddings);
+  EXPECT_TRUE(ea.actions == eb.actions);
+  EXPECT_EQ(ea.samples->data, eb.samples->data);
+}
+
+TEST(LearnedStandins, UnshippedPoliciesSayHowToTrainThem) {
+  for (const char* name : {"openvla-bc", "pi0-bc"}) {
+    try {
+      policies::MakePolicy(name, {0, false, ""});
+      ADD_FAILURE() << name << " loaded: ship it and record its episodes here";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("scripts/train-policies.sh"), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace fdb::bench
