@@ -125,6 +125,7 @@ CollectSummary Collect(const CollectConfig& config) {
   info.action_dim = probe->ActionDim();
   info.control_hz = tasks.front()->ControlHz();
   for (const auto& t : all) info.tasks.push_back({t->Id(), t->Name(), t->Instruction()});
+  if (config.images && probe->ImageSize() > 0) info.cameras = sim::ObservationCameras();
   info.provenance = MakeProvenance("collect", config.seed);
   if (const auto* lp = dynamic_cast<const policies::learned::LearnedPolicy*>(probe.get())) {
     // which weights drove the rollouts: the file and its content hash

@@ -10,10 +10,12 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "bench/collect.h"
 #include "bench/rollout.h"
+#include "core/dataset.h"
 #include "core/error.h"
 #include "policies/registry.h"
 #include "sim/env.h"
@@ -97,6 +99,34 @@ TEST(LearnedStandins, SameSeedSameEpisode) {
   EXPECT_TRUE(ea.embeddings == eb.embeddings);
   EXPECT_TRUE(ea.actions == eb.actions);
   EXPECT_EQ(ea.samples->data, eb.samples->data);
+}
+
+// fdbench collect with a learned policy: the weights' hash in the provenance, and the camera
+// images it saw kept only with --images
+TEST(LearnedStandins, CollectRecordsTheWeightsAndKeepsImagesOnlyWhenAsked) {
+  for (const bool images : {false, true}) {
+    CollectConfig c;
+    c.suite = "vlabench";
+    c.policy = "pi05-bc";
+    c.tasks = {7};
+    c.episodes_per_task = 1;
+    c.images = images;
+    c.out = testing::TempDir() + "/learned_collect_" + std::to_string(images);
+    std::filesystem::remove_all(c.out);
+    c.quiet = true;
+    const CollectSummary s = Collect(c);
+    EXPECT_EQ(s.episodes, 1);
+    EXPECT_GT(s.times.steps, 0);
+    EXPECT_GT(s.times.cameras, 0);
+    EXPECT_GT(s.times.policy, 0);
+    const core::Dataset ds = core::OpenDataset(c.out);
+    EXPECT_EQ(ds.info.provenance.at("policy_weights"), "policies/pi05-bc.policy");
+    EXPECT_EQ(ds.info.provenance.at("policy_weights_hash").get<std::string>().size(), 16u);
+    EXPECT_EQ(ds.info.embed_dim, 256);
+    const core::Episode e = core::LoadEpisode(ds, ds.metas.at(0));
+    EXPECT_EQ(e.images.has_value(), images);
+    if (images) EXPECT_EQ(e.images->shape, (std::vector<int64_t>{e.length, 2, 64, 64, 3}));
+  }
 }
 
 TEST(LearnedStandins, UnshippedPoliciesSayHowToTrainThem) {
