@@ -111,7 +111,6 @@ CollectSummary Collect(const CollectConfig& config) {
   if (!trained_for.empty() && trained_for != config.suite)
     throw Error("collect: policy " + config.policy + " is trained for suite " + trained_for + ", not " +
                 config.suite);
-  if (config.embed_dim == 0 && policies::IsLearnedPolicy(config.policy)) pconfig.embed_dim = 0;
   auto probe = policies::MakePolicy(config.policy, pconfig);  // validates the name early
 
   // scenes are loaded once and shared read-only by the workers
@@ -153,11 +152,7 @@ CollectSummary Collect(const CollectConfig& config) {
   // the workers are the parallelism: a learned policy's products run on one thread each
   // (OpenMP teams inside every worker oversubscribe the cores and spin; the bits do not
   // depend on the thread count)
-  const int prev_threads = nn::SetThreads(1);
-  struct RestoreThreads {
-    int n;
-    ~RestoreThreads() { nn::SetThreads(n); }
-  } restore_threads{prev_threads};
+  const nn::ScopedThreads one_thread(1);
   core::ProgressBar bar("collect " + config.policy, jobs.size(), config.quiet);
   std::atomic<int> done{0}, successes{0}, videos{0};
   pool.ParallelFor(jobs.size(), [&](size_t i, int w) {

@@ -117,8 +117,7 @@ struct Data {
 
 std::string HnsPresetFor(const std::string& suite, const std::string& name) {
   // a learned stand-in takes the paper's settings for the VLA it stands in for
-  const std::string policy = name.size() > 3 && name.compare(name.size() - 3, 3, "-bc") == 0
-                                 ? name.substr(0, name.size() - 3) : name;
+  const std::string policy = policies::StandsFor(name);
   if (policy == "openvla") return "openvla-libero";
   if (policy == "pi0") return "pi0-libero";
   if (policy == "pi05" || suite == "vlabench") return "pi05-vlabench";

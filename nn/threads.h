@@ -11,6 +11,18 @@ namespace fdb::nn {
 int SetThreads(int threads);
 int Threads();
 
+// Sets the thread count for a scope and restores the previous one when it ends.
+class ScopedThreads {
+ public:
+  explicit ScopedThreads(int threads) : previous_(SetThreads(threads)) {}
+  ~ScopedThreads() { SetThreads(previous_); }
+  ScopedThreads(const ScopedThreads&) = delete;
+  ScopedThreads& operator=(const ScopedThreads&) = delete;
+
+ private:
+  int previous_;
+};
+
 // f(first, count) over [0, n) in chunks of a fixed size, the chunks spread over Threads().
 // Chunk boundaries do not depend on the thread count, so element-wise work done this way gives
 // the same bits on any number of threads. Do not call Eigen products inside f.

@@ -44,7 +44,15 @@ std::vector<std::string> PolicyNames() {
   return names;
 }
 
-int DefaultEmbedDim(const std::string& name) { return name == "scripted" ? 64 : 256; }
+int DefaultEmbedDim(const std::string& name) {
+  if (IsLearnedPolicy(name)) return 0;  // MakePolicy takes the weights' width
+  return name == "scripted" ? 64 : 256;
+}
+
+std::string StandsFor(const std::string& name) {
+  static const std::string kSuffix = "-bc";
+  return IsLearnedPolicy(name) ? name.substr(0, name.size() - kSuffix.size()) : name;
+}
 
 bool IsLearnedPolicy(const std::string& name) { return FindLearned(name) != nullptr; }
 

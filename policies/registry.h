@@ -17,9 +17,12 @@ std::vector<std::string> PolicyNames();
 // Throws fdb::Error naming an unknown policy, a learned policy's missing or bad weights file
 // (assets/policies/<name>.policy, or config.weights), and an embed_dim its weights lack.
 std::unique_ptr<Policy> MakePolicy(const std::string& name, const PolicyConfig& config = {});
-// The embedding dimension a policy records when none is asked for (scripted 64, the others
-// 256; a learned policy's is its weights' width, 256 for the shipped ones).
+// The embedding dimension a policy records when none is asked for: scripted 64, the competence
+// stand-ins 256, a learned policy 0 (MakePolicy takes its weights' width, 256 when shipped).
 int DefaultEmbedDim(const std::string& name);
+// The VLA a policy stands in for: "openvla" for openvla-bc, pi0 for pi0-bc, pi05 for pi05-bc;
+// any other name is returned as it is.
+std::string StandsFor(const std::string& name);
 // Learned policies: the suite they were trained for ("" for the others), and the shipped
 // weights file (relative to assets/).
 std::string PolicySuite(const std::string& name);

@@ -217,11 +217,7 @@ TrainResult TrainPolicy(const TrainConfig& cfg) {
   if (cfg.width < 8 || cfg.width > 4096) throw Error("train-policy: --width must be in [8, 4096]");
   Demos demos = LoadDemos(cfg);
   const auto t0 = std::chrono::steady_clock::now();
-  const int prev_threads = nn::SetThreads(cfg.threads);
-  struct RestoreThreads {
-    int n;
-    ~RestoreThreads() { nn::SetThreads(n); }
-  } restore{prev_threads};
+  const nn::ScopedThreads threads(cfg.threads);
 
   // the network
   ModelConfig mc;

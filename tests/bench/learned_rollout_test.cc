@@ -28,20 +28,26 @@ namespace fs = std::filesystem;
 constexpr char kSuite[] = "vlabench";
 constexpr int kTask = 0;
 
-TEST(LearnedRollout, TinyPolicyOverfitsThreeDemonstrationsAndSucceedsFromTheirStarts) {
-  const std::string dir = testing::TempDir() + "/learned_rollout";
-  fs::remove_all(dir);
+// per_task 32-pixel demonstrations of kTask into dir/demos
+DemosConfig TaskDemos(int per_task, const std::string& dir) {
   DemosConfig dc;
   dc.suite = kSuite;
   dc.tasks = {kTask};
-  dc.per_task = 3;
+  dc.per_task = per_task;
   dc.image_size = 32;
+  dc.out = dir + "/demos";
+  dc.quiet = true;
+  return dc;
+}
+
+TEST(LearnedRollout, TinyPolicyOverfitsThreeDemonstrationsAndSucceedsFromTheirStarts) {
+  const std::string dir = testing::TempDir() + "/learned_rollout";
+  fs::remove_all(dir);
+  DemosConfig dc = TaskDemos(3, dir);
   // noise-free demonstrations: a policy that reproduces them replays them; DART's recoveries
   // are for generalisation, which three demonstrations cannot teach
   dc.noise = 0;
   dc.jobs = 2;
-  dc.out = dir + "/demos";
-  dc.quiet = true;
   Demos(dc);
 
   for (const std::string arch : {"openvla", "flow"}) {
@@ -131,13 +137,7 @@ TEST(LearnedRollout, TinyPolicyOverfitsThreeDemonstrationsAndSucceedsFromTheirSt
 TEST(LearnedTrainKill, KilledRunResumesToTheSameWeights) {
   const std::string dir = testing::TempDir() + "/learned_kill";
   fs::remove_all(dir);
-  DemosConfig dc;
-  dc.suite = kSuite;
-  dc.tasks = {kTask};
-  dc.per_task = 1;
-  dc.image_size = 32;
-  dc.out = dir + "/demos";
-  dc.quiet = true;
+  const DemosConfig dc = TaskDemos(1, dir);
   Demos(dc);
   const std::string train = std::string(FDBENCH_BINARY) + " train-policy --arch flow --demos " + dc.out +
                             " --epochs 60 --batch 8 --width 32 --trunk-layers 2 --horizon 4 --quiet";

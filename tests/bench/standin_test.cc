@@ -104,7 +104,14 @@ TEST(StandinTest, RegistryNamesTheStandins) {
   for (const char* name : {"openvla", "pi0", "pi05"}) {
     EXPECT_EQ(policies::MakePolicy(name, {256})->Name(), name);
     EXPECT_EQ(policies::DefaultEmbedDim(name), 256);
+    EXPECT_EQ(policies::StandsFor(name), name);
   }
+  EXPECT_EQ(policies::DefaultEmbedDim("scripted"), 64);
+  // a learned policy records its weights' width
+  for (const char* name : {"openvla-bc", "pi0-bc", "pi05-bc"}) EXPECT_EQ(policies::DefaultEmbedDim(name), 0);
+  EXPECT_EQ(policies::StandsFor("openvla-bc"), "openvla");
+  EXPECT_EQ(policies::StandsFor("pi0-bc"), "pi0");
+  EXPECT_EQ(policies::StandsFor("pi05-bc"), "pi05");
 }
 
 // same seed, same bytes, with one or two workers; layers average to the embedding
