@@ -1,6 +1,6 @@
 # plot.cc reads rollout videos and composes episode strips with OpenCV
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
-add_library(fdb_bench STATIC rollout.cc collect.cc latent.cc demos.cc train_policy_cli.cc provenance.cc cli.cc
+add_library(fdb_bench STATIC rollout.cc collect.cc merge.cc latent.cc demos.cc train_policy_cli.cc provenance.cc cli.cc
   table.cc plot.cc report.cc protocol.cc experiment.cc paper.cc)
 add_library(fdb::bench ALIAS fdb_bench)
 target_include_directories(fdb_bench PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)

@@ -7,10 +7,12 @@
 #include <filesystem>
 #include <iomanip>
 #include <map>
+#include <set>
 #include <memory>
 #include <ostream>
 #include <sstream>
 
+#include "bench/merge.h"
 #include "bench/provenance.h"
 #include "bench/rollout.h"
 #include "core/error.h"
@@ -51,6 +53,22 @@ std::vector<std::string> WriteInitStates(const std::vector<std::string>& suites,
   return written;
 }
 
+Shard ParseShard(const std::string& text, const std::string& option) {
+  const auto bad = [&] {
+    return Error(option + ": '" + text + "' is not I/N with 0 <= I < N (e.g. 0/4 ... 3/4)");
+  };
+  const size_t slash = text.find('/');
+  if (slash == std::string::npos || slash == 0 || slash + 1 == text.size()) throw bad();
+  const std::string a = text.substr(0, slash), b = text.substr(slash + 1);
+  const auto digits = [](const std::string& s) {
+    return s.size() <= 6 && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  if (!digits(a) || !digits(b)) throw bad();
+  Shard s{std::atoi(a.c_str()), std::atoi(b.c_str())};
+  if (s.count < 1 || s.index >= s.count) throw bad();
+  return s;
+}
+
 namespace {
 
 void Validate(const CollectConfig& c) {
@@ -60,6 +78,41 @@ void Validate(const CollectConfig& c) {
   if (c.video_per_task < 0) throw Error("collect: --video must be non-negative");
   if (c.embed_dim < 0) throw Error("collect: --embed-dim must be positive");
   if (c.video_size < 16 || c.video_size > 512) throw Error("collect: --video-size must be in [16, 512]");
+  if (c.shard.count < 1 || c.shard.index < 0 || c.shard.index >= c.shard.count)
+    throw Error("collect: --shard must be I/N with 0 <= I < N");
+}
+
+// A rerun into an existing folder must continue the same collection: the same seed and shard
+// (the dataset writer checks suite, policy and dimensions); a new episode count only where every
+// stored episode keeps its task and index (ids are task * episodes_per_task + k); the tasks
+// recorded become those of both runs. Adjusts `prov` accordingly; throws fdb::Error.
+void CheckResume(const std::string& out, nlohmann::json& prov) {
+  const std::string manifest = out + "/dataset.json";
+  if (!std::filesystem::exists(manifest)) return;
+  const core::Dataset old = core::OpenDataset(out);
+  const nlohmann::json& have = old.info.provenance;
+  auto text = [](const nlohmann::json& j, const char* key) {
+    const auto it = j.find(key);
+    return it == j.end() ? std::string("(none)") : it->dump();
+  };
+  for (const char* key : {"seed", "shard"}) {
+    if (text(have, key) != text(prov, key))
+      throw Error("collect: " + manifest + ": provenance." + key + ": the existing dataset has " +
+                  text(have, key) + " but this run asks for " + text(prov, key) + " (use another --out)");
+  }
+  if (!have.contains("episodes_per_task")) return;  // collected before it was recorded
+  const int was = have["episodes_per_task"].get<int>(), now = prov["episodes_per_task"].get<int>();
+  for (const core::EpisodeMeta& m : old.metas) {
+    const int k = m.id - m.task * was;
+    if (m.task * now + k != m.id || k >= now)
+      throw Error("collect: " + manifest + ": provenance.episodes_per_task: the existing dataset has " +
+                  std::to_string(was) + " but this run asks for " + std::to_string(now) + ", which renumbers episode " +
+                  std::to_string(m.id) + " of task " + std::to_string(m.task) + " (use another --out)");
+  }
+  std::set<int> tasks;
+  for (const nlohmann::json& t : have.value("task_ids", nlohmann::json::array())) tasks.insert(t.get<int>());
+  for (const nlohmann::json& t : prov["task_ids"]) tasks.insert(t.get<int>());
+  prov["task_ids"] = std::vector<int>(tasks.begin(), tasks.end());
 }
 
 // what one worker keeps between episodes: an Env, a policy and a renderer per scene
@@ -126,12 +179,20 @@ CollectSummary Collect(const CollectConfig& config) {
   for (const auto& t : all) info.tasks.push_back({t->Id(), t->Name(), t->Instruction()});
   if (config.images && probe->ImageSize() > 0) info.cameras = sim::ObservationCameras();
   info.provenance = MakeProvenance("collect", config.seed);
+  // what the collection promises to hold (fdbench info reports missing episodes, merge checks)
+  info.provenance["episodes_per_task"] = config.episodes_per_task;
+  std::vector<int> task_ids;
+  for (const sim::Task* t : tasks) task_ids.push_back(t->Id());
+  info.provenance["task_ids"] = task_ids;
+  if (config.shard.count > 1)
+    info.provenance["shard"] = {{"index", config.shard.index}, {"count", config.shard.count}};
   if (const auto* lp = dynamic_cast<const policies::learned::LearnedPolicy*>(probe.get())) {
     // which weights drove the rollouts: the file and its content hash
     info.provenance["policy_weights"] =
         config.policy_file.empty() ? policies::ShippedWeights(config.policy) : config.policy_file;
     info.provenance["policy_weights_hash"] = lp->WeightsHash();
   }
+  CheckResume(config.out, info.provenance);
   core::DatasetWriter writer(config.out, info);
 
   struct Job {
@@ -142,7 +203,7 @@ CollectSummary Collect(const CollectConfig& config) {
   for (const sim::Task* t : tasks) {
     for (int k = 0; k < config.episodes_per_task; ++k) {
       const int id = t->Id() * config.episodes_per_task + k;
-      if (!writer.Has(id)) jobs.push_back({t, k, id});
+      if (config.shard.Holds(id) && !writer.Has(id)) jobs.push_back({t, k, id});
     }
   }
 
@@ -277,6 +338,28 @@ void PrintInfo(const core::Dataset& ds, std::ostream& out) {
   if (total > 0) {
     out << "\nall tasks: " << total << " episodes, success " << std::fixed
         << std::setprecision(1) << 100.0 * total_succ / total << "%\n";
+  }
+  // what the collection promised (collect records it): missing episodes and their shards
+  const Completeness c = CheckCompleteness(ds);
+  if (c.known) {
+    out << "complete  " << c.expected.size() - c.missing.size() << " of " << c.expected.size()
+        << " expected episodes";
+    if (c.missing.empty()) {
+      out << "\n";
+    } else {
+      std::map<int, int> by_shard;
+      for (int id : c.missing) ++by_shard[id % c.shard_count];
+      out << "; MISSING " << c.missing.size() << " (ids";
+      for (size_t i = 0; i < std::min<size_t>(c.missing.size(), 12); ++i) out << " " << c.missing[i];
+      out << (c.missing.size() > 12 ? " ...)" : ")");
+      if (c.shard_count > 1) {
+        out << " of shard";
+        for (const auto& [shard, n] : by_shard) out << " " << shard << "/" << c.shard_count << " (" << n << ")";
+        out << ": rerun `fdbench collect ... --shard I/" << c.shard_count
+            << "` for those shards and merge them in again";
+      }
+      out << "\n";
+    }
   }
 }
 

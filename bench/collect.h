@@ -14,6 +14,17 @@
 
 namespace fdb::bench {
 
+// One shard of a collection (`fdbench collect --shard I/N`): the episodes whose id is I modulo N.
+// Ids are task * episodes_per_task + k, so each shard holds about 1/N of every task's episodes
+// (balanced across tasks of different cost) whatever the jobs or machines (bench/merge.h).
+struct Shard {
+  int index = 0;  // I in [0, count)
+  int count = 1;  // N >= 1; 1 = unsharded
+  bool Holds(int episode_id) const { return episode_id % count == index; }
+};
+// "I/N" with 0 <= I < N; anything else is an fdb::Error naming the option.
+Shard ParseShard(const std::string& text, const std::string& option = "--shard");
+
 struct CollectConfig {
   std::string suite = "libero10";
   std::vector<int> tasks;        // task ids; empty = every task of the suite
@@ -28,6 +39,7 @@ struct CollectConfig {
   bool layers = false;           // record per-layer features where the policy has them
   std::string policy_file;       // learned policies: this weights file, not the shipped one
   bool images = false;           // keep the camera images a learned policy sees (large)
+  Shard shard;                   // only this shard's episodes
   std::string out;
   bool quiet = false;
 };

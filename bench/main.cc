@@ -4,6 +4,7 @@
 
 #include "bench/cli.h"
 #include "bench/collect.h"
+#include "bench/merge.h"
 #include "bench/demos.h"
 #include "bench/train_policy_cli.h"
 #include "bench/paper.h"
@@ -33,6 +34,7 @@ const std::vector<OptionSpec> kCollectOptions = {
     {"jobs", true, "worker threads (default 1)"},
     {"embed-dim", true, "embedding dimension d (default: scripted 64, stand-ins 256, learned: their width)"},
     {"layers", false, "also record per-layer features (openvla: L = 8)"},
+    {"shard", true, "I/N: only the episodes whose id is I modulo N, for fdbench merge (docs/cluster.md)"},
     {"quiet", false, "no progress bar"},
 };
 
@@ -53,6 +55,7 @@ int Collect(int argc, char** argv) {
   c.layers = args.Has("layers");
   c.policy_file = args.Str("policy-file", "");
   c.images = args.Has("images");
+  if (args.Has("shard")) c.shard = fdb::bench::ParseShard(args.Str("shard", ""));
   c.quiet = args.Has("quiet");
   fdb::bench::CollectSummary s = fdb::bench::Collect(c);
   std::printf("collected %d episodes in %.1f s (%d already complete); dataset %s holds %d, "
@@ -101,6 +104,25 @@ int Demos(int argc, char** argv) {
               "dataset %s holds %d\n",
               s.collected, s.seconds, s.attempts, s.successes,
               s.seconds > 0 ? s.attempts / s.seconds : 0.0, c.out.c_str(), s.demos);
+  return 0;
+}
+
+const std::vector<OptionSpec> kMergeOptions = {
+    {"out", true, "merged dataset folder (created, or an earlier merge to add shards to)"},
+    {"quiet", false, "no progress bar"},
+};
+
+int Merge(int argc, char** argv) {
+  Args args("merge", kMergeOptions, argc, argv, 2);
+  fdb::bench::MergeConfig c;
+  c.inputs = args.positional();
+  c.out = args.Str("out", "");
+  c.quiet = args.Has("quiet");
+  const fdb::bench::MergeSummary s = fdb::bench::Merge(c);
+  const fdb::bench::Completeness& k = s.completeness;
+  std::printf("merge: added %d episodes (%d byte-identical duplicates); %s holds %d of %zu expected%s\n",
+              s.added, s.duplicates, c.out.c_str(), s.episodes, k.expected.size(),
+              k.missing.empty() ? "" : " (fdbench info lists the missing ones)");
   return 0;
 }
 
@@ -221,6 +243,7 @@ void PrintHelp() {
       "  collect   record rollouts of a policy on a task suite into a dataset folder\n"
       "  demos     the scripted expert's demonstrations with camera images (behaviour cloning)\n"
       "  train-policy  behaviour-clone a VLA-like policy (openvla tokens or flow chunks) on demos\n"
+      "  merge DIR... --out DIR  merge the shards of a collection (collect --shard I/N) into one\n"
       "  info DIR  per-task counts, success rate, lengths and dimensions of a dataset\n"
       "  paper     the paper's protocol end to end: rollouts, every method, tables, figures,\n"
       "            report (cached: a rerun resumes and regenerates the outputs)\n"
@@ -243,6 +266,7 @@ int main(int argc, char** argv) {
       else if (cmd == "demos") std::cout << fdb::bench::Usage("demos", kDemosOptions);
       else if (cmd == "train-policy") std::cout << fdb::bench::Usage("train-policy", fdb::bench::kTrainPolicyOptions);
       else if (cmd == "info") std::cout << "usage: fdbench info DIR\n";
+      else if (cmd == "merge") std::cout << "usage: fdbench merge DIR... --out DIR\n" << fdb::bench::Usage("merge", kMergeOptions);
       else if (cmd == "paper") std::cout << fdb::bench::Usage("paper", kPaperOptions);
       else if (cmd == "eval") std::cout << fdb::bench::Usage("eval", kEvalOptions);
       else if (cmd == "init-states") std::cout << fdb::bench::Usage("init-states", kInitStatesOptions);
@@ -252,6 +276,7 @@ int main(int argc, char** argv) {
     if (cmd == "demos") return Demos(argc, argv);
     if (cmd == "train-policy") return fdb::bench::TrainPolicyCommand(argc, argv);
     if (cmd == "info") return Info(argc, argv);
+    if (cmd == "merge") return Merge(argc, argv);
     if (cmd == "paper") return Paper(argc, argv);
     if (cmd == "eval") return Eval(argc, argv);
     if (cmd == "init-states") return InitStates(argc, argv);

@@ -125,7 +125,9 @@ TEST(LearnedStandins, CollectRecordsTheWeightsAndKeepsImagesOnlyWhenAsked) {
     EXPECT_EQ(ds.info.embed_dim, 256);
     const core::Episode e = core::LoadEpisode(ds, ds.metas.at(0));
     EXPECT_EQ(e.images.has_value(), images);
-    if (images) EXPECT_EQ(e.images->shape, (std::vector<int64_t>{e.length, 2, 64, 64, 3}));
+    if (images) {
+      EXPECT_EQ(e.images->shape, (std::vector<int64_t>{e.length, 2, 64, 64, 3}));
+    }
   }
 }
 

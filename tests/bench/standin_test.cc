@@ -102,7 +102,7 @@ TEST(StandinTest, RegistryNamesTheStandins) {
   EXPECT_THAT(policies::PolicyNames(),
               ::testing::ElementsAre("scripted", "openvla", "pi0", "pi05", "openvla-bc", "pi0-bc", "pi05-bc"));
   for (const char* name : {"openvla", "pi0", "pi05"}) {
-    EXPECT_EQ(policies::MakePolicy(name, {256})->Name(), name);
+    EXPECT_EQ(policies::MakePolicy(name, {256, false, ""})->Name(), name);
     EXPECT_EQ(policies::DefaultEmbedDim(name), 256);
     EXPECT_EQ(policies::StandsFor(name), name);
   }
