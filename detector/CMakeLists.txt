@@ -2,6 +2,7 @@
 # streaming Monitor (DESIGN.md, "detector").
 add_library(fdb_detector STATIC
   conformal.cc
+  field_metrics.cc
   hide_and_seek.cc
   metrics.cc
   monitor.cc

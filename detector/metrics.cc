@@ -1,5 +1,6 @@
 #include "detector/metrics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -7,15 +8,19 @@
 
 namespace fdb::detector {
 
-int FirstAlarm(const std::vector<float>& s, const Band& band) {
-  for (size_t t = 0; t < s.size(); ++t)
-    if (band.Alarm(t, s[t])) return int(t);
+int FirstAlarm(const std::vector<float>& s, const Band& band, int patience) {
+  int run = 0;
+  for (size_t t = 0; t < s.size(); ++t) {
+    run = band.Alarm(t, s[t]) ? run + 1 : 0;
+    if (run >= std::max(patience, 1)) return int(t);
+  }
   return -1;
 }
 
 Metrics Evaluate(const std::vector<std::vector<float>>& scores, const std::vector<bool>& failed,
-                 const Band& band, const std::vector<int>& onsets) {
+                 const Band& band, const std::vector<int>& onsets, int patience) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (patience < 1) throw Error("metrics: patience must be >= 1, not " + std::to_string(patience));
   if (scores.size() != failed.size())
     throw Error("metrics: " + std::to_string(scores.size()) + " score curves but " +
                 std::to_string(failed.size()) + " labels");
@@ -27,7 +32,7 @@ Metrics Evaluate(const std::vector<std::vector<float>>& scores, const std::vecto
   double time_tp = 0, lag = 0;
   for (size_t i = 0; i < scores.size(); ++i) {
     if (scores[i].empty()) throw Error("metrics: score curve " + std::to_string(i) + " is empty");
-    const int k = FirstAlarm(scores[i], band);
+    const int k = FirstAlarm(scores[i], band, patience);
     if (failed[i]) {
       ++m.positives;
       if (k >= 0) {

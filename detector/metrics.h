@@ -10,8 +10,9 @@
 
 namespace fdb::detector {
 
-// Index of the first window with s_t >= u_t, or -1.
-int FirstAlarm(const std::vector<float>& scores, const Band& band);
+// Index of the first window with s_t >= u_t, or -1. With patience k > 1 an alarm needs k
+// consecutive exceedances and comes at the k-th of them (k = 1: the paper's rule).
+int FirstAlarm(const std::vector<float>& scores, const Band& band, int patience = 1);
 
 struct Metrics {
   double tpr = 0, tnr = 0;  // NaN when there are no failures / no successes
@@ -28,9 +29,10 @@ struct Metrics {
 };
 
 // failed[i]: episode i is a failure. onset_windows (optional, same size): onset window index
-// of each failure, -1 when unknown. Throws fdb::Error on size mismatches or empty curves.
+// of each failure, -1 when unknown. patience: FirstAlarm's. Throws fdb::Error on size
+// mismatches, empty curves or patience < 1.
 Metrics Evaluate(const std::vector<std::vector<float>>& scores, const std::vector<bool>& failed,
-                 const Band& band, const std::vector<int>& onset_windows = {});
+                 const Band& band, const std::vector<int>& onset_windows = {}, int patience = 1);
 
 // Mean of each rate (NaN-aware: NaN entries are skipped). positives / negatives are those of
 // the first entry (the same eval set); the per-entry counts true_positives, true_negatives and

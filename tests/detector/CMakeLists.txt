@@ -1,5 +1,6 @@
 add_executable(detector_test
   conformal_test.cc
+  field_metrics_test.cc
   hide_and_seek_test.cc
   metrics_test.cc
   monitor_test.cc
