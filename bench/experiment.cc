@@ -274,12 +274,37 @@ SplitResult Evaluate(const ScoreSet& s, const std::vector<const core::Episode*>&
     const bool unseen = pass == 1;
     const EvalSet e = Gather(s, episodes, unseen ? split.eval_unseen : split.eval_seen);
     std::vector<detector::Metrics> per_alpha;
+    std::vector<detector::Band> bands;
     for (double a : options.alphas) {
-      const detector::Band b = FitBand(s, episodes, split, unseen, a, options);
-      if (!b.warning.empty()) ++r.fallbacks;
-      per_alpha.push_back(detector::Evaluate(e.curves, e.failed, b, e.onsets));
+      bands.push_back(FitBand(s, episodes, split, unseen, a, options));
+      if (!bands.back().warning.empty()) ++r.fallbacks;
+      per_alpha.push_back(detector::Evaluate(e.curves, e.failed, bands.back(), e.onsets, options.patience));
     }
-    (unseen ? r.unseen : r.seen) = detector::Average(per_alpha);
+    const detector::Metrics m = detector::Average(per_alpha);
+    (unseen ? r.unseen : r.seen) = m;
+    if (!options.field_metrics || e.curves.empty()) continue;
+    FieldResult& f = unseen ? r.unseen_field : r.seen_field;
+    f.threshold_free = detector::ThresholdFreeMetrics(e.curves, e.failed);
+    f.tpr_ci = detector::Wilson(m.tpr, m.positives);
+    f.tnr_ci = detector::Wilson(m.tnr, m.negatives);
+    f.bacc_ci = detector::BootstrapBacc(e.curves, e.failed, bands, options.bootstrap_resamples,
+                                        core::StreamKey(split.seed, unseen ? "bootstrap/unseen" : "bootstrap/seen"),
+                                        0.95, options.patience);
+    // false alarms pooled over the alphas: every alarming success at every alpha
+    double sum = 0, ss = 0;
+    int n = 0;
+    for (const detector::Band& b : bands) {
+      const detector::AlarmTiming t = detector::FalseAlarmTiming(e.curves, e.failed, b, options.patience);
+      if (t.n == 0) continue;
+      // combine the per-alpha means and variances into the pooled ones
+      const double var = t.n >= 2 ? t.sd * t.sd : 0.0;
+      ss += (t.n - 1) * var + t.n * t.mean * t.mean;
+      sum += t.n * t.mean;
+      n += t.n;
+    }
+    f.false_alarms.n = n;
+    if (n > 0) f.false_alarms.mean = sum / n;
+    if (n >= 2) f.false_alarms.sd = std::sqrt(std::max(0.0, (ss - n * f.false_alarms.mean * f.false_alarms.mean) / (n - 1)));
   }
   return r;
 }

@@ -12,6 +12,7 @@
 #include "bench/protocol.h"
 #include "core/episode.h"
 #include "detector/conformal.h"
+#include "detector/field_metrics.h"
 #include "detector/metrics.h"
 
 namespace fdb::bench {
@@ -72,6 +73,23 @@ struct EvalOptions {
   // calibration sets too small for an alpha's conformal rank: threshold at the largest value
   // (counted in SplitResult::fallbacks; reduced presets hit this, paper-scale runs rarely)
   detector::SmallCalibration small = detector::SmallCalibration::kLargest;
+  // an alarm needs this many consecutive exceedances (1 = the paper's rule)
+  int patience = 1;
+  // the field's extra metrics (SplitResult::seen_field / unseen_field); the bootstrap costs
+  // about a millisecond per split
+  bool field_metrics = true;
+  int bootstrap_resamples = 1000;
+};
+
+// The metrics the field reports beside the paper's (detector/field_metrics.h), for one
+// evaluation set: threshold-free AUROC / PR-AUC / horizon AUROC of the score curves; Wilson
+// intervals of the alpha-averaged TPR and TNR (over the set's failures / successes); a bootstrap
+// interval of the alpha-averaged bACC (the bands held fixed, episodes resampled within each
+// class, seeded by the split seed); the false alarms' normalised times, pooled over the alphas.
+struct FieldResult {
+  detector::ThresholdFree threshold_free;
+  detector::Interval tpr_ci, tnr_ci, bacc_ci;
+  detector::AlarmTiming false_alarms;
 };
 
 // Metrics of one ScoreSet on the split: seen (band from calibration successes) and unseen
@@ -79,6 +97,7 @@ struct EvalOptions {
 // alpha) pairs whose calibration set was too small for the conformal rank (Band::warning).
 struct SplitResult {
   detector::Metrics seen, unseen;
+  FieldResult seen_field, unseen_field;  // when EvalOptions::field_metrics
   int fallbacks = 0;
 };
 SplitResult Evaluate(const ScoreSet& s, const std::vector<const core::Episode*>& episodes,

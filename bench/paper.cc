@@ -500,6 +500,144 @@ Table MainTable(const std::string& id, const std::string& title, const std::vect
   return t;
 }
 
+// The field's extra metrics (issue 19; detector/field_metrics.h) for every main method: the
+// threshold-free AUROC and PR-AUC of each episode's maximum score, and the 95 % bootstrap
+// interval of bACC (bounds averaged over the split seeds), seen and unseen.
+Cell IntervalCell(const MeanSd& lo, const MeanSd& hi) {
+  if (!std::isfinite(lo.mean) || !std::isfinite(hi.mean)) return TextCell("–");
+  char b[64];
+  std::snprintf(b, sizeof(b), "[%.3f, %.3f]", lo.mean, hi.mean);
+  return TextCell(b, "95 % interval, its bounds averaged over the split seeds");
+}
+
+std::vector<Cell> NotRun(const VariantResult& v, int n) {
+  std::vector<Cell> cells;
+  for (int i = 0; i < n; ++i)
+    cells.push_back(TextCell(v.skipped.empty() ? "error" : "skipped", v.skipped.empty() ? v.error : v.skipped));
+  return cells;
+}
+
+Table FieldTable(const std::vector<Data*>& ds, const std::map<std::string, std::vector<VariantResult>>& rows,
+                 const Preset& p) {
+  Table t;
+  t.id = "field_metrics";
+  t.title = "Metrics the field also reports: ROC-AUC, PR-AUC and bACC intervals";
+  std::vector<const Data*> cds(ds.begin(), ds.end());
+  t.caption = Caption(p, cds, p.seeds, p.epochs,
+                      "AUROC and PR-AUC of each episode's maximum score (failures positive; no threshold); bACC "
+                      "[95 % bootstrap interval over episodes, resampled within each class, the bands fixed], "
+                      "as in Tables 1 and 2 averaged over alpha 0.15-0.25. Same detectors as the main tables.");
+  t.columns = {{{"", "Method"}}};
+  for (const Data* d : cds)
+    for (const char* c : {"AUROC seen", "AUROC unseen", "PR-AUC seen", "PR-AUC unseen", "bACC seen CI", "bACC unseen CI"})
+      t.columns.push_back({{d->Title(), c}});
+  const auto& first = rows.at(ds.front()->name);
+  for (size_t r = 0; r < first.size(); ++r) {
+    std::vector<Cell> row = {TextCell(first[r].label)};
+    for (const Data* d : ds) {
+      const VariantResult& v = rows.at(d->name)[r];
+      if (v.results.empty()) {
+        for (auto& c : NotRun(v, 6)) row.push_back(c);
+        continue;
+      }
+      for (int pass = 0; pass < 2; ++pass) {
+        const MeanSd a = v.Stat([&](const SplitResult& x) { return (pass ? x.unseen_field : x.seen_field).threshold_free.auroc; });
+        row.push_back(NumberCell(a.mean, a.sd, 3));
+      }
+      for (int pass = 0; pass < 2; ++pass) {
+        const MeanSd a = v.Stat([&](const SplitResult& x) { return (pass ? x.unseen_field : x.seen_field).threshold_free.pr_auc; });
+        row.push_back(NumberCell(a.mean, a.sd, 3));
+      }
+      for (int pass = 0; pass < 2; ++pass) {
+        const MeanSd lo = v.Stat([&](const SplitResult& x) { return (pass ? x.unseen_field : x.seen_field).bacc_ci.low; });
+        const MeanSd hi = v.Stat([&](const SplitResult& x) { return (pass ? x.unseen_field : x.seen_field).bacc_ci.high; });
+        row.push_back(IntervalCell(lo, hi));
+      }
+    }
+    t.rows.push_back(row);
+  }
+  return t;
+}
+
+// Horizon AUROC (FIPER-style: the score maximum over the first 25 / 50 / 75 / 100 % of each
+// episode) and when false alarms fire on successes, unseen tasks.
+Table HorizonTable(const std::vector<Data*>& ds, const std::map<std::string, std::vector<VariantResult>>& rows,
+                   const Preset& p) {
+  Table t;
+  t.id = "horizon_auroc";
+  t.title = "Horizon AUROC and false-alarm timing (unseen tasks)";
+  std::vector<const Data*> cds(ds.begin(), ds.end());
+  t.caption = Caption(p, cds, p.seeds, p.epochs,
+                      "AUROC of the score maximum over the first 25, 50, 75 and 100 % of each episode's windows; "
+                      "false alarms: first alarm / episode windows on the successes that alarm, pooled over alpha "
+                      "0.15-0.25 (mean ± sd over split seeds of the pooled mean). Eval-unseen episodes.");
+  t.columns = {{{"", "Method"}}};
+  for (const Data* d : cds)
+    for (const char* c : {"AUROC@25%", "AUROC@50%", "AUROC@75%", "AUROC@100%", "False alarm time"})
+      t.columns.push_back({{d->Title(), c}});
+  const auto& first = rows.at(ds.front()->name);
+  for (size_t r = 0; r < first.size(); ++r) {
+    std::vector<Cell> row = {TextCell(first[r].label)};
+    for (const Data* d : ds) {
+      const VariantResult& v = rows.at(d->name)[r];
+      if (v.results.empty()) {
+        for (auto& c : NotRun(v, 5)) row.push_back(c);
+        continue;
+      }
+      for (size_t h = 0; h < detector::kHorizons.size(); ++h) {
+        const MeanSd a = v.Stat([&](const SplitResult& x) { return x.unseen_field.threshold_free.horizon_auroc[h]; });
+        row.push_back(NumberCell(a.mean, a.sd, 3));
+      }
+      const MeanSd fa = v.Stat([](const SplitResult& x) { return x.unseen_field.false_alarms.mean; });
+      row.push_back(NumberCell(fa.mean, fa.sd, 3));
+    }
+    t.rows.push_back(row);
+  }
+  return t;
+}
+
+// Detection patience k (issue 19): an alarm only after k consecutive exceedances; bACC averaged
+// over seen and unseen, the same fitted detectors and bands as the main tables.
+Table PatienceTable(const std::vector<Data*>& ds, const std::map<std::string, std::vector<VariantResult>>& rows,
+                    const Preset& p) {
+  const std::vector<int> ks = {1, 2, 3};
+  Table t;
+  t.id = "ablation_patience";
+  t.title = "Ablation: detection patience (k consecutive exceedances before an alarm)";
+  std::vector<const Data*> cds(ds.begin(), ds.end());
+  t.caption = Caption(p, cds, p.seeds, p.epochs,
+                      "bACC averaged over seen and unseen tasks; k = 1 is the paper's rule (Tables 1 and 2). "
+                      "Same fitted detectors and bands; only the alarm rule differs.");
+  t.columns = {{{"", "Method"}}};
+  for (const Data* d : cds)
+    for (int k : ks) t.columns.push_back({{d->Title(), "k = " + std::to_string(k)}});
+  const auto& first = rows.at(ds.front()->name);
+  for (size_t r = 0; r < first.size(); ++r) {
+    std::vector<Cell> row = {TextCell(first[r].label)};
+    for (Data* d : ds) {
+      const VariantResult& v = rows.at(d->name)[r];
+      if (v.sets.empty()) {
+        for (auto& c : NotRun(v, int(ks.size()))) row.push_back(c);
+        continue;
+      }
+      for (int k : ks) {
+        EvalOptions eo;
+        eo.patience = k;
+        eo.field_metrics = false;
+        std::vector<double> b;
+        for (size_t i = 0; i < v.sets.size(); ++i) {
+          const SplitResult x = Evaluate(v.sets[i], d->eps, d->splits[i], eo);
+          b.push_back(0.5 * (x.seen.bacc + x.unseen.bacc));
+        }
+        const MeanSd m = Summarize(b);
+        row.push_back(NumberCell(m.mean, m.sd, 3));
+      }
+    }
+    t.rows.push_back(row);
+  }
+  return t;
+}
+
 // ---- the whole pipeline ----------------------------------------------------------------------
 
 struct Pipeline {
@@ -918,6 +1056,9 @@ PaperSummary RunPaper(const PaperConfig& config) {
   pl.Publish(SuccessTable(all));
   pl.Publish(MainTable("table1_libero10", "Table 1: LIBERO-10 with the openvla and pi0 stand-ins", libero, main_l, p, pl.tuning_log));
   pl.Publish(MainTable("table2_vlabench", "Table 2: VLABench with the pi05 stand-in", vlab, main_v, p, pl.tuning_log));
+  pl.Publish(FieldTable(all, main_all, p));
+  pl.Publish(HorizonTable(all, main_all, p));
+  pl.Publish(PatienceTable(all, main_all, p));
 
   // 3. ablations (LIBERO-10, as in the paper)
   const int ae = p.ablation_epochs, aw = p.ablation_warmup;
@@ -1255,6 +1396,9 @@ PaperSummary RunEval(const EvalConfig& config) {
   auto rows = pl.RunMain(ds, config.methods);
   pl.Publish(StatsTable(ds));
   pl.Publish(MainTable("eval_" + d.name, "Evaluation on " + d.name + " (" + d.policy + ")", ds, rows, p, pl.tuning_log));
+  pl.Publish(FieldTable(ds, rows, p));
+  pl.Publish(HorizonTable(ds, rows, p));
+  pl.Publish(PatienceTable(ds, rows, p));
   PaperSummary s;
   s.tables = int(pl.tables.size());
   s.errors = pl.runner.errors;

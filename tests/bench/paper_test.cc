@@ -28,7 +28,8 @@ const std::vector<std::string> kTables = {
     "benchmark_stats",       "success_rates",    "table1_libero10",      "table2_vlabench",
     "ablation_architecture", "ablation_loss",    "ablation_uniform",     "ablation_margins",
     "ablation_window",       "ablation_onset_proxy", "ablation_thresholding", "detection_lag",
-    "ablation_layers",       "latency"};
+    "ablation_layers",       "latency",          "field_metrics",        "horizon_auroc",
+    "ablation_patience"};
 
 nlohmann::json ReadJson(const fs::path& p) { return nlohmann::json::parse(core::ReadFile(p.string())); }
 
@@ -73,6 +74,23 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
       EXPECT_LE(row[c + 2].at("mean").get<double>(), 1.0) << row.dump();
     }
   EXPECT_GT(lag_rows, 0);
+  // the field's metrics: one row per method; AUROC, PR-AUC in [0, 1]; the patience ablation's
+  // k = 1 is Table 1's rule, so Hide-and-Seek's cell is the mean of its seen and unseen bACC
+  const auto field = ReadJson(root / "results" / "tables" / "field_metrics.json");
+  ASSERT_EQ(field.at("rows").size(), 16u);
+  EXPECT_EQ(field.at("columns").size(), 1u + 3u * 6u);
+  for (size_t c = 1; c <= 4; ++c) {
+    const auto& cell = field.at("rows")[0][c];
+    ASSERT_FALSE(cell.at("mean").is_null()) << cell.dump();
+    EXPECT_GE(cell.at("mean").get<double>(), 0.0);
+    EXPECT_LE(cell.at("mean").get<double>(), 1.0);
+  }
+  EXPECT_THAT(field.at("rows")[0][5].at("text").get<std::string>(), ::testing::StartsWith("["));
+  const auto patience = ReadJson(root / "results" / "tables" / "ablation_patience.json");
+  ASSERT_EQ(patience.at("rows").size(), 16u);
+  const double seen = t1.at("rows")[0][2].at("mean").get<double>(), unseen = t1.at("rows")[0][5].at("mean").get<double>();
+  EXPECT_NEAR(patience.at("rows")[0][1].at("mean").get<double>(), 0.5 * (seen + unseen), 1e-9);
+  EXPECT_EQ(ReadJson(root / "results" / "tables" / "horizon_auroc.json").at("rows").size(), 16u);
   for (const char* fig : {"tradeoff_libero10-openvla.png", "tradeoff_libero10-pi0.png", "tradeoff_vlabench-pi05.png",
                           "dynamics_libero10-openvla.png", "margin_heatmap.png", "window_size.png", "layers.png"})
     EXPECT_TRUE(fs::exists(root / "results" / "figures" / fig)) << fig;
