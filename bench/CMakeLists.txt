@@ -1,7 +1,7 @@
 # plot.cc reads rollout videos and composes episode strips with OpenCV
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 add_library(fdb_bench STATIC rollout.cc collect.cc merge.cc latent.cc demos.cc train_policy_cli.cc provenance.cc cli.cc
-  table.cc plot.cc report.cc protocol.cc experiment.cc paper.cc)
+  table.cc plot.cc report.cc protocol.cc experiment.cc score_files.cc paper.cc)
 add_library(fdb::bench ALIAS fdb_bench)
 target_include_directories(fdb_bench PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 add_dependencies(fdb_bench fdb_git_version)

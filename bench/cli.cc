@@ -39,7 +39,13 @@ Args::Args(const std::string& command, const std::vector<OptionSpec>& specs, int
     }
     if (!spec->takes_value) value.assign(1, '1');  // not = "1": GCC 12 -Wrestrict false positive
     values_[name] = value;
+    all_[name].push_back(value);
   }
+}
+
+std::vector<std::string> Args::All(const std::string& name) const {
+  auto it = all_.find(name);
+  return it == all_.end() ? std::vector<std::string>{} : it->second;
 }
 
 std::string Args::Str(const std::string& name, const std::string& fallback) const {

@@ -27,11 +27,14 @@ class Args {
   uint64_t U64(const std::string& name, uint64_t fallback) const;
   double Double(const std::string& name, double fallback) const;  // finite
   std::vector<int> IntList(const std::string& name) const;  // "0,3,5"
+  // every value of a repeatable option, in command-line order (Str gives the last)
+  std::vector<std::string> All(const std::string& name) const;
   const std::vector<std::string>& positional() const { return positional_; }
 
  private:
   std::string command_;
   std::map<std::string, std::string> values_;
+  std::map<std::string, std::vector<std::string>> all_;
   std::vector<std::string> positional_;
 };
 

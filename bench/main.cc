@@ -160,6 +160,7 @@ const std::vector<OptionSpec> kEvalOptions = {
     {"seen", true, "seen task count (default 7 of 10)"},
     {"unseen", true, "unseen task count (default 3 of 10)"},
     {"methods", true, "comma-separated methods (default: hide-and-seek and every baseline)"},
+    {"scores", true, "an outside method's scores, added to every table: a CSV episode_id,window,score or an fdbench score export seed<k>/<method>.json (repeatable; docs/protocol.md)"},
     {"hns-preset", true, "Hide-and-Seek preset (default, openvla-libero, pi0-libero, pi05-vlabench, real-robot; default: from the dataset's policy)"},
     {"out", true, "run folder for caches and score exports (default runs/eval)"},
     {"results", true, "where the tables go (default OUT/results)"},
@@ -214,6 +215,7 @@ int Eval(int argc, char** argv) {
     c.protocol = pc;
   }
   c.methods = StrList(args.Str("methods", ""));
+  c.scores = args.All("scores");
   c.hns_preset = args.Str("hns-preset", "");
   if (!c.hns_preset.empty()) fdb::detector::HnsPreset(c.hns_preset);  // unknown names fail before any work
   c.run_dir = args.Str("out", "runs/eval");

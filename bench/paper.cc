@@ -19,6 +19,7 @@
 #include "bench/plot.h"
 #include "bench/provenance.h"
 #include "bench/report.h"
+#include "bench/score_files.h"
 #include "bench/table.h"
 #include "core/error.h"
 #include "core/files.h"
@@ -172,6 +173,7 @@ std::string DisplayName(const std::string& m) {
 
 std::string FamilyName(const std::string& m) {
   if (m == "hide-and-seek") return "ours";
+  if (m == "outside") return "outside (--scores)";
   return baselines::FindMethod(m).family;
 }
 
@@ -1392,8 +1394,22 @@ PaperSummary RunEval(const EvalConfig& config) {
     pc.unseen_tasks = spec.unseen;
   }
   d.splits = pl.Splits(d, p.seeds, pc);
+  // outside methods' scores: read and checked before any fit
+  std::vector<OutsideMethod> outside;
+  for (const std::string& path : config.scores) outside.push_back(LoadOutsideScores(path, d.eps, d.splits, d.window));
   std::vector<Data*> ds = {&d};
   auto rows = pl.RunMain(ds, config.methods);
+  for (OutsideMethod& m : outside) {
+    VariantResult v;
+    v.label = m.name;
+    v.method = "outside";
+    for (size_t k = 0; k < m.sets.size(); ++k) {
+      v.results.push_back(Evaluate(m.sets[k], d.eps, d.splits[k]));
+      v.fallbacks += v.results.back().fallbacks;
+      v.sets.push_back(std::move(m.sets[k]));
+    }
+    rows[d.name].push_back(std::move(v));
+  }
   pl.Publish(StatsTable(ds));
   pl.Publish(MainTable("eval_" + d.name, "Evaluation on " + d.name + " (" + d.policy + ")", ds, rows, p, pl.tuning_log));
   pl.Publish(FieldTable(ds, rows, p));

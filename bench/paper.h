@@ -63,6 +63,7 @@ struct EvalConfig {
   Preset preset;
   std::optional<ProtocolConfig> protocol;  // seen / unseen counts (default 7 / 3 for 10 tasks)
   std::vector<std::string> methods;        // empty = Hide-and-Seek and every baseline
+  std::vector<std::string> scores;         // outside methods' score files (bench/score_files.h)
   std::string hns_preset;  // "" = from the dataset's policy (openvla-libero, pi0-libero, pi05-vlabench, else default)
   std::string run_dir = "runs/eval";
   std::string results_dir = "runs/eval/results";

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -139,8 +140,8 @@ namespace {
 // `fdbench eval --data DIR` on a dataset of 8 synthetic tasks (as a converted real dataset
 // would be): the task count needs explicit seen / unseen counts, and the run writes its table
 // and the score exports.
-TEST(Eval, RunsTheProtocolOnAUserDatasetWithExplicitTaskCounts) {
-  const fs::path root = fs::temp_directory_path() / ("fdb_eval_" + core::TempSuffix());
+// a dataset of 8 synthetic tasks (as a converted real dataset would be), 12 episodes each
+void WriteUserDataset(const fs::path& dir) {
   detector::SyntheticOptions o;
   o.episodes = 8 * 12;
   o.dim = 16;
@@ -155,17 +156,20 @@ TEST(Eval, RunsTheProtocolOnAUserDatasetWithExplicitTaskCounts) {
   for (int t = 0; t < 8; ++t) info.tasks.push_back({t, "task" + std::to_string(t), "do task " + std::to_string(t)});
   // no raw action samples, but the recorder's per-step cluster entropy (as real OpenVLA data)
   info.sample_stat_names = {"action/total_var", "action/entropy_linkage.05"};
-  {
-    core::DatasetWriter w((root / "data").string(), info);
-    for (size_t i = 0; i < eps.size(); ++i) {
-      eps[i].task = int(i) % 8;
-      eps[i].actions = core::MatrixF::Zero(eps[i].length, 7);
-      core::MatrixF stats(eps[i].length, 2);
-      for (int t = 0; t < eps[i].length; ++t) stats(t, 0) = 1.f, stats(t, 1) = std::abs(eps[i].embeddings(t, 0));
-      eps[i].sample_stats = core::Episode::SampleStats{info.sample_stat_names, stats};
-      w.Write(eps[i]);
-    }
+  core::DatasetWriter w(dir.string(), info);
+  for (size_t i = 0; i < eps.size(); ++i) {
+    eps[i].task = int(i) % 8;
+    eps[i].actions = core::MatrixF::Zero(eps[i].length, 7);
+    core::MatrixF stats(eps[i].length, 2);
+    for (int t = 0; t < eps[i].length; ++t) stats(t, 0) = 1.f, stats(t, 1) = std::abs(eps[i].embeddings(t, 0));
+    eps[i].sample_stats = core::Episode::SampleStats{info.sample_stat_names, stats};
+    w.Write(eps[i]);
   }
+}
+
+TEST(Eval, RunsTheProtocolOnAUserDatasetWithExplicitTaskCounts) {
+  const fs::path root = fs::temp_directory_path() / ("fdb_eval_" + core::TempSuffix());
+  WriteUserDataset(root / "data");
   EvalConfig c;
   c.data = (root / "data").string();
   c.preset = GetPreset("tiny");
@@ -199,6 +203,79 @@ TEST(Eval, RunsTheProtocolOnAUserDatasetWithExplicitTaskCounts) {
   EXPECT_THAT(tuned.at("caption").get<std::string>(), HasSubstr("tuned on seen tasks"));
   c.methods = {"no-such-method"};
   EXPECT_THAT([&] { RunEval(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("no-such-method")));
+  fs::remove_all(root);
+}
+
+// Outside methods' scores (`eval --scores`): fdbench's own export of a baseline, read back, gives
+// exactly the built-in row; a CSV detector joins every table; bad files fail naming the file and
+// the episode, before any fit.
+TEST(Eval, OutsideScoresJoinTheTablesAndBadFilesAreRefused) {
+  const fs::path root = fs::temp_directory_path() / ("fdb_scores_" + core::TempSuffix());
+  WriteUserDataset(root / "data");
+  EvalConfig c;
+  c.data = (root / "data").string();
+  c.preset = GetPreset("tiny");
+  c.protocol = ProtocolConfig{6, 2};
+  c.methods = {"mahalanobis"};
+  c.run_dir = (root / "run").string();
+  c.results_dir = (root / "results").string();
+  c.quiet = true;
+  ASSERT_EQ(RunEval(c).errors, 0);
+  const std::string exported = (root / "run" / "scores" / "data" / "seed0" / "mahalanobis.json").string();
+  ASSERT_TRUE(fs::exists(exported));
+
+  // a CSV detector: the mean of embedding dimension 0 over each window of 4 steps
+  const core::Dataset ds = core::OpenDataset(c.data);
+  std::string csv = "# method: dim0 mean, window: 4\nepisode_id,window,score\n";
+  for (const core::EpisodeMeta& m : ds.metas) {
+    const core::Episode e = core::LoadEpisode(ds, m);
+    for (int w = 0; w * 4 < e.length; ++w) {
+      double sum = 0;
+      int n = 0;
+      for (int t = w * 4; t < std::min(e.length, w * 4 + 4); ++t, ++n) sum += e.embeddings(t, 0);
+      csv += std::to_string(m.id) + "," + std::to_string(w) + "," + std::to_string(sum / n) + "\n";
+    }
+  }
+  const std::string good = (root / "dim0.csv").string();
+  core::WriteFileAtomic(good, csv);
+
+  c.results_dir = (root / "results_outside").string();
+  c.scores = {exported, good};
+  ASSERT_EQ(RunEval(c).errors, 0);
+  const auto t = ReadJson(root / "results_outside" / "tables" / "eval_data.json");
+  ASSERT_EQ(t.at("rows").size(), 3u);
+  EXPECT_EQ(t.at("rows")[2][0].at("text"), "dim0 mean");
+  EXPECT_EQ(t.at("rows")[2][1].at("text"), "outside (--scores)");
+  // the export read back is the built-in Mahalanobis row, cell for cell
+  for (size_t k = 2; k < t.at("rows")[0].size(); ++k) EXPECT_EQ(t.at("rows")[1][k], t.at("rows")[0][k]) << k;
+  EXPECT_EQ(ReadJson(root / "results_outside" / "tables" / "field_metrics.json").at("rows").size(), 3u);
+
+  // bad files: each error names the file and what is wrong
+  auto refused = [&](const std::string& text, const std::string& what) {
+    const std::string bad = (root / "bad.csv").string();
+    core::WriteFileAtomic(bad, text);
+    c.scores = {bad};
+    try {
+      RunEval(c);
+      ADD_FAILURE() << "accepted a file with " << what;
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("bad.csv")) << what;
+      EXPECT_THAT(e.what(), HasSubstr(what));
+    }
+  };
+  const std::string first_id = std::to_string(ds.metas[0].id);
+  refused(csv + "999,0,0.5\n", "episode 999 is not in the dataset");
+  refused(csv + first_id + ",0,0.1\n", "given twice");
+  refused(csv + first_id + ",99,0.1\n", "windows given, expected windows 0..");
+  refused("# method: x, colour: red\n", "unknown key 'colour'");
+  refused("episode_id,window,score\n" + first_id + ",0,nan\n", "not finite");
+  refused("episode_id,window,score\n1,2\n", "expected three fields");
+  // no rows at all: the first episode the protocol needs is named
+  refused("episode_id,window,score\n", "has no scores (the protocol evaluates it)");
+  c.scores = {(root / "nope.csv").string()};
+  EXPECT_THAT([&] { RunEval(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("nope.csv")));
+  c.scores = {(root / "dim0.txt").string()};
+  EXPECT_THAT([&] { RunEval(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("a score file is a .csv")));
   fs::remove_all(root);
 }
 
