@@ -4,6 +4,7 @@
 
 #include "bench/cli.h"
 #include "bench/collect.h"
+#include "bench/export_hdf5.h"
 #include "bench/merge.h"
 #include "bench/demos.h"
 #include "bench/train_policy_cli.h"
@@ -123,6 +124,26 @@ int Merge(int argc, char** argv) {
   std::printf("merge: added %d episodes (%d byte-identical duplicates); %s holds %d of %zu expected%s\n",
               s.added, s.duplicates, c.out.c_str(), s.episodes, k.expected.size(),
               k.missing.empty() ? "" : " (fdbench info lists the missing ones)");
+  return 0;
+}
+
+const std::vector<OptionSpec> kExportOptions = {
+    {"format", true, "libero-hdf5: the HDF5 layout LIBERO and robomimic load (default)"},
+    {"task", true, "only these task ids, comma separated (default: every task)"},
+    {"successes-only", false, "only the successful episodes"},
+};
+
+int Export(int argc, char** argv) {
+  Args args("export", kExportOptions, argc, argv, 2);
+  if (args.positional().size() != 2) throw fdb::Error("usage: fdbench export [--format libero-hdf5] DATASET OUT.hdf5");
+  fdb::bench::ExportConfig c;
+  c.format = args.Str("format", c.format);
+  c.dataset = args.positional()[0];
+  c.out = args.positional()[1];
+  c.tasks = args.IntList("task");
+  c.successes_only = args.Has("successes-only");
+  const fdb::bench::ExportSummary s = fdb::bench::ExportDataset(c);
+  std::printf("export: %d episodes (%lld steps) written to %s\n", s.demos, s.samples, c.out.c_str());
   return 0;
 }
 
@@ -246,6 +267,7 @@ void PrintHelp() {
       "  demos     the scripted expert's demonstrations with camera images (behaviour cloning)\n"
       "  train-policy  behaviour-clone a VLA-like policy (openvla tokens or flow chunks) on demos\n"
       "  merge DIR... --out DIR  merge the shards of a collection (collect --shard I/N) into one\n"
+      "  export DATASET OUT.hdf5  a dataset in LIBERO's / robomimic's HDF5 layout\n"
       "  info DIR  per-task counts, success rate, lengths and dimensions of a dataset\n"
       "  paper     the paper's protocol end to end: rollouts, every method, tables, figures,\n"
       "            report (cached: a rerun resumes and regenerates the outputs)\n"
@@ -268,6 +290,7 @@ int main(int argc, char** argv) {
       else if (cmd == "demos") std::cout << fdb::bench::Usage("demos", kDemosOptions);
       else if (cmd == "train-policy") std::cout << fdb::bench::Usage("train-policy", fdb::bench::kTrainPolicyOptions);
       else if (cmd == "info") std::cout << "usage: fdbench info DIR\n";
+      else if (cmd == "export") std::cout << "usage: fdbench export [--format libero-hdf5] DATASET OUT.hdf5\n" << fdb::bench::Usage("export", kExportOptions);
       else if (cmd == "merge") std::cout << "usage: fdbench merge DIR... --out DIR\n" << fdb::bench::Usage("merge", kMergeOptions);
       else if (cmd == "paper") std::cout << fdb::bench::Usage("paper", kPaperOptions);
       else if (cmd == "eval") std::cout << fdb::bench::Usage("eval", kEvalOptions);
@@ -279,6 +302,7 @@ int main(int argc, char** argv) {
     if (cmd == "train-policy") return fdb::bench::TrainPolicyCommand(argc, argv);
     if (cmd == "info") return Info(argc, argv);
     if (cmd == "merge") return Merge(argc, argv);
+    if (cmd == "export") return Export(argc, argv);
     if (cmd == "paper") return Paper(argc, argv);
     if (cmd == "eval") return Eval(argc, argv);
     if (cmd == "init-states") return InitStates(argc, argv);

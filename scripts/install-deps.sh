@@ -11,7 +11,8 @@ packages=(
   libopencv-dev ffmpeg
   gnuplot-nox chromium
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3 python3-numpy
+  libhdf5-dev
+  python3 python3-numpy python3-h5py
 )
 
 missing=()
