@@ -266,10 +266,25 @@ EvalSet Gather(const ScoreSet& s, const std::vector<const core::Episode*>& episo
 
 }  // namespace
 
-SplitResult Evaluate(const ScoreSet& s, const std::vector<const core::Episode*>& episodes,
+ScoreSet OnScale(const ScoreSet& s, ScoreScale scale) {
+  ScoreSet out = s;
+  if (scale == ScoreScale::kProbability) return out;
+  for (auto& curve : out.curves)
+    for (float& v : curve) {
+      const double p = std::clamp(double(v), kLogitClamp, 1.0 - kLogitClamp);
+      v = float(std::log(p / (1.0 - p)));
+    }
+  return out;
+}
+
+SplitResult Evaluate(const ScoreSet& scored, const std::vector<const core::Episode*>& episodes,
                      const Split& split, const EvalOptions& options) {
   SplitResult r;
-  if (!s.ok()) return r;
+  if (!scored.ok()) return r;
+  // a fixed threshold stays on the probability scale
+  const bool rescale = options.scale != ScoreScale::kProbability && options.threshold != Threshold::kFixed;
+  const ScoreSet rescaled = rescale ? OnScale(scored, options.scale) : ScoreSet{};
+  const ScoreSet& s = rescale ? rescaled : scored;
   for (int pass = 0; pass < 2; ++pass) {
     const bool unseen = pass == 1;
     const EvalSet e = Gather(s, episodes, unseen ? split.eval_unseen : split.eval_seen);

@@ -63,11 +63,23 @@ ScoreSet RunMethod(const MethodRun& run, const std::vector<const core::Episode*>
                    const Split& split, const RunContext& ctx);
 
 enum class Threshold { kFunctional, kSplit, kFixed };
+
+// The scale bands are built on. kProbability: the scores as they are. kLogit: logit(s) with s
+// clamped to [kLogitClamp, 1 - kLogitClamp] (|logit| <= 13.8), for scores in [0, 1] that
+// saturate: a score stuck at 0 on every calibration success gives a band of width near zero
+// on the probability scale, so any success scoring 0.02 alarms; on the logit scale 0.02 lies
+// 9 units above 1e-6, 5 above 1e-4 (docs/detector.md). Values outside [0, 1] are clamped too, so the
+// option is for probability-valued scores only.
+enum class ScoreScale { kProbability, kLogit };
+inline constexpr double kLogitClamp = 1e-6;
+// the ScoreSet with every score mapped to the scale
+ScoreSet OnScale(const ScoreSet& s, ScoreScale scale);
 const char* ThresholdName(Threshold t);
 
 struct EvalOptions {
   Threshold threshold = Threshold::kFunctional;
-  float fixed = 0.5f;
+  ScoreScale scale = ScoreScale::kProbability;
+  float fixed = 0.5f;  // a fixed threshold is on the probability scale, whatever `scale` is
   std::vector<double> alphas = detector::ReportAlphas();
   uint64_t band_seed = 0;
   // calibration sets too small for an alpha's conformal rank: threshold at the largest value

@@ -1214,15 +1214,23 @@ PaperSummary RunPaper(const PaperConfig& config) {
     t.caption = Caption(p, cds, p.seeds, p.epochs, "Same fitted detectors as Table 1; only the threshold differs.");
     t.columns = {{{"", "", "Thresholding"}}};
     for (auto& c : FullColumns(cds)) t.columns.push_back(c);
-    const std::vector<std::pair<std::string, Threshold>> th = {
-        {"Fixed (zeta = 0.5)", Threshold::kFixed}, {"Split CP", Threshold::kSplit}, {"Functional CP (ours)", Threshold::kFunctional}};
-    for (const auto& [label, kind] : th) {
+    struct Variant {
+      std::string label;
+      Threshold kind;
+      ScoreScale scale;
+    };
+    const std::vector<Variant> th = {{"Fixed (zeta = 0.5)", Threshold::kFixed, ScoreScale::kProbability},
+                                     {"Split CP", Threshold::kSplit, ScoreScale::kProbability},
+                                     {"Functional CP (ours)", Threshold::kFunctional, ScoreScale::kProbability},
+                                     {"Functional CP on logit(s)", Threshold::kFunctional, ScoreScale::kLogit}};
+    for (const auto& [label, kind, scale] : th) {
       std::vector<Cell> row = {TextCell(label)};
       for (const Data* d : libero) {
         VariantResult v = main_l.at(d->name).front();  // Hide-and-Seek is the first row
         v.results.clear();
         EvalOptions eo;
         eo.threshold = kind;
+        eo.scale = scale;
         for (size_t k = 0; k < v.sets.size(); ++k) v.results.push_back(Evaluate(v.sets[k], d->eps, d->splits[k], eo));
         for (auto& c : MetricCells(v, true)) row.push_back(c);
       }

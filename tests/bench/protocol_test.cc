@@ -12,6 +12,7 @@
 
 #include "bench/experiment.h"
 #include "core/error.h"
+#include "core/random.h"
 #include "core/files.h"
 #include "core/npy.h"
 #include "detector/scorer.h"
@@ -122,6 +123,49 @@ TEST(Experiment, KnownAnswerMetricsUnderAFixedThreshold) {
   const detector::Band b = detector::FitSplitConformal({set.curves[0]}, 0.5);
   EXPECT_FLOAT_EQ(float(b.upper(0)), 0.2f);
   EXPECT_EQ(ThresholdName(Threshold::kSplit), std::string("split"));
+}
+
+// The logit score scale: known values and clamps; split conformal thresholds an order statistic
+// of the calibration maxima, which a monotone map keeps, so its alarms are the same on both
+// scales; a fixed threshold stays on the probability scale.
+TEST(Experiment, LogitScaleKeepsRankBasedThresholdsAndChangesTheFunctionalBand) {
+  ScoreSet one;
+  one.window = 1;
+  one.curves = {{0.5f, 0.0f, 1.0f, 0.88079708f}};
+  const ScoreSet l = OnScale(one, ScoreScale::kLogit);
+  EXPECT_FLOAT_EQ(l.curves[0][0], 0.0f);
+  EXPECT_NEAR(l.curves[0][1], std::log(kLogitClamp / (1 - kLogitClamp)), 1e-4);
+  EXPECT_NEAR(l.curves[0][2], -std::log(kLogitClamp / (1 - kLogitClamp)), 1e-3);
+  EXPECT_NEAR(l.curves[0][3], 2.0, 1e-5);
+  EXPECT_EQ(OnScale(one, ScoreScale::kProbability).curves, one.curves);
+
+  const auto eps = Suite(10, 12);
+  const auto p = Ptrs(eps);
+  const Split s = MakeSplit(p, {}, 0);
+  // successes saturate near 0 (1e-6 .. 3e-3), failures rise late
+  core::Rng rng(9, "scale-test");
+  ScoreSet set;
+  set.window = 4;
+  for (const auto* e : p) {
+    std::vector<float> c(size_t((e->length + 3) / 4));
+    for (size_t t = 0; t < c.size(); ++t)
+      c[t] = e->success ? float(std::pow(10.0, rng.Uniform(-6.0, -2.5))) : float(t * 2 > c.size() ? rng.Uniform(0.02, 0.99) : 1e-4);
+    set.curves.push_back(c);
+  }
+  for (Threshold kind : {Threshold::kSplit, Threshold::kFixed}) {
+    EvalOptions prob, logit;
+    prob.threshold = logit.threshold = kind;
+    logit.scale = ScoreScale::kLogit;
+    const SplitResult a = Evaluate(set, p, s, prob), b = Evaluate(set, p, s, logit);
+    EXPECT_DOUBLE_EQ(a.seen.tpr, b.seen.tpr) << ThresholdName(kind);
+    EXPECT_DOUBLE_EQ(a.seen.tnr, b.seen.tnr) << ThresholdName(kind);
+    EXPECT_DOUBLE_EQ(a.unseen.bacc, b.unseen.bacc) << ThresholdName(kind);
+  }
+  EvalOptions logit;
+  logit.scale = ScoreScale::kLogit;
+  const SplitResult f = Evaluate(set, p, s), g = Evaluate(set, p, s, logit);
+  EXPECT_TRUE(f.seen.tnr != g.seen.tnr || f.seen.tpr != g.seen.tpr || f.unseen.bacc != g.unseen.bacc)
+      << "the functional band's standardisation depends on the scale";
 }
 
 TEST(Experiment, RunMethodCachesFitsAndRecordsErrors) {
