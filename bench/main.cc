@@ -6,6 +6,7 @@
 #include "bench/collect.h"
 #include "bench/export_hdf5.h"
 #include "bench/merge.h"
+#include "bench/plan.h"
 #include "bench/demos.h"
 #include "bench/train_policy_cli.h"
 #include "bench/paper.h"
@@ -147,6 +148,30 @@ int Export(int argc, char** argv) {
   return 0;
 }
 
+const std::vector<OptionSpec> kPlanOptions = {
+    {"run", true, "a paper or eval run folder (its cache holds every fit's recorded seconds)"},
+    {"nodes", true, "node counts to predict, comma separated (default 1,2,8,32,128)"},
+};
+
+int Plan(int argc, char** argv) {
+  Args args("plan", kPlanOptions, argc, argv, 2);
+  if (!args.positional().empty()) throw fdb::Error("plan takes no positional argument '" + args.positional()[0] + "'");
+  const std::string run = args.Str("run", "");
+  if (run.empty()) throw fdb::Error("plan: --run RUN_DIR is required");
+  std::vector<int> nodes = args.IntList("nodes");
+  if (nodes.empty()) nodes = {1, 2, 8, 32, 128};
+  const auto items = fdb::bench::ReadPlanItems(run);
+  if (items.empty()) throw fdb::Error("plan: " + run + "/cache holds no method fit");
+  const fdb::bench::Plan p = fdb::bench::MakePlan(items, nodes);
+  std::printf("plan: %d work items (method fits with scoring), %.1f s in all; the longest: %s (%s, %s, split seed %llu) %.1f s\n",
+              p.items, p.total, p.longest.label.c_str(), p.longest.method.c_str(), p.longest.dataset.c_str(),
+              p.longest.split_seed, p.longest.seconds);
+  std::printf("%8s %16s %16s %10s\n", "nodes", "makespan (s)", "lower bound (s)", "speed-up");
+  for (const auto& r : p.rows)
+    std::printf("%8d %16.1f %16.1f %10.2f\n", r.nodes, r.makespan, r.lower_bound, p.total / r.makespan);
+  return 0;
+}
+
 int Info(int argc, char** argv) {
   Args args("info", {}, argc, argv, 2);
   if (args.positional().size() != 1) throw fdb::Error("usage: fdbench info DIR");
@@ -267,6 +292,7 @@ void PrintHelp() {
       "  demos     the scripted expert's demonstrations with camera images (behaviour cloning)\n"
       "  train-policy  behaviour-clone a VLA-like policy (openvla tokens or flow chunks) on demos\n"
       "  merge DIR... --out DIR  merge the shards of a collection (collect --shard I/N) into one\n"
+      "  plan --run RUN_DIR  predicted makespan of a run's method fits on K nodes\n"
       "  export DATASET OUT.hdf5  a dataset in LIBERO's / robomimic's HDF5 layout\n"
       "  info DIR  per-task counts, success rate, lengths and dimensions of a dataset\n"
       "  paper     the paper's protocol end to end: rollouts, every method, tables, figures,\n"
@@ -290,6 +316,7 @@ int main(int argc, char** argv) {
       else if (cmd == "demos") std::cout << fdb::bench::Usage("demos", kDemosOptions);
       else if (cmd == "train-policy") std::cout << fdb::bench::Usage("train-policy", fdb::bench::kTrainPolicyOptions);
       else if (cmd == "info") std::cout << "usage: fdbench info DIR\n";
+      else if (cmd == "plan") std::cout << fdb::bench::Usage("plan", kPlanOptions);
       else if (cmd == "export") std::cout << "usage: fdbench export [--format libero-hdf5] DATASET OUT.hdf5\n" << fdb::bench::Usage("export", kExportOptions);
       else if (cmd == "merge") std::cout << "usage: fdbench merge DIR... --out DIR\n" << fdb::bench::Usage("merge", kMergeOptions);
       else if (cmd == "paper") std::cout << fdb::bench::Usage("paper", kPaperOptions);
@@ -303,6 +330,7 @@ int main(int argc, char** argv) {
     if (cmd == "info") return Info(argc, argv);
     if (cmd == "merge") return Merge(argc, argv);
     if (cmd == "export") return Export(argc, argv);
+    if (cmd == "plan") return Plan(argc, argv);
     if (cmd == "paper") return Paper(argc, argv);
     if (cmd == "eval") return Eval(argc, argv);
     if (cmd == "init-states") return InitStates(argc, argv);

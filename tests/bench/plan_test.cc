@@ -1,0 +1,57 @@
+#include "bench/plan.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/files.h"
+
+namespace fdb::bench {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+TEST(Plan, LongestProcessingTimeFirstKnownAnswers) {
+  // 5 -> A, 4 -> B, 3 -> B (7), 3 -> A (8), 3 -> B (10): makespan 10, lower bound 9
+  EXPECT_DOUBLE_EQ(LptMakespan({3, 5, 3, 4, 3}, 2), 10.0);
+  EXPECT_DOUBLE_EQ(LptMakespan({3, 5, 3, 4, 3}, 1), 18.0);
+  EXPECT_DOUBLE_EQ(LptMakespan({3, 5, 3, 4, 3}, 8), 5.0);  // more nodes than items: the longest
+  EXPECT_DOUBLE_EQ(LptMakespan({}, 4), 0.0);
+  EXPECT_THROW(LptMakespan({1}, 0), Error);
+}
+
+TEST(Plan, ReadsTheRunsCacheAndPredictsEachNodeCount) {
+  const fs::path run = fs::temp_directory_path() / ("fdb_plan_" + std::to_string(::getpid()));
+  fs::remove_all(run);
+  const double secs[] = {3, 5, 3, 4, 3};
+  for (int i = 0; i < 5; ++i)
+    core::WriteFileAtomic((run / "cache" / (i < 3 ? "libero10-openvla" : "vlabench-pi05") / ("k" + std::to_string(i) + ".json")).string(),
+                          nlohmann::json{{"label", "m" + std::to_string(i)}, {"method", "knn"}, {"split_seed", i},
+                                         {"fit_seconds", secs[i] - 1}, {"score_seconds", 1.0}}.dump());
+  // a detector file beside the entries is not an item
+  core::WriteFileAtomic((run / "cache" / "vlabench-pi05" / "x.hns").string(), "binary");
+  const auto items = ReadPlanItems(run.string());
+  ASSERT_EQ(items.size(), 5u);
+  const Plan p = MakePlan(items, {1, 2, 8});
+  EXPECT_EQ(p.items, 5);
+  EXPECT_DOUBLE_EQ(p.total, 18.0);
+  EXPECT_EQ(p.longest.label, "m1");
+  EXPECT_EQ(p.longest.dataset, "libero10-openvla");
+  ASSERT_EQ(p.rows.size(), 3u);
+  EXPECT_DOUBLE_EQ(p.rows[1].makespan, 10.0);
+  EXPECT_DOUBLE_EQ(p.rows[1].lower_bound, 9.0);
+  EXPECT_DOUBLE_EQ(p.rows[2].lower_bound, 5.0);
+
+  core::WriteFileAtomic((run / "cache" / "vlabench-pi05" / "bad.json").string(), "{\"fit_seconds\": ");
+  EXPECT_THAT([&] { ReadPlanItems(run.string()); }, ::testing::ThrowsMessage<Error>(HasSubstr("bad.json")));
+  EXPECT_THAT([&] { ReadPlanItems((run / "nothing").string()); }, ::testing::ThrowsMessage<Error>(HasSubstr("is not a folder")));
+  fs::remove_all(run);
+}
+
+}  // namespace
+}  // namespace fdb::bench
