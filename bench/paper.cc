@@ -21,6 +21,7 @@
 #include "bench/report.h"
 #include "bench/score_files.h"
 #include "bench/table.h"
+#include "core/dir_lock.h"
 #include "core/error.h"
 #include "core/files.h"
 #include "core/progress.h"
@@ -1034,6 +1035,8 @@ PaperSummary RunPaper(const PaperConfig& config) {
   const Preset& p = config.preset;
   if (config.jobs < 1) throw Error("paper: --jobs must be >= 1");
   if (!GnuplotAvailable()) throw Error("paper: gnuplot (with the pngcairo terminal) is not on PATH; run scripts/install-deps.sh");
+  // one process per run folder: a second fails at once, naming the first one's pid
+  const core::DirLock lock(config.run_dir, "run folder");
   fs::create_directories(config.results_dir);
   Pipeline pl(p, config.run_dir, config.results_dir, config.jobs, config.quiet);
 
@@ -1384,6 +1387,7 @@ PaperSummary RunEval(const EvalConfig& config) {
   const Preset& p = config.preset;
   for (const auto& m : config.methods)
     if (m != "hide-and-seek") baselines::FindMethod(m);  // unknown names fail before any work
+  const core::DirLock lock(config.run_dir, "run folder");
   Pipeline pl(p, config.run_dir, config.results_dir, config.jobs, config.quiet);
   Data d;
   d.dir = config.data;

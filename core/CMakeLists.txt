@@ -1,6 +1,7 @@
 # fdb::core: the shared vocabulary (DESIGN.md, "core").
 add_library(fdb_core STATIC
   dataset.cc
+  dir_lock.cc
   episode.cc
   error.cc
   files.cc

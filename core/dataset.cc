@@ -17,6 +17,7 @@
 #include <random>
 #include <sstream>
 
+#include "core/dir_lock.h"
 #include "core/error.h"
 #include "core/files.h"
 #include "core/npy.h"
@@ -675,19 +676,8 @@ DatasetWriter::DatasetWriter(const std::string& dir, const DatasetInfo& info)
   // the writer's own info must pass the reader's checks
   ParseManifest(ManifestJson(info_, {}), "DatasetWriter(" + dir_ + ") info");
 
-  std::error_code ec;
-  fs::create_directories(dir_, ec);
-  if (ec) throw Error(dir_ + ": cannot create the dataset folder: " + ec.message());
-
   // one writer per folder: a second one would delete the first one's temporary folders
-  const std::string lock_path = Join(dir_, ".lock");
-  lock_fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (lock_fd_ < 0) throw Error(lock_path + ": cannot open: " + std::strerror(errno));
-  if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
-    ::close(lock_fd_);
-    lock_fd_ = -1;
-    throw Error(dir_ + ": another DatasetWriter holds this dataset folder");
-  }
+  lock_fd_ = AcquireDirLock(dir_, "dataset folder");
 
   try {
     // resume: keep the complete episodes of an existing manifest

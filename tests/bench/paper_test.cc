@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -16,6 +17,7 @@
 
 #include "core/error.h"
 #include "core/dataset.h"
+#include "core/dir_lock.h"
 #include "core/files.h"
 #include "detector/synthetic.h"
 
@@ -276,6 +278,13 @@ TEST(Eval, OutsideScoresJoinTheTablesAndBadFilesAreRefused) {
   EXPECT_THAT([&] { RunEval(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("nope.csv")));
   c.scores = {(root / "dim0.txt").string()};
   EXPECT_THAT([&] { RunEval(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("a score file is a .csv")));
+  // one process per run folder: the second names the holder
+  {
+    const core::DirLock held(c.run_dir, "run folder");
+    c.scores = {good};
+    EXPECT_THAT([&] { RunEval(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("pid " + std::to_string(::getpid()))));
+  }
+  EXPECT_EQ(RunEval(c).errors, 0);  // released
   fs::remove_all(root);
 }
 

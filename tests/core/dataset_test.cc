@@ -1,7 +1,13 @@
 #include "core/dataset.h"
+#include "core/dir_lock.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -477,8 +483,36 @@ TEST(Dataset, WriteIsThreadSafe) {
 TEST(Dataset, OneWriterPerFolder) {
   TempDir tmp;
   DatasetWriter w(tmp.path(), MakeInfo());
-  EXPECT_THAT(ErrorOf([&] { DatasetWriter second(tmp.path(), MakeInfo()); }),
-              HasSubstr("another DatasetWriter"));
+  const std::string err = ErrorOf([&] { DatasetWriter second(tmp.path(), MakeInfo()); });
+  EXPECT_THAT(err, HasSubstr("another fdbench process (pid " + std::to_string(::getpid()) + ")"));
+  EXPECT_THAT(err, HasSubstr("dataset folder"));
+}
+
+// a lock left by a killed process is taken over: the kernel dropped its flock with the process
+TEST(Dataset, LockOfAKilledProcessIsTakenOver) {
+  TempDir tmp;
+  const std::string lock_path = tmp.path() + "/.lock";
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {  // raw system calls only after fork: take the lock as AcquireDirLock does
+    const int fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT, 0644);
+    if (fd < 0 || ::flock(fd, LOCK_EX | LOCK_NB) != 0) ::_exit(1);
+    char pid[32];
+    const int n = std::snprintf(pid, sizeof(pid), "%d\n", int(::getpid()));
+    if (::ftruncate(fd, 0) != 0 || ::write(fd, pid, size_t(n)) != n) ::_exit(1);
+    ::pause();  // killed below while holding it
+    ::_exit(0);
+  }
+  // wait until the child holds the lock (its pid is in the file), then kill it
+  const std::string lock = tmp.path() + "/.lock";
+  for (int i = 0; i < 500 && testing::ReadBytes(lock).find(std::to_string(child)) == std::string::npos; ++i)
+    ::usleep(10000);
+  ASSERT_NE(testing::ReadBytes(lock).find(std::to_string(child)), std::string::npos);
+  EXPECT_THAT(ErrorOf([&] { DatasetWriter w(tmp.path(), MakeInfo()); }), HasSubstr(std::to_string(child)));
+  ::kill(child, SIGKILL);
+  ::waitpid(child, nullptr, 0);
+  DatasetWriter w(tmp.path(), MakeInfo());  // taken over
+  EXPECT_EQ(testing::ReadBytes(lock), std::to_string(::getpid()) + "\n");
 }
 
 // docs/rollout-format.md's numpy snippet runs on a dataset we wrote (docs must not drift)
