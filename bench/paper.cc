@@ -562,6 +562,51 @@ Table FieldTable(const std::vector<Data*>& ds, const std::map<std::string, std::
   return t;
 }
 
+// Wilson 95 % intervals of TPR and TNR (issue 19): over each evaluation set's failures and
+// successes, of the alpha-averaged rates; bounds averaged over the split seeds.
+Table RateIntervalTable(const std::vector<Data*>& ds, const std::map<std::string, std::vector<VariantResult>>& rows,
+                        const Preset& p) {
+  Table t;
+  t.id = "rate_intervals";
+  t.title = "TPR and TNR with Wilson 95 % intervals";
+  std::vector<const Data*> cds(ds.begin(), ds.end());
+  t.caption = Caption(p, cds, p.seeds, p.epochs,
+                      "Wilson score intervals of the alpha-averaged TPR (over the set's failures) and TNR (over its "
+                      "successes), their bounds averaged over the split seeds. Same detectors as the main tables.");
+  t.columns = {{{"", "Method"}}};
+  for (const Data* d : cds)
+    for (const char* c : {"TPR seen", "TNR seen", "TPR unseen", "TNR unseen"}) t.columns.push_back({{d->Title(), c}});
+  const auto& first = rows.at(ds.front()->name);
+  for (size_t r = 0; r < first.size(); ++r) {
+    std::vector<Cell> row = {TextCell(first[r].label)};
+    for (const Data* d : ds) {
+      const VariantResult& v = rows.at(d->name)[r];
+      if (v.results.empty()) {
+        for (auto& c : NotRun(v, 4)) row.push_back(c);
+        continue;
+      }
+      for (int pass = 0; pass < 2; ++pass)
+        for (int rate = 0; rate < 2; ++rate) {
+          auto ci = [&](const SplitResult& x) { const FieldResult& f = pass ? x.unseen_field : x.seen_field; return rate ? f.tnr_ci : f.tpr_ci; };
+          const MeanSd m = v.Stat([&](const SplitResult& x) { const detector::Metrics& mm = pass ? x.unseen : x.seen; return rate ? mm.tnr : mm.tpr; });
+          const MeanSd lo = v.Stat([&](const SplitResult& x) { return ci(x).low; });
+          const MeanSd hi = v.Stat([&](const SplitResult& x) { return ci(x).high; });
+          Cell c = IntervalCell(lo, hi);
+          if (std::isfinite(m.mean)) {
+            char b[96];
+            std::snprintf(b, sizeof(b), "%.3f %s", m.mean, c.text.c_str());
+            c.text = b;
+            c.mean = m.mean;
+            c.sd = m.sd;
+          }
+          row.push_back(c);
+        }
+    }
+    t.rows.push_back(row);
+  }
+  return t;
+}
+
 // Horizon AUROC (FIPER-style: the score maximum over the first 25 / 50 / 75 / 100 % of each
 // episode) and when false alarms fire on successes, unseen tasks.
 Table HorizonTable(const std::vector<Data*>& ds, const std::map<std::string, std::vector<VariantResult>>& rows,
@@ -1062,6 +1107,7 @@ PaperSummary RunPaper(const PaperConfig& config) {
   pl.Publish(MainTable("table1_libero10", "Table 1: LIBERO-10 with the openvla and pi0 stand-ins", libero, main_l, p, pl.tuning_log));
   pl.Publish(MainTable("table2_vlabench", "Table 2: VLABench with the pi05 stand-in", vlab, main_v, p, pl.tuning_log));
   pl.Publish(FieldTable(all, main_all, p));
+  pl.Publish(RateIntervalTable(all, main_all, p));
   pl.Publish(HorizonTable(all, main_all, p));
   pl.Publish(PatienceTable(all, main_all, p));
 
@@ -1425,6 +1471,7 @@ PaperSummary RunEval(const EvalConfig& config) {
   pl.Publish(StatsTable(ds));
   pl.Publish(MainTable("eval_" + d.name, "Evaluation on " + d.name + " (" + d.policy + ")", ds, rows, p, pl.tuning_log));
   pl.Publish(FieldTable(ds, rows, p));
+  pl.Publish(RateIntervalTable(ds, rows, p));
   pl.Publish(HorizonTable(ds, rows, p));
   pl.Publish(PatienceTable(ds, rows, p));
   PaperSummary s;

@@ -32,7 +32,7 @@ const std::vector<std::string> kTables = {
     "ablation_architecture", "ablation_loss",    "ablation_uniform",     "ablation_margins",
     "ablation_window",       "ablation_onset_proxy", "ablation_thresholding", "detection_lag",
     "ablation_layers",       "latency",          "field_metrics",        "horizon_auroc",
-    "ablation_patience"};
+    "ablation_patience",     "rate_intervals"};
 
 nlohmann::json ReadJson(const fs::path& p) { return nlohmann::json::parse(core::ReadFile(p.string())); }
 
@@ -94,6 +94,15 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
   const double seen = t1.at("rows")[0][2].at("mean").get<double>(), unseen = t1.at("rows")[0][5].at("mean").get<double>();
   EXPECT_NEAR(patience.at("rows")[0][1].at("mean").get<double>(), 0.5 * (seen + unseen), 1e-9);
   EXPECT_EQ(ReadJson(root / "results" / "tables" / "horizon_auroc.json").at("rows").size(), 16u);
+  // Wilson intervals hold their rate: Hide-and-Seek's seen TPR lies inside its interval
+  const auto rates = ReadJson(root / "results" / "tables" / "rate_intervals.json");
+  ASSERT_EQ(rates.at("rows").size(), 16u);
+  const auto& tpr = rates.at("rows")[0][1];
+  ASSERT_FALSE(tpr.at("mean").is_null()) << tpr.dump();
+  double lo = 0, hi = 0;
+  ASSERT_EQ(std::sscanf(tpr.at("text").get<std::string>().c_str(), "%*f [%lf, %lf]", &lo, &hi), 2) << tpr.dump();
+  EXPECT_LE(lo, tpr.at("mean").get<double>());
+  EXPECT_GE(hi, tpr.at("mean").get<double>());
   for (const char* fig : {"tradeoff_libero10-openvla.png", "tradeoff_libero10-pi0.png", "tradeoff_vlabench-pi05.png",
                           "dynamics_libero10-openvla.png", "margin_heatmap.png", "window_size.png", "layers.png"})
     EXPECT_TRUE(fs::exists(root / "results" / "figures" / fig)) << fig;
