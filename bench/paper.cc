@@ -261,14 +261,17 @@ struct Runner {
 const std::vector<std::string> kMetricNames = {"bACC", "wACC", "TWA"};
 double MetricOf(const detector::Metrics& m, int k) { return k == 0 ? m.bacc : k == 1 ? m.wacc : m.twa; }
 
+// n "skipped" / "error" cells of a method that did not run, with its reason
+std::vector<Cell> NotRun(const VariantResult& v, int n) {
+  std::vector<Cell> cells;
+  for (int i = 0; i < n; ++i)
+    cells.push_back(TextCell(v.skipped.empty() ? "error" : "skipped", v.skipped.empty() ? v.error : v.skipped));
+  return cells;
+}
+
 std::vector<Cell> MetricCells(const VariantResult& v, bool seen_unseen_full) {
   std::vector<Cell> cells;
-  const int n = seen_unseen_full ? 6 : 3;
-  if (!v.skipped.empty() || !v.error.empty()) {
-    for (int i = 0; i < n; ++i)
-      cells.push_back(TextCell(v.skipped.empty() ? "error" : "skipped", v.skipped.empty() ? v.error : v.skipped));
-    return cells;
-  }
+  if (!v.skipped.empty() || !v.error.empty()) return NotRun(v, seen_unseen_full ? 6 : 3);
   if (seen_unseen_full) {
     for (int pass = 0; pass < 2; ++pass)
       for (int k = 0; k < 3; ++k) {
@@ -511,13 +514,6 @@ Cell IntervalCell(const MeanSd& lo, const MeanSd& hi) {
   char b[64];
   std::snprintf(b, sizeof(b), "[%.3f, %.3f]", lo.mean, hi.mean);
   return TextCell(b, "95 % interval, its bounds averaged over the split seeds");
-}
-
-std::vector<Cell> NotRun(const VariantResult& v, int n) {
-  std::vector<Cell> cells;
-  for (int i = 0; i < n; ++i)
-    cells.push_back(TextCell(v.skipped.empty() ? "error" : "skipped", v.skipped.empty() ? v.error : v.skipped));
-  return cells;
 }
 
 Table FieldTable(const std::vector<Data*>& ds, const std::map<std::string, std::vector<VariantResult>>& rows,
@@ -1301,7 +1297,7 @@ PaperSummary RunPaper(const PaperConfig& config) {
       for (const Data* d : libero) {
         const auto& v = main_l.at(d->name)[r];
         if (v.sets.empty()) {
-          for (int i = 0; i < 3; ++i) row.push_back(TextCell(v.skipped.empty() ? "error" : "skipped", v.skipped.empty() ? v.error : v.skipped));
+          for (auto& c : NotRun(v, 3)) row.push_back(c);
           continue;
         }
         const double sec_per_window = double(d->window) / d->hz;

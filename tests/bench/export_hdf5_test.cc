@@ -42,7 +42,9 @@ const std::string& DemoDir() {
   return folder.dir;
 }
 
-std::vector<double> ReadDoubles(hid_t file, const std::string& path, std::vector<hsize_t>* dims) {
+// a whole dataset as `T` (read through the HDF5 type `type`), its shape into dims
+template <typename T>
+std::vector<T> ReadArray(hid_t file, const std::string& path, hid_t type, std::vector<hsize_t>* dims) {
   const hid_t set = H5Dopen2(file, path.c_str(), H5P_DEFAULT);
   EXPECT_GE(set, 0) << path;
   const hid_t space = H5Dget_space(set);
@@ -50,26 +52,17 @@ std::vector<double> ReadDoubles(hid_t file, const std::string& path, std::vector
   H5Sget_simple_extent_dims(space, dims->data(), nullptr);
   hsize_t n = 1;
   for (hsize_t d : *dims) n *= d;
-  std::vector<double> v(n);
-  H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  std::vector<T> v(n);
+  H5Dread(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
   H5Sclose(space);
   H5Dclose(set);
   return v;
 }
-
+std::vector<double> ReadDoubles(hid_t file, const std::string& path, std::vector<hsize_t>* dims) {
+  return ReadArray<double>(file, path, H5T_NATIVE_DOUBLE, dims);
+}
 std::vector<uint8_t> ReadBytes(hid_t file, const std::string& path, std::vector<hsize_t>* dims) {
-  const hid_t set = H5Dopen2(file, path.c_str(), H5P_DEFAULT);
-  EXPECT_GE(set, 0) << path;
-  const hid_t space = H5Dget_space(set);
-  dims->assign(size_t(H5Sget_simple_extent_ndims(space)), 0);
-  H5Sget_simple_extent_dims(space, dims->data(), nullptr);
-  hsize_t n = 1;
-  for (hsize_t d : *dims) n *= d;
-  std::vector<uint8_t> v(n);
-  H5Dread(set, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-  H5Sclose(space);
-  H5Dclose(set);
-  return v;
+  return ReadArray<uint8_t>(file, path, H5T_NATIVE_UINT8, dims);
 }
 
 long long ReadInt(hid_t file, const std::string& object, const std::string& name) {
