@@ -12,6 +12,7 @@ endif()
 option(FDB_BUILD_TESTS "Build the test suite" ON)
 option(FDB_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 option(FDB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FDB_BUILD_PYTHON "Build the fdbench Python module (needs pybind11-dev)" ON)
 option(FDB_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
 
 add_compile_options(-Wall -Wextra)
@@ -56,6 +57,10 @@ foreach(module core nn sim policies detector baselines bench)
     add_subdirectory(${module})
   endif()
 endforeach()
+
+if(FDB_BUILD_PYTHON AND NOT FDB_SANITIZE)
+  add_subdirectory(python)
+endif()
 
 if(FDB_BUILD_TESTS)
   add_subdirectory(tests)

@@ -205,7 +205,7 @@ const std::vector<OptionSpec> kEvalOptions = {
     {"preset", true, "tiny, quick or full: split seeds and epochs (default quick)"},
     {"seen", true, "seen task count (default 7 of 10)"},
     {"unseen", true, "unseen task count (default 3 of 10)"},
-    {"methods", true, "comma-separated methods (default: hide-and-seek and every baseline)"},
+    {"methods", true, "comma-separated methods (default: hide-and-seek and every baseline; none: only the --scores methods)"},
     {"scores", true, "an outside method's scores, added to every table: a CSV episode_id,window,score or an fdbench score export seed<k>/<method>.json (repeatable; docs/protocol.md)"},
     {"hns-preset", true, "Hide-and-Seek preset (default, openvla-libero, pi0-libero, pi05-vlabench, real-robot; default: from the dataset's policy)"},
     {"out", true, "run folder for caches and score exports (default runs/eval)"},

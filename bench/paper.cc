@@ -126,25 +126,30 @@ std::string HnsPresetFor(const std::string& suite, const std::string& name) {
   return "default";
 }
 
-void LoadData(Data& d, const std::string& cache_root, int jobs, bool quiet) {
-  policies::ReplayOptions ro;
-  ro.threads = jobs;
-  ro.quiet = quiet;
-  d.rd = policies::LoadReplay(d.dir, ro);
-  d.eps = d.rd.Pointers();
-  if (d.suite.empty()) d.suite = d.rd.dataset.info.suite;
-  if (d.policy.empty()) d.policy = d.rd.dataset.info.policy;
-  d.hz = d.rd.dataset.info.control_hz > 0 ? d.rd.dataset.info.control_hz : 20;
+// what every table says of a dataset: names, success rate, window, the cache key
+void Describe(Data& d, const core::DatasetInfo& info) {
+  if (d.suite.empty()) d.suite = info.suite;
+  if (d.policy.empty()) d.policy = info.policy;
+  d.hz = info.control_hz > 0 ? info.control_hz : 20;
   int succ = 0;
   for (auto* e : d.eps) succ += e->success;
   d.success_rate = d.eps.empty() ? 0 : double(succ) / double(d.eps.size());
   if (d.hns_preset.empty()) d.hns_preset = HnsPresetFor(d.suite, d.policy);
   d.window = detector::HnsPreset(d.hns_preset).window;
   d.ctx.dataset_key = DatasetKey(d.eps, d.suite, d.policy);
-  d.ctx.cache_dir = (fs::path(cache_root) / d.name).string();
   d.ctx.window = d.window;
-  d.ctx.threads = jobs;
   d.ctx.quiet = true;
+}
+
+void LoadData(Data& d, const std::string& cache_root, int jobs, bool quiet) {
+  policies::ReplayOptions ro;
+  ro.threads = jobs;
+  ro.quiet = quiet;
+  d.rd = policies::LoadReplay(d.dir, ro);
+  d.eps = d.rd.Pointers();
+  Describe(d, d.rd.dataset.info);
+  d.ctx.cache_dir = (fs::path(cache_root) / d.name).string();
+  d.ctx.threads = jobs;
   fs::create_directories(d.ctx.cache_dir);
 }
 
@@ -477,6 +482,40 @@ std::map<std::string, json> TuneBaselines(Data& d, const Preset& p, Runner& runn
   return chosen;
 }
 
+// The main tables' JSON extras of one method on one dataset (Table::extra): beside the paper's
+// columns, each split's other rates and the field's metrics (detector/field_metrics.h), mean and
+// sd over the split seeds; null when the method did not run.
+json FieldExtra(const VariantResult& v) {
+  if (v.results.empty()) return nullptr;
+  auto stat = [&](const std::function<double(const SplitResult&)>& f) {
+    const MeanSd m = v.Stat(f);
+    return json{{"mean", std::isfinite(m.mean) ? json(m.mean) : json(nullptr)},
+                {"sd", std::isfinite(m.sd) ? json(m.sd) : json(nullptr)}};
+  };
+  json out;
+  for (int pass = 0; pass < 2; ++pass) {
+    auto M = [pass](const SplitResult& r) -> const detector::Metrics& { return pass ? r.unseen : r.seen; };
+    auto F = [pass](const SplitResult& r) -> const FieldResult& { return pass ? r.unseen_field : r.seen_field; };
+    json j = {{"tpr", stat([&](const SplitResult& r) { return M(r).tpr; })},
+              {"tnr", stat([&](const SplitResult& r) { return M(r).tnr; })},
+              {"detection_time", stat([&](const SplitResult& r) { return M(r).detection_time; })},
+              {"detection_time_all", stat([&](const SplitResult& r) { return M(r).detection_time_all; })},
+              {"lag_windows", stat([&](const SplitResult& r) { return M(r).lag; })},
+              {"auroc", stat([&](const SplitResult& r) { return F(r).threshold_free.auroc; })},
+              {"pr_auc", stat([&](const SplitResult& r) { return F(r).threshold_free.pr_auc; })},
+              {"false_alarm_time", stat([&](const SplitResult& r) { return F(r).false_alarms.mean; })}};
+    for (size_t h = 0; h < detector::kHorizons.size(); ++h)
+      j["horizon_auroc"][std::to_string(int(std::lround(100 * detector::kHorizons[h])))] =
+          stat([&](const SplitResult& r) { return F(r).threshold_free.horizon_auroc[h]; });
+    for (const auto& [name, ci] : {std::pair{"tpr_ci", &FieldResult::tpr_ci}, std::pair{"tnr_ci", &FieldResult::tnr_ci},
+                                   std::pair{"bacc_ci", &FieldResult::bacc_ci}})
+      j[name] = {{"low", stat([&](const SplitResult& r) { return (F(r).*ci).low; })},
+                 {"high", stat([&](const SplitResult& r) { return (F(r).*ci).high; })}};
+    out[pass ? "unseen" : "seen"] = std::move(j);
+  }
+  return out;
+}
+
 Table MainTable(const std::string& id, const std::string& title, const std::vector<Data*>& ds,
                 const std::map<std::string, std::vector<VariantResult>>& rows, const Preset& p,
                 const std::vector<std::string>& tuning = {}) {
@@ -489,14 +528,18 @@ Table MainTable(const std::string& id, const std::string& title, const std::vect
   for (auto& c : FullColumns(cds)) t.columns.push_back(c);
   const auto& first = rows.at(ds.front()->name);
   int fallbacks = 0;
+  t.extra = json::array();
   for (size_t r = 0; r < first.size(); ++r) {
     std::vector<Cell> row = {TextCell(first[r].label), TextCell(FamilyName(first[r].method))};
+    json extra = {{"method", first[r].label}};
     for (const Data* d : ds) {
       const auto& v = rows.at(d->name)[r];
       for (auto& c : MetricCells(v, true)) row.push_back(c);
       fallbacks += v.fallbacks;
+      extra[d->name] = FieldExtra(v);
     }
     t.rows.push_back(row);
+    t.extra.push_back(std::move(extra));
   }
   for (const Data* d : ds) AddMethodNotes(t, rows.at(d->name));
   AddFallbackNote(t, fallbacks);
@@ -1422,37 +1465,26 @@ PaperSummary RunPaper(const PaperConfig& config) {
   return s;
 }
 
-PaperSummary RunEval(const EvalConfig& config) {
-  const auto start = std::chrono::steady_clock::now();
-  if (config.data.empty()) throw Error("eval: --data DIR is required");
-  if (config.jobs < 1) throw Error("eval: --jobs must be >= 1");
-  const Preset& p = config.preset;
-  for (const auto& m : config.methods)
-    if (m != "hide-and-seek") baselines::FindMethod(m);  // unknown names fail before any work
-  const core::DirLock lock(config.run_dir, "run folder");
-  Pipeline pl(p, config.run_dir, config.results_dir, config.jobs, config.quiet);
-  Data d;
-  d.dir = config.data;
-  d.hns_preset = config.hns_preset;
-  LoadData(d, (fs::path(config.run_dir) / "cache").string(), config.jobs, config.quiet);
-  d.name = fs::path(config.data).filename().string();
-  if (d.name.empty()) d.name = fs::path(config.data).parent_path().filename().string();
-  d.ctx.cache_dir = (fs::path(config.run_dir) / "cache" / d.name).string();
-  fs::create_directories(d.ctx.cache_dir);
+namespace {
+
+// the dataset's folder name (its parent's for a trailing slash)
+std::string DataName(const std::string& dir) {
+  std::string name = fs::path(dir).filename().string();
+  if (name.empty()) name = fs::path(dir).parent_path().filename().string();
+  return name;
+}
+
+ProtocolConfig EvalProtocol(const core::Dataset& ds, const std::optional<ProtocolConfig>& given) {
+  if (given) return *given;
+  const auto spec = policies::ResolveSplit(ds, std::nullopt);
   ProtocolConfig pc;
-  if (config.protocol) {
-    pc = *config.protocol;
-  } else {
-    const auto spec = policies::ResolveSplit(d.rd.dataset, std::nullopt);
-    pc.seen_tasks = spec.seen;
-    pc.unseen_tasks = spec.unseen;
-  }
-  d.splits = pl.Splits(d, p.seeds, pc);
-  // outside methods' scores: read and checked before any fit
-  std::vector<OutsideMethod> outside;
-  for (const std::string& path : config.scores) outside.push_back(LoadOutsideScores(path, d.eps, d.splits, d.window));
-  std::vector<Data*> ds = {&d};
-  auto rows = pl.RunMain(ds, config.methods);
+  pc.seen_tasks = spec.seen;
+  pc.unseen_tasks = spec.unseen;
+  return pc;
+}
+
+// the outside methods' rows (every split evaluated by the same Evaluate as the built-in rows)
+void AddOutsideRows(const Data& d, std::vector<OutsideMethod> outside, std::vector<VariantResult>& rows) {
   for (OutsideMethod& m : outside) {
     VariantResult v;
     v.label = m.name;
@@ -1462,19 +1494,90 @@ PaperSummary RunEval(const EvalConfig& config) {
       v.fallbacks += v.results.back().fallbacks;
       v.sets.push_back(std::move(m.sets[k]));
     }
-    rows[d.name].push_back(std::move(v));
+    rows.push_back(std::move(v));
   }
-  pl.Publish(StatsTable(ds));
-  pl.Publish(MainTable("eval_" + d.name, "Evaluation on " + d.name + " (" + d.policy + ")", ds, rows, p, pl.tuning_log));
-  pl.Publish(FieldTable(ds, rows, p));
-  pl.Publish(RateIntervalTable(ds, rows, p));
-  pl.Publish(HorizonTable(ds, rows, p));
-  pl.Publish(PatienceTable(ds, rows, p));
+}
+
+// the tables of `fdbench eval`, in publishing order
+std::vector<Table> EvalTables(Data& d, const std::map<std::string, std::vector<VariantResult>>& rows, const Preset& p,
+                              const std::vector<std::string>& tuning) {
+  std::vector<Data*> ds = {&d};
+  return {StatsTable(ds),
+          MainTable("eval_" + d.name, "Evaluation on " + d.name + " (" + d.policy + ")", ds, rows, p, tuning),
+          FieldTable(ds, rows, p),
+          RateIntervalTable(ds, rows, p),
+          HorizonTable(ds, rows, p),
+          PatienceTable(ds, rows, p)};
+}
+
+}  // namespace
+
+PaperSummary RunEval(const EvalConfig& config) {
+  const auto start = std::chrono::steady_clock::now();
+  if (config.data.empty()) throw Error("eval: --data DIR is required");
+  if (config.jobs < 1) throw Error("eval: --jobs must be >= 1");
+  const Preset& p = config.preset;
+  const bool builtin = config.methods != std::vector<std::string>{"none"};
+  if (!builtin && config.scores.empty()) throw Error("eval: --methods none leaves nothing to evaluate without --scores");
+  for (const auto& m : config.methods)
+    if (builtin && m != "hide-and-seek") baselines::FindMethod(m);  // unknown names fail before any work
+  const core::DirLock lock(config.run_dir, "run folder");
+  Pipeline pl(p, config.run_dir, config.results_dir, config.jobs, config.quiet);
+  Data d;
+  d.dir = config.data;
+  d.hns_preset = config.hns_preset;
+  d.name = DataName(config.data);
+  LoadData(d, (fs::path(config.run_dir) / "cache").string(), config.jobs, config.quiet);
+  d.splits = pl.Splits(d, p.seeds, EvalProtocol(d.rd.dataset, config.protocol));
+  // outside methods' scores: read and checked before any fit
+  std::vector<OutsideMethod> outside;
+  for (const std::string& path : config.scores) outside.push_back(LoadOutsideScores(path, d.eps, d.splits, d.window));
+  std::vector<Data*> ds = {&d};
+  std::map<std::string, std::vector<VariantResult>> rows;
+  if (builtin) rows = pl.RunMain(ds, config.methods);
+  AddOutsideRows(d, std::move(outside), rows[d.name]);
+  for (Table& t : EvalTables(d, rows, p, pl.tuning_log)) pl.Publish(std::move(t));
   PaperSummary s;
   s.tables = int(pl.tables.size());
   s.errors = pl.runner.errors;
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return s;
+}
+
+std::vector<Split> EvalSplits(const core::Dataset& ds, const std::vector<const core::Episode*>& episodes, int seeds,
+                              const std::optional<ProtocolConfig>& protocol) {
+  if (seeds < 1) throw Error(ds.dir + ": split seeds: " + std::to_string(seeds) + ", must be >= 1");
+  const ProtocolConfig pc = EvalProtocol(ds, protocol);
+  std::vector<Split> out;
+  for (uint64_t s : SplitSeeds(seeds)) out.push_back(MakeSplit(episodes, pc, s));
+  return out;
+}
+
+std::string DefaultHnsPreset(const core::DatasetInfo& info) { return HnsPresetFor(info.suite, info.policy); }
+
+int EvalWindow(const core::DatasetInfo& info, const std::string& hns_preset) {
+  return detector::HnsPreset(hns_preset.empty() ? DefaultHnsPreset(info) : hns_preset).window;
+}
+
+OutsideEvaluation EvaluateOutside(const core::Dataset& ds, const std::vector<const core::Episode*>& episodes,
+                                  const std::vector<Split>& splits, std::vector<OutsideMethod> methods, const Preset& p,
+                                  const std::string& hns_preset) {
+  if (methods.empty()) throw Error(ds.dir + ": no method to evaluate");
+  Data d;
+  d.dir = ds.dir;
+  d.name = DataName(ds.dir);
+  d.hns_preset = hns_preset;
+  d.eps = episodes;
+  Describe(d, ds.info);
+  d.splits = splits;
+  std::map<std::string, std::vector<VariantResult>> rows;
+  AddOutsideRows(d, std::move(methods), rows[d.name]);
+  OutsideEvaluation out;
+  for (const VariantResult& v : rows[d.name]) out.results.push_back(v.results);
+  Preset shown = p;
+  shown.seeds = int(splits.size());
+  out.tables = EvalTables(d, rows, shown, {});
+  return out;
 }
 
 }  // namespace fdb::bench

@@ -10,7 +10,11 @@
 #include <string>
 #include <vector>
 
+#include "bench/experiment.h"
 #include "bench/protocol.h"
+#include "bench/score_files.h"
+#include "bench/table.h"
+#include "core/dataset.h"
 
 namespace fdb::bench {
 
@@ -62,7 +66,7 @@ struct EvalConfig {
   std::string data;
   Preset preset;
   std::optional<ProtocolConfig> protocol;  // seen / unseen counts (default 7 / 3 for 10 tasks)
-  std::vector<std::string> methods;        // empty = Hide-and-Seek and every baseline
+  std::vector<std::string> methods;        // empty = Hide-and-Seek and every baseline; {"none"} = only `scores`
   std::vector<std::string> scores;         // outside methods' score files (bench/score_files.h)
   std::string hns_preset;  // "" = from the dataset's policy (openvla-libero, pi0-libero, pi05-vlabench, else default)
   std::string run_dir = "runs/eval";
@@ -71,5 +75,27 @@ struct EvalConfig {
   bool quiet = false;
 };
 PaperSummary RunEval(const EvalConfig& config);
+
+// The pieces of RunEval for scores computed elsewhere (the Python module's splits() and
+// evaluate(); docs/python.md), with the same code and so the same numbers as
+// `fdbench eval --methods none --scores FILE`. `episodes` need only their manifest fields (id,
+// task, success, length, onset_step): no arrays are read.
+// - the split seeds 0..seeds-1 of the protocol on the dataset (the task counts RunEval uses:
+//   `protocol`, else 7 seen + 3 unseen of 10 tasks, else an error asking for them);
+std::vector<Split> EvalSplits(const core::Dataset& ds, const std::vector<const core::Episode*>& episodes, int seeds,
+                              const std::optional<ProtocolConfig>& protocol = std::nullopt);
+// - Hide-and-Seek's preset for the dataset's policy (openvla-libero, pi0-libero, pi05-vlabench,
+//   default), and the window every method scores (that preset's, or `hns_preset`'s);
+std::string DefaultHnsPreset(const core::DatasetInfo& info);
+int EvalWindow(const core::DatasetInfo& info, const std::string& hns_preset = "");
+// - every split's SplitResult per method and the tables RunEval publishes (benchmark_stats,
+//   eval_<name>, field_metrics, rate_intervals, horizon_auroc, ablation_patience), in memory.
+struct OutsideEvaluation {
+  std::vector<std::vector<SplitResult>> results;  // [method][split]
+  std::vector<Table> tables;
+};
+OutsideEvaluation EvaluateOutside(const core::Dataset& ds, const std::vector<const core::Episode*>& episodes,
+                                  const std::vector<Split>& splits, std::vector<OutsideMethod> methods, const Preset& p,
+                                  const std::string& hns_preset = "");
 
 }  // namespace fdb::bench

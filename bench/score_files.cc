@@ -43,6 +43,29 @@ ScoreSet MakeSet(const OutsideMethod& m, const Split& split, std::vector<std::ve
   return s;
 }
 
+// `curves` has one curve of ceil(length / window) finite scores for each episode in `need`
+// (indices), and such a curve or none for the others
+void CheckCurves(const std::vector<std::vector<float>>& curves, int window, const std::set<int>& need,
+                 const std::vector<const core::Episode*>& episodes, const std::string& where) {
+  if (curves.size() != episodes.size())
+    throw Error(where + ": " + std::to_string(curves.size()) + " curves, the dataset has " +
+                std::to_string(episodes.size()) + " episodes");
+  for (size_t i = 0; i < episodes.size(); ++i) {
+    const int id = episodes[i]->id;
+    if (curves[i].empty()) {
+      if (need.count(int(i))) throw Error(where + ": episode " + std::to_string(id) + " has no scores (the protocol evaluates it)");
+      continue;
+    }
+    const int want = detector::NumWindows(episodes[i]->length, window);
+    if (int(curves[i].size()) != want)
+      throw Error(where + ": episode " + std::to_string(id) + ": " + std::to_string(curves[i].size()) +
+                  " windows given, expected " + std::to_string(want) + " (length " + std::to_string(episodes[i]->length) +
+                  ", window " + std::to_string(window) + " steps)");
+    for (float v : curves[i])
+      if (!std::isfinite(v)) throw Error(where + ": episode " + std::to_string(id) + ": a score is not finite");
+  }
+}
+
 OutsideMethod LoadCsv(const std::string& path, const std::vector<const core::Episode*>& episodes,
                       const std::vector<Split>& splits, int default_window) {
   OutsideMethod m;
@@ -117,23 +140,15 @@ OutsideMethod LoadCsv(const std::string& path, const std::vector<const core::Epi
       throw Error(where + ": episode " + std::to_string(id) + ": window " + std::to_string(window) + " given twice");
   }
   std::vector<std::vector<float>> curves(episodes.size());
-  const std::set<int> need = Needed(splits);
-  for (size_t i = 0; i < episodes.size(); ++i) {
-    const auto it = values.find(i);
-    const int id = episodes[i]->id;
-    if (it == values.end()) {
-      if (need.count(int(i)))
-        throw Error(path + ": episode " + std::to_string(id) + " has no scores (the protocol evaluates it)");
-      continue;
-    }
+  for (const auto& [i, w] : values) {
     const int want = detector::NumWindows(episodes[i]->length, m.window);
-    const auto& w = it->second;
     if (int(w.size()) != want || w.begin()->first != 0 || w.rbegin()->first != want - 1)
-      throw Error(path + ": episode " + std::to_string(id) + ": " + std::to_string(w.size()) +
+      throw Error(path + ": episode " + std::to_string(episodes[i]->id) + ": " + std::to_string(w.size()) +
                   " windows given, expected windows 0.." + std::to_string(want - 1) + " (length " +
                   std::to_string(episodes[i]->length) + ", window " + std::to_string(m.window) + " steps)");
     for (const auto& [k, v] : w) curves[i].push_back(v);
   }
+  CheckCurves(curves, m.window, Needed(splits), episodes, path);
   for (const Split& s : splits) m.sets.push_back(MakeSet(m, s, curves));
   return m;
 }
@@ -223,6 +238,27 @@ OutsideMethod LoadOutsideScores(const std::string& path, const std::vector<const
   if (ext == ".csv") return LoadCsv(path, episodes, splits, default_window);
   if (ext == ".json") return LoadExport(path, episodes, splits);
   throw Error(path + ": a score file is a .csv (episode_id,window,score) or an fdbench score export (.json)");
+}
+
+OutsideMethod OutsideFromCurves(const std::string& name, int window,
+                                const std::vector<std::vector<std::vector<float>>>& curves,
+                                const std::vector<const core::Episode*>& episodes, const std::vector<Split>& splits,
+                                const std::string& where) {
+  if (splits.empty()) throw Error(where + ": no splits to evaluate on");
+  if (name.empty()) throw Error(where + ": empty method name");
+  if (window < 1) throw Error(where + ": window " + std::to_string(window) + ": must be >= 1");
+  if (curves.size() != 1 && curves.size() != splits.size())
+    throw Error(where + ": curves for " + std::to_string(curves.size()) + " split seeds, the protocol has " +
+                std::to_string(splits.size()) + " (give one list for all, or one per split seed)");
+  OutsideMethod m;
+  m.name = name;
+  m.path = where;
+  m.window = window;
+  if (curves.size() == 1) CheckCurves(curves[0], window, Needed(splits), episodes, where);
+  for (size_t k = 0; k < curves.size() && curves.size() > 1; ++k)
+    CheckCurves(curves[k], window, Needed({splits[k]}), episodes, where + " (split seed " + std::to_string(splits[k].seed) + ")");
+  for (size_t k = 0; k < splits.size(); ++k) m.sets.push_back(MakeSet(m, splits[k], curves[curves.size() == 1 ? 0 : k]));
+  return m;
 }
 
 }  // namespace fdb::bench

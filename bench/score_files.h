@@ -36,4 +36,13 @@ struct OutsideMethod {
 OutsideMethod LoadOutsideScores(const std::string& path, const std::vector<const core::Episode*>& episodes,
                                 const std::vector<Split>& splits, int default_window);
 
+// The same method from curves in memory (the Python module's evaluate()): `curves` holds one
+// list of per-episode curves (dataset order) for every split, or a single list that serves
+// them all; an empty curve is a missing episode. Checked as a CSV's rows are, with errors
+// naming `where` and the episode.
+OutsideMethod OutsideFromCurves(const std::string& name, int window,
+                                const std::vector<std::vector<std::vector<float>>>& curves,
+                                const std::vector<const core::Episode*>& episodes, const std::vector<Split>& splits,
+                                const std::string& where);
+
 }  // namespace fdb::bench

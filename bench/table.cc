@@ -202,6 +202,8 @@ void ValidateTable(const Table& t) {
     if (!ok) throw Error(name + ": id may only hold letters, digits, '_', '-' and '.'");
   }
   if (t.columns.empty()) throw Error(name + " has no columns");
+  if (!t.extra.is_null() && (!t.extra.is_array() || t.extra.size() != t.rows.size()))
+    throw Error(name + ": extra: an array with one entry per row (" + std::to_string(t.rows.size()) + ")");
   const size_t depth = t.columns[0].path.size();
   for (size_t c = 0; c < t.columns.size(); ++c) {
     const size_t d = t.columns[c].path.size();
@@ -327,13 +329,15 @@ json ToJson(const Table& t) {
     }
     rows.push_back(std::move(r));
   }
-  return {{"id", t.id},           {"title", t.title}, {"caption", t.caption},
-          {"columns", columns},   {"rows", rows},     {"notes", t.notes}};
+  json j = {{"id", t.id},         {"title", t.title}, {"caption", t.caption},
+            {"columns", columns}, {"rows", rows},     {"notes", t.notes}};
+  if (!t.extra.is_null()) j["extra"] = t.extra;
+  return j;
 }
 
 Table TableFromJson(const json& j) {
   if (!j.is_object()) BadJson("top level", "is not an object");
-  RejectUnknownKeys(j, {"id", "title", "caption", "columns", "rows", "notes"}, "top level");
+  RejectUnknownKeys(j, {"id", "title", "caption", "columns", "rows", "notes", "extra"}, "top level");
   Table t;
   t.id = StringField(j, "id", "top level", true);
   const std::string where = "table \"" + t.id + "\"";
@@ -367,6 +371,7 @@ Table TableFromJson(const json& j) {
     t.rows.push_back(std::move(row));
   }
   if (j.contains("notes")) t.notes = StringArray(j["notes"], where + " notes");
+  if (j.contains("extra")) t.extra = j["extra"];
   try {
     ValidateTable(t);
   } catch (const Error& e) {

@@ -33,6 +33,9 @@ struct Table {
   std::vector<Column> columns;
   std::vector<std::vector<Cell>> rows;  // each row has columns.size() cells
   std::vector<std::string> notes;       // footnotes (skip reasons, errors, caveats)
+  // machine-readable extras, JSON only: null, or an array with one entry per row (the main
+  // tables put the field's metrics there, so the Markdown keeps the paper's columns)
+  nlohmann::json extra;
 };
 
 // Throws fdb::Error naming the table when a row's size differs from the columns' or the column
@@ -42,7 +45,7 @@ void ValidateTable(const Table& t);
 std::string ToMarkdown(const Table& t);   // pipe table; header = path joined with " / "
 std::string ToLatex(const Table& t);      // booktabs tabular with \multicolumn group rows
 std::string ToCsv(const Table& t);        // RFC 4180 quoting; header = path joined with " / "
-nlohmann::json ToJson(const Table& t);    // {id, title, caption, columns, rows:[[{text,mean,sd,note}]], notes}
+nlohmann::json ToJson(const Table& t);    // {id, title, caption, columns, rows:[[{text,mean,sd,note}]], notes[, extra]}
 Table TableFromJson(const nlohmann::json& j);  // inverse of ToJson; fdb::Error on bad input
 std::string ToHtml(const Table& t);       // <table id="ID" class="fdb-table"> with <caption>, escaped
 

@@ -12,7 +12,7 @@ packages=(
   gnuplot-nox chromium
   libgtest-dev libgmock-dev libbenchmark-dev
   libhdf5-dev
-  python3 python3-numpy python3-h5py
+  python3 python3-numpy python3-h5py python3-dev pybind11-dev
 )
 
 missing=()

@@ -294,6 +294,18 @@ TEST(Eval, OutsideScoresJoinTheTablesAndBadFilesAreRefused) {
     EXPECT_THAT([&] { RunEval(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("pid " + std::to_string(::getpid()))));
   }
   EXPECT_EQ(RunEval(c).errors, 0);  // released
+
+  // --methods none: only the outside rows, the same numbers
+  c.methods = {"none"};
+  c.scores = {exported, good};
+  c.results_dir = (root / "results_none").string();
+  ASSERT_EQ(RunEval(c).errors, 0);
+  const auto only = ReadJson(root / "results_none" / "tables" / "eval_data.json");
+  ASSERT_EQ(only.at("rows").size(), 2u);
+  EXPECT_EQ(only.at("rows")[0], t.at("rows")[1]);
+  EXPECT_EQ(only.at("rows")[1], t.at("rows")[2]);
+  c.scores = {};
+  EXPECT_THAT([&] { RunEval(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("--methods none leaves nothing to evaluate")));
   fs::remove_all(root);
 }
 

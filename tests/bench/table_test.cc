@@ -181,6 +181,17 @@ TEST(TableTest, JsonLayoutAndRoundTrip) {
   }
   EXPECT_EQ(ToJson(back), j);
   EXPECT_EQ(ToLatex(back), ToLatex(t));
+  EXPECT_FALSE(j.contains("extra"));  // written only when a table has extras
+
+  // extras: JSON only, one entry per row, read back as they were; the other formats unchanged
+  Table x = t;
+  x.extra = nlohmann::json::array();
+  for (size_t r = 0; r < x.rows.size(); ++r) x.extra.push_back({{"row", r}, {"auroc", 0.5 + 0.1 * double(r)}});
+  const nlohmann::json jx = ToJson(x);
+  EXPECT_EQ(jx.at("extra"), x.extra);
+  EXPECT_EQ(TableFromJson(nlohmann::json::parse(jx.dump())).extra, x.extra);
+  EXPECT_EQ(ToMarkdown(x), ToMarkdown(t));
+  EXPECT_EQ(ToCsv(x), ToCsv(t));
 }
 
 TEST(TableTest, TableFromJsonRejectsBadInput) {
@@ -190,8 +201,11 @@ TEST(TableTest, TableFromJsonRejectsBadInput) {
   j.erase("rows");
   EXPECT_THAT(ErrorOf([&] { TableFromJson(j); }), HasSubstr("missing \"rows\""));
   j = good;
-  j["extra"] = 1;
-  EXPECT_THAT(ErrorOf([&] { TableFromJson(j); }), HasSubstr("unknown key \"extra\""));
+  j["colour"] = 1;
+  EXPECT_THAT(ErrorOf([&] { TableFromJson(j); }), HasSubstr("unknown key \"colour\""));
+  j = good;
+  j["extra"] = nlohmann::json::array({1});
+  EXPECT_THAT(ErrorOf([&] { TableFromJson(j); }), HasSubstr("extra: an array with one entry per row (2)"));
   j = good;
   j["rows"][1][2]["mean"] = "high";
   EXPECT_THAT(ErrorOf([&] { TableFromJson(j); }), HasSubstr("rows[1][2]"));
