@@ -2,7 +2,7 @@
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 # fdbench export --format libero-hdf5 (Debian's libhdf5-dev)
 find_package(HDF5 REQUIRED COMPONENTS C)
-add_library(fdb_bench STATIC rollout.cc collect.cc merge.cc plan.cc latent.cc demos.cc train_policy_cli.cc provenance.cc cli.cc
+add_library(fdb_bench STATIC rollout.cc collect.cc closed_loop.cc merge.cc plan.cc latent.cc demos.cc train_policy_cli.cc provenance.cc cli.cc
   table.cc plot.cc report.cc protocol.cc experiment.cc score_files.cc export_hdf5.cc paper.cc)
 add_library(fdb::bench ALIAS fdb_bench)
 target_include_directories(fdb_bench PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "bench/cli.h"
+#include "bench/closed_loop.h"
 #include "bench/collect.h"
 #include "bench/export_hdf5.h"
 #include "bench/merge.h"
@@ -284,6 +285,57 @@ int InitStates(int argc, char** argv) {
   return 0;
 }
 
+const std::vector<OptionSpec> kClosedLoopOptions = {
+    {"suite", true, "task suite (libero10, vlabench)"},
+    {"task", true, "task ids, comma separated (default: every task)"},
+    {"policy", true, "the monitored policy (scripted, openvla, pi0, pi05, openvla-bc, pi0-bc, pi05-bc)"},
+    {"policy-file", true, "learned policies: a weights file instead of the shipped one"},
+    {"episodes-per-task", true, "episodes per task (default 10): collect's episodes, same seeds and starts"},
+    {"episodes", true, "same as --episodes-per-task"},
+    {"seed", true, "collection seed (default 0)"},
+    {"detector", true, "a Hide-and-Seek detector file (saved with its band, or calibrated on --train-data)"},
+    {"train-data", true, "a dataset of the same suite and policy: fit (without --detector) and calibrate on it"},
+    {"alpha", true, "the band's significance level with --train-data (default 0.2)"},
+    {"epochs", true, "Hide-and-Seek epochs when fitting on --train-data (default: its preset's)"},
+    {"on-alarm", true, "stop, takeover (the scripted expert from the true state) or replan"},
+    {"takeover-steps", true, "the operator's step budget (default 300)"},
+    {"max-replans", true, "replans per episode at most (default 3)"},
+    {"jobs", true, "worker threads (default 1)"},
+    {"out", true, "output folder: closed_loop.json, tables/, detector.hns"},
+    {"quiet", false, "no progress bar"},
+};
+
+int ClosedLoop(int argc, char** argv) {
+  Args args("closed-loop", kClosedLoopOptions, argc, argv, 2);
+  if (!args.positional().empty()) throw fdb::Error("closed-loop takes no positional argument '" + args.positional()[0] + "'");
+  fdb::bench::ClosedLoopConfig c;
+  c.suite = args.Str("suite", c.suite);
+  c.tasks = args.IntList("task");
+  c.policy = args.Str("policy", c.policy);
+  c.policy_file = args.Str("policy-file", "");
+  c.episodes_per_task = args.Int("episodes-per-task", args.Int("episodes", c.episodes_per_task));
+  c.seed = args.U64("seed", c.seed);
+  c.detector = args.Str("detector", "");
+  c.train_data = args.Str("train-data", "");
+  if (args.Has("alpha")) c.alpha = args.Double("alpha", 0.2);
+  c.train_epochs = args.Int("epochs", 0);
+  if (!args.Has("on-alarm")) throw fdb::Error("closed-loop: --on-alarm stop|takeover|replan is required");
+  c.on_alarm = fdb::bench::ParseOnAlarm(args.Str("on-alarm", ""));
+  c.takeover_steps = args.Int("takeover-steps", c.takeover_steps);
+  c.max_replans = args.Int("max-replans", c.max_replans);
+  c.jobs = args.Int("jobs", c.jobs);
+  c.out = args.Str("out", "");
+  c.quiet = args.Has("quiet");
+  const auto r = fdb::bench::RunClosedLoop(c);
+  const auto& s = r.summary;
+  std::printf("closed-loop: %d episodes, %s on alarm (alpha %.2f): success %.1f%% without the monitor, %.1f%% with it; "
+              "%d alarms (%d necessary, %d unnecessary), %.1f us per monitor step; %.1f s -> %s\n",
+              s.episodes, fdb::bench::OnAlarmName(c.on_alarm), r.alpha, 100 * s.success_no_monitor,
+              100 * s.success_with_monitor, s.alarms, s.necessary, s.unnecessary, s.monitor_us_per_step, s.seconds,
+              c.out.c_str());
+  return 0;
+}
+
 void PrintHelp() {
   std::puts(
       "fdbench: failure detection benchmark for VLA policies\n\n"
@@ -298,6 +350,8 @@ void PrintHelp() {
       "  paper     the paper's protocol end to end: rollouts, every method, tables, figures,\n"
       "            report (cached: a rerun resumes and regenerates the outputs)\n"
       "  eval      the protocol on one dataset (--data DIR), e.g. converted real rollouts\n"
+      "  closed-loop  the Monitor inside the rollout: an intervention on its first alarm and a\n"
+      "            counterfactual fork per episode (stop, takeover, replan)\n"
       "  init-states  regenerate the stored initial states of every task (assets/init_states/)\n\n"
       "run 'fdbench COMMAND --help' for a command's options");
 }
@@ -321,6 +375,7 @@ int main(int argc, char** argv) {
       else if (cmd == "merge") std::cout << "usage: fdbench merge DIR... --out DIR\n" << fdb::bench::Usage("merge", kMergeOptions);
       else if (cmd == "paper") std::cout << fdb::bench::Usage("paper", kPaperOptions);
       else if (cmd == "eval") std::cout << fdb::bench::Usage("eval", kEvalOptions);
+      else if (cmd == "closed-loop") std::cout << fdb::bench::Usage("closed-loop", kClosedLoopOptions);
       else if (cmd == "init-states") std::cout << fdb::bench::Usage("init-states", kInitStatesOptions);
       return 0;
     }
@@ -333,6 +388,7 @@ int main(int argc, char** argv) {
     if (cmd == "plan") return Plan(argc, argv);
     if (cmd == "paper") return Paper(argc, argv);
     if (cmd == "eval") return Eval(argc, argv);
+    if (cmd == "closed-loop") return ClosedLoop(argc, argv);
     if (cmd == "init-states") return InitStates(argc, argv);
     std::fprintf(stderr, "fdbench: unknown command '%s'\n", cmd.c_str());
     PrintHelp();

@@ -1,5 +1,7 @@
 #include "bench/provenance.h"
 
+#include <fstream>
+
 #include <sys/utsname.h>
 #include <unistd.h>
 
@@ -9,6 +11,19 @@
 #include "fdb_git_version.h"  // FDB_GIT_HASH, written at build time
 
 namespace fdb::bench {
+
+std::string CpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("model name", 0) != 0) continue;
+    const size_t colon = line.find(':');
+    if (colon == std::string::npos) break;
+    const size_t a = line.find_first_not_of(" \t", colon + 1);
+    return a == std::string::npos ? "unknown CPU" : line.substr(a);
+  }
+  return "unknown CPU";
+}
 
 nlohmann::json MakeProvenance(const std::string& command, uint64_t seed, const std::string& preset) {
   char date[32];
@@ -25,6 +40,7 @@ nlohmann::json MakeProvenance(const std::string& command, uint64_t seed, const s
                       {"machine", {{"host", host},
                                    {"system", std::string(u.sysname) + " " + u.release},
                                    {"arch", u.machine},
+                                   {"cpu", CpuModel()},
                                    {"threads", std::thread::hardware_concurrency()}}}};
   if (!preset.empty()) p["preset"] = preset;
   return p;

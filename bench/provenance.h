@@ -10,4 +10,8 @@ namespace fdb::bench {
 nlohmann::json MakeProvenance(const std::string& command, uint64_t seed,
                               const std::string& preset = "");
 
+// The CPU's model name (/proc/cpuinfo), e.g. "AMD EPYC 9B45"; "unknown CPU" when unreadable.
+// Timings in tables say which CPU they came from.
+std::string CpuModel();
+
 }  // namespace fdb::bench

@@ -9,6 +9,7 @@
 #include "core/episode.h"
 #include "policies/policy.h"
 #include "sim/env.h"
+#include "sim/failure.h"
 #include "sim/render.h"
 #include "sim/video.h"
 
@@ -50,6 +51,49 @@ struct RolloutOptions {
 
 // The largest Policy::ImageSize() RunEpisode renders (fdb::Error above it).
 inline constexpr int kMaxImageSize = 128;
+
+// One episode, a control step at a time (what RunEpisode loops over, and what a closed loop
+// drives): Act() asks the policy for the current observation's action and records what it
+// exposes; Execute() steps the simulator with it (or with an outside action). The env, the
+// policy and the options' renderers must outlive the stepper.
+class EpisodeStepper {
+ public:
+  // Resets the env (seed, stored initial state init_index) and the policy.
+  EpisodeStepper(sim::Env& env, policies::Policy& policy, int episode_id, uint64_t seed,
+                 const RolloutOptions& options = {}, int init_index = -1);
+  ~EpisodeStepper();
+  EpisodeStepper(const EpisodeStepper&) = delete;
+  EpisodeStepper& operator=(const EpisodeStepper&) = delete;
+
+  bool done() const { return success_ || t_ >= max_steps_; }
+  bool success() const { return success_; }
+  int step() const { return t_; }  // control steps executed
+  // the policy's output at the current step (recorded into the episode)
+  const policies::PolicyOutput& Act();
+  // executes the last Act()'s action (with the options' noise), then the tracker, the success
+  // predicate and the video frame
+  void Execute();
+  const sim::FailureTracker& tracker() const { return tracker_; }
+  const sim::VariantTask& task() const { return task_; }
+  // the recorded episode of the steps so far (call once, at the end)
+  core::Episode Finish();
+
+ private:
+  struct Buffers;
+  sim::Env& env_;
+  policies::Policy& policy_;
+  RolloutOptions options_;
+  sim::VariantTask task_;
+  sim::FailureTracker tracker_;
+  std::unique_ptr<Buffers> b_;
+  int episode_id_;
+  uint64_t seed_;
+  int max_steps_;
+  int t_ = 0;
+  bool success_ = false;
+  bool acted_ = false;
+  policies::PolicyOutput out_;
+};
 
 // Runs one episode from (seed), starting from the task's stored initial state `init_index`
 // (sim::Env::Reset), and returns it with id / task filled from the arguments. The episode

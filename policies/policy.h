@@ -46,6 +46,11 @@ class Policy {
   // Starts an episode of `task`; deterministic given the seed.
   virtual void Reset(const sim::Task& task, uint64_t seed) = 0;
   virtual PolicyOutput Act(const sim::Observation& obs) = 0;
+  // Discards the plan the policy is executing (an action chunk, held perception), so that the
+  // next Act infers anew from its observation: a cheap recovery a closed loop may order on an
+  // alarm (bench/closed_loop.h). False, changing nothing, for a policy that infers at every
+  // step anyway (greedy one-action policies, the scripted expert).
+  virtual bool Replan() { return false; }
 };
 
 }  // namespace fdb::policies

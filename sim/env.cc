@@ -1,6 +1,7 @@
 #include "sim/env.h"
 
 #include <cmath>
+#include <cstring>
 
 #include "core/error.h"
 #include "sim/predicates.h"
@@ -76,6 +77,39 @@ void Env::PhysicsStep(const Action& action, std::vector<double>* ctrl_log) {
     if (ctrl_log) ctrl_log->insert(ctrl_log->end(), d->ctrl, d->ctrl + m->nu);
     mj_step(m, d);
   }
+}
+
+EnvSnapshot Env::Snapshot() const {
+  EnvSnapshot s;
+  s.data = MakeData(scene_.model());
+  mj_copyData(s.data.get(), scene_.model(), data_.get());
+  s.controller = controller_;
+  s.step = step_;
+  s.state = state_;
+  s.instruction = instruction_;
+  return s;
+}
+
+void Env::Restore(const EnvSnapshot& s) {
+  FDB_CHECK(s.data && s.controller);
+  mj_copyData(data_.get(), scene_.model(), s.data.get());
+  controller_ = *s.controller;
+  step_ = s.step;
+  state_ = s.state;
+  instruction_ = s.instruction;
+}
+
+std::string StateDifference(const mjModel* m, const mjData* a, const mjData* b) {
+  auto same = [](const mjtNum* x, const mjtNum* y, int n) { return n == 0 || std::memcmp(x, y, sizeof(mjtNum) * n) == 0; };
+  if (!same(&a->time, &b->time, 1)) return "time";
+  if (!same(a->qpos, b->qpos, m->nq)) return "qpos";
+  if (!same(a->qvel, b->qvel, m->nv)) return "qvel";
+  if (!same(a->act, b->act, m->na)) return "act";
+  if (!same(a->ctrl, b->ctrl, m->nu)) return "ctrl";
+  if (!same(a->qacc_warmstart, b->qacc_warmstart, m->nv)) return "qacc_warmstart";
+  if (!same(a->mocap_pos, b->mocap_pos, 3 * m->nmocap)) return "mocap_pos";
+  if (!same(a->mocap_quat, b->mocap_quat, 4 * m->nmocap)) return "mocap_quat";
+  return "";
 }
 
 void Env::Step(const Action& action) { Step(action, nullptr); }

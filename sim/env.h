@@ -22,6 +22,16 @@ struct EnvConfig {
   OscConfig osc;
 };
 
+// Everything an Env carries across control steps (for counterfactual forks): the whole mjData
+// (qpos, qvel, act, ctrl, warm-start, time, ...), the controller's goal and the episode clock.
+struct EnvSnapshot {
+  DataPtr data;
+  std::optional<OscController> controller;
+  int step = 0;
+  EpisodeState state;
+  std::string instruction;
+};
+
 class Env {
  public:
   explicit Env(const Scene& scene, EnvConfig config = {});
@@ -45,6 +55,11 @@ class Env {
   int step() const { return step_; }
   bool Done() const { return step_ >= scene_.task().MaxSteps(); }
 
+  // A copy of the state, and back: continuing after Restore(Snapshot()) gives the same bits as
+  // continuing without it (mj_copyData copies every array, warm-start included).
+  EnvSnapshot Snapshot() const;
+  void Restore(const EnvSnapshot& s);
+
   const Scene& scene() const { return scene_; }
   const mjModel* model() const { return scene_.model(); }
   const mjData* data() const { return data_.get(); }
@@ -63,6 +78,10 @@ class Env {
   std::string instruction_;
   std::optional<InitStates> init_states_;
 };
+
+// The first field (qpos, qvel, act, ctrl, qacc_warmstart, mocap, time) in which two states of
+// the same model differ, or "" when they are byte-identical.
+std::string StateDifference(const mjModel* m, const mjData* a, const mjData* b);
 
 // The random stream Env::Reset samples an episode's initial state from.
 core::Rng InitStateRng(const Task& task, uint64_t seed);

@@ -87,10 +87,32 @@ void FailureTracker::Start(const mjData* d) {
   ee_.clear();
   last_plan_motion_ = 0;
   first_.reset();
+  events_.clear();
 }
 
 void FailureTracker::Record(int step, core::FailureType type, const std::string& detail) {
   if (!first_) first_ = FailureEvent{step, type, detail};
+  for (const FailureEvent& e : events_)
+    if (e.type == type && e.detail == detail) return;
+  events_.push_back(FailureEvent{step, type, detail});
+}
+
+int FailureTracker::AchievedPrefix(const std::vector<Subgoal>& plan) const {
+  const mjModel* m = scene_.model();
+  int n = 0;
+  size_t joint = 0;
+  for (const Subgoal& g : plan) {
+    if (!g.joint.empty()) {
+      if (joint >= joints_.size() || !joints_[joint++].achieved) break;
+    } else if (g.skill == Skill::kPickPlace || g.skill == Skill::kInsert) {
+      const int b = mj_name2id(m, mjOBJ_BODY, g.object.c_str());
+      if (b < 0 || watched_of_body_[b] < 0 || !objects_[watched_of_body_[b]].achieved) break;
+    } else {
+      break;
+    }
+    ++n;
+  }
+  return n;
 }
 
 bool FailureTracker::InSite(const Eigen::Vector3d& p, int site, double margin,

@@ -57,6 +57,12 @@ class FailureTracker {
   // The first irreversible event seen (nullopt before any); then the fallback for a failed
   // episode of `length` steps. Never nullopt for a failure with length > 0.
   std::optional<FailureEvent> First() const { return first_; }
+  // Every event seen, each (type, detail) once at its first step, in order (First() leads).
+  const std::vector<FailureEvent>& Events() const { return events_; }
+  // How many leading subgoals of `plan` (the one given to the constructor) are achieved now:
+  // pick-place / insert objects resting in their target, fixture joints past their goal.
+  // Skills this tracker cannot judge (press, pour, ...) end the count.
+  int AchievedPrefix(const std::vector<Subgoal>& plan) const;
   std::optional<FailureEvent> Onset(bool success, int length) const;
 
  private:
@@ -90,6 +96,7 @@ class FailureTracker {
   std::vector<Eigen::Vector3d> ee_;  // hand position after each step
   int last_plan_motion_ = 0;
   std::optional<FailureEvent> first_;
+  std::vector<FailureEvent> events_;
 };
 
 }  // namespace fdb::sim

@@ -84,6 +84,12 @@ void LearnedPolicy::Infer(const sim::Observation& obs) {
   ++inferences_;
 }
 
+bool LearnedPolicy::Replan() {
+  if (file_.model.arch != "flow") return false;
+  chunk_pos_ = file_.execute_steps;
+  return true;
+}
+
 PolicyOutput LearnedPolicy::Act(const sim::Observation& obs) {
   const ModelConfig& mc = file_.model;
   const int A = mc.action_dim, W = mc.width;

@@ -39,6 +39,9 @@ class LearnedPolicy final : public Policy {
   int ImageSize() const override { return file_.model.image_size; }
   void Reset(const sim::Task& task, uint64_t seed) override;
   PolicyOutput Act(const sim::Observation& obs) override;
+  // flow: the executed chunk is dropped and the next Act infers a new one (its noise drawn
+  // from the next inference's stream); openvla decodes every step: false
+  bool Replan() override;
   const PolicyFile& file() const { return file_; }
   // content hash of the weights (core::HashHex of the float32 parameters)
   std::string WeightsHash() const;

@@ -107,6 +107,12 @@ void CompetencePolicy::StartSubgoal() {
   place_err_ = Draw3(r, profile_.place_error);
 }
 
+bool CompetencePolicy::Replan() {
+  if (profile_.replan <= 1) return false;
+  since_inference_ = 0;
+  return true;
+}
+
 void CompetencePolicy::Perceive(const sim::Observation& obs) {
   if (since_inference_ == 0) {
     // a new look at the scene: the noise is redrawn at every inference and held in between

@@ -59,6 +59,9 @@ class CompetencePolicy final : public Policy {
   int NumLayers() const override { return want_layers_ ? kNumLayers : 0; }
   void Reset(const sim::Task& task, uint64_t seed) override;
   PolicyOutput Act(const sim::Observation& obs) override;
+  // chunked stand-ins (replan > 1): the next Act is an inference step (new perception noise
+  // and a new chunk)
+  bool Replan() override;
 
   const CompetenceProfile& profile() const { return profile_; }
   bool done() const { return subgoal_ >= static_cast<int>(plan_.size()); }

@@ -1,0 +1,123 @@
+// `fdbench closed-loop` (issue 18; docs/closed-loop.md): the streaming Monitor inside the
+// rollout, an intervention on its first alarm, and a counterfactual fork that says what the
+// alarm was worth.
+//
+// Every episode runs once as if no monitor were there (the Monitor watches every step's
+// embedding but acts on nothing); this is the "continue" branch. The first alarm comes with
+// the embedding of some step t, whose action is already on its way: the intervention takes
+// effect from step t + 1. After step t the simulator's full state (sim::EnvSnapshot) and the
+// failure tracker are copied, and the intervened branch starts from that copy:
+// - stop: the robot holds still; the episode ends there, labelled stopped (a failure unless
+//   the task is already achieved);
+// - takeover: the scripted expert, standing in for a human operator, continues from the true
+//   state with the plan's subgoals that are not yet achieved (FailureTracker::AchievedPrefix),
+//   for at most `takeover_steps` steps; the task's predicate decides;
+// - replan: the policy's own state at the alarm is rebuilt by replaying the episode's prefix
+//   with a fresh policy from the same seed (every policy is a deterministic function of its
+//   seed and observations); the replayed simulator state must equal the snapshot byte for
+//   byte (else fdb::Error); then Policy::Replan() and on, with a replan at each later alarm,
+//   at most `max_replans` in all.
+// Alarms are then necessary (the continued run fails) or unnecessary, and for takeover /
+// replan rescued (fails, then succeeds with the intervention), harmful (the reverse) or
+// neutral; episodes without an alarm are missed failures or clean successes.
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bench/table.h"
+#include "core/episode.h"
+
+namespace fdb::bench {
+
+enum class OnAlarm { kStop, kTakeover, kReplan };
+OnAlarm ParseOnAlarm(const std::string& name);  // stop, takeover, replan; fdb::Error otherwise
+const char* OnAlarmName(OnAlarm a);
+
+struct ClosedLoopConfig {
+  std::string suite = "libero10";
+  std::vector<int> tasks;  // empty = every task
+  std::string policy = "scripted";
+  std::string policy_file;  // learned policies: other weights
+  int episodes_per_task = 10;
+  uint64_t seed = 0;  // collection seed: episode k of a task is collect's episode k
+  // the detector: a Hide-and-Seek file (HideAndSeek::Save) with its band, or without one and
+  // `train_data` to calibrate it; or only `train_data`: fitted on its split-seed-0 training
+  // episodes and calibrated on its calibration successes (functional band at `alpha`)
+  std::string detector;
+  std::string train_data;
+  std::optional<double> alpha;  // default 0.2; with a banded file, must be the file's or absent
+  int train_epochs = 0;         // > 0: Hide-and-Seek's epochs for train_data (default: its preset's)
+  OnAlarm on_alarm = OnAlarm::kStop;
+  int takeover_steps = 300;     // the operator's budget
+  int max_replans = 3;
+  int jobs = 1;
+  std::string out;              // closed_loop.json and tables/
+  bool quiet = false;
+};
+
+// One episode, both branches.
+struct ClosedLoopEpisode {
+  int id = 0, task = 0;
+  uint64_t seed = 0;
+  // the continued branch (no monitor acting): collect's episode
+  bool success_continue = false;
+  int length_continue = 0;
+  std::optional<int> onset_step;
+  core::FailureType failure_type = core::FailureType::kNone;
+  // the first alarm: the control step whose action it withheld (-1: none), its window
+  int alarm_step = -1, alarm_window = -1;
+  // the monitored branch (= the continued one without an alarm)
+  bool success_monitored = false;
+  int length_monitored = 0;
+  bool stopped = false;
+  int interventions = 0;
+  int expert_steps = 0;  // takeover: the operator's steps
+  // irreversible events (drop, collision) at or after the alarm in the continued branch, and
+  // how many of them the monitored branch did not have
+  int irreversible_after_alarm = 0, harm_avoided = 0;
+  std::string verdict;  // clean, missed, necessary, unnecessary (stop) / rescued, harmful, neutral
+  bool necessary() const { return alarm_step >= 0 && !success_continue; }
+};
+
+struct ClosedLoopSummary {
+  int episodes = 0, alarms = 0, necessary = 0, unnecessary = 0, rescued = 0, harmful = 0, neutral = 0;
+  int missed = 0, clean = 0, stopped = 0, harm_avoided = 0, irreversible_after_alarm = 0;
+  double success_no_monitor = 0, success_with_monitor = 0;
+  double interventions_per_episode = 0;
+  double unnecessary_rate = 0;  // unnecessary / alarms (NaN without alarms)
+  double rescue_rate = 0;       // rescued / necessary (NaN without necessary alarms)
+  // P(success | intervene at the alarm) - P(success | continue), over the alarmed episodes
+  double recovery_gain = 0;
+  // (simulator onset - alarm) / control rate, over alarmed failures with an onset; negative:
+  // the alarm came after the irreversible event
+  double lead_seconds_mean = 0, lead_seconds_sd = 0;
+  int lead_count = 0;
+  double monitor_us_per_step = 0;  // Monitor::Step inside the loop
+  double policy_ms_per_step = 0;   // Policy::Act, for scale
+  double seconds = 0;
+};
+
+struct ClosedLoopResult {
+  std::vector<ClosedLoopEpisode> episodes;  // by id
+  ClosedLoopSummary summary;
+  double alpha = 0;
+  std::string detector;  // the file the Monitor ran
+  Table table;
+};
+
+// Runs every episode (deterministic whatever `jobs` is), writes OUT/closed_loop.json (config,
+// summary, every episode) and OUT/tables/closed_loop_<suite>.{md,tex,csv,json}. Bad input (an
+// unknown policy or task, a detector for another embedding dimension, calibration data of
+// another suite or policy, replan for a policy that cannot replan) fails before any episode.
+ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& config);
+
+// The measures of a set of episodes (the table's row).
+ClosedLoopSummary SummarizeClosedLoop(const std::vector<ClosedLoopEpisode>& episodes, OnAlarm on_alarm, int control_hz);
+
+nlohmann::json ToJson(const ClosedLoopEpisode& e);
+
+}  // namespace fdb::bench

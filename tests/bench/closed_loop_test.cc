@@ -1,0 +1,217 @@
+#include "bench/closed_loop.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <unistd.h>
+
+#include "bench/collect.h"
+#include "bench/rollout.h"
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/random.h"
+#include "detector/conformal.h"
+#include "detector/hide_and_seek.h"
+#include "detector/synthetic.h"
+#include "policies/registry.h"
+#include "sim/env.h"
+#include "sim/registry.h"
+
+namespace fdb::bench {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+struct Dir {
+  explicit Dir(const std::string& name) : path(fs::temp_directory_path() / ("fdb_cl_" + name + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~Dir() { fs::remove_all(path); }
+  std::string operator/(const std::string& s) const { return (path / s).string(); }
+  fs::path path;
+};
+
+// A small Hide-and-Seek for d-dimensional embeddings, saved with a fixed threshold: -1 alarms at
+// the first window of every episode, 2 never alarms (scores are probabilities).
+std::string Detector(const Dir& dir, int d, float threshold, const std::string& name) {
+  detector::SyntheticOptions so;
+  so.episodes = 8;
+  so.dim = d;
+  so.min_steps = 12, so.max_steps = 16;
+  const auto eps = detector::MakeSyntheticEpisodes(so);
+  std::vector<const core::Episode*> train;
+  for (const auto& e : eps) train.push_back(&e);
+  detector::HnsConfig c;
+  c.hidden = 8;
+  c.epochs = 1;
+  c.warmup_epochs = 1;
+  c.batch_size = 4;
+  detector::HideAndSeek h(c);
+  detector::FitOptions fo;
+  fo.window = 4;
+  h.Fit(train, fo);
+  const std::string path = dir / name;
+  h.Save(path, detector::FixedBand(threshold));
+  return path;
+}
+
+ClosedLoopConfig Config(const std::string& policy, const std::string& detector_file, OnAlarm a, const std::string& out) {
+  ClosedLoopConfig c;
+  c.suite = "libero10";
+  c.tasks = {0, 4};
+  c.policy = policy;
+  c.episodes_per_task = 1;
+  c.detector = detector_file;
+  c.on_alarm = a;
+  c.jobs = 2;
+  c.out = out;
+  c.quiet = true;
+  return c;
+}
+
+void ExpectCountsAddUp(const ClosedLoopResult& r, OnAlarm a) {
+  const ClosedLoopSummary& s = r.summary;
+  EXPECT_EQ(s.necessary + s.unnecessary + s.missed + s.clean, s.episodes);
+  EXPECT_EQ(s.necessary + s.unnecessary, s.alarms);
+  if (a != OnAlarm::kStop) EXPECT_EQ(s.rescued + s.harmful + s.neutral, s.alarms);
+  EXPECT_EQ(int(r.episodes.size()), s.episodes);
+}
+
+// Restore(Snapshot()) is complete: perturbing the state and restoring it gives the same bits as
+// never touching it; and a fresh stepper replaying the prefix from the seed reaches the
+// snapshot byte for byte (the replay that rebuilds a policy's state for `replan`).
+TEST(ClosedLoop, ForkedStateContinuesByteIdentically) {
+  auto tasks = sim::SuiteTasks("libero10");
+  const sim::Scene scene(*tasks[0]);
+  const uint64_t seed = EpisodeSeed(0, "libero10", tasks[0]->Name(), 0);
+  sim::Env env(scene), other(scene);
+  auto policy = policies::MakePolicy("pi0", {});
+  const core::Episode plain = RunEpisode(env, *policy, 0, seed, {}, 0);
+  ASSERT_GT(plain.length, 60);
+
+  EpisodeStepper a(env, *policy, 0, seed, {}, 0);
+  for (int t = 0; t < 50; ++t) {
+    a.Act();
+    a.Execute();
+  }
+  const sim::EnvSnapshot snap = env.Snapshot();
+  for (int k = 0; k < 3; ++k) env.Step({1, -1, 1, 0.5, 0, 0, 1});  // knock the state about
+  EXPECT_NE(sim::StateDifference(env.model(), env.data(), snap.data.get()), "");
+  env.Restore(snap);
+  EXPECT_EQ(sim::StateDifference(env.model(), env.data(), snap.data.get()), "");
+  while (!a.done()) {
+    a.Act();
+    a.Execute();
+  }
+  const core::Episode forked = a.Finish();
+  ASSERT_EQ(forked.length, plain.length);
+  EXPECT_EQ(forked.success, plain.success);
+  EXPECT_TRUE(forked.embeddings == plain.embeddings);
+  EXPECT_TRUE(forked.actions == plain.actions);
+  EXPECT_TRUE(*forked.proprio == *plain.proprio);
+  EXPECT_EQ(forked.onset_step, plain.onset_step);
+
+  auto fresh = policies::MakePolicy("pi0", {});
+  EpisodeStepper b(other, *fresh, 0, seed, {}, 0);
+  for (int t = 0; t < 50; ++t) {
+    b.Act();
+    b.Execute();
+  }
+  EXPECT_EQ(sim::StateDifference(other.model(), other.data(), snap.data.get()), "");
+}
+
+TEST(ClosedLoop, AlwaysAndNeverAlarmingDetectorsGiveTheKnownExtremes) {
+  Dir dir("extremes");
+  const std::string always = Detector(dir, 64, -1.f, "always.hns"), never = Detector(dir, 64, 2.f, "never.hns");
+
+  // never: the monitored run is the run without a monitor
+  const ClosedLoopResult n = RunClosedLoop(Config("scripted", never, OnAlarm::kStop, dir / "never"));
+  EXPECT_EQ(n.summary.alarms, 0);
+  EXPECT_EQ(n.summary.success_with_monitor, n.summary.success_no_monitor);
+  EXPECT_EQ(n.summary.interventions_per_episode, 0);
+  ExpectCountsAddUp(n, OnAlarm::kStop);
+
+  // always + stop: every episode is stopped after its first window (4 steps), a failure
+  const ClosedLoopResult s = RunClosedLoop(Config("scripted", always, OnAlarm::kStop, dir / "stop"));
+  ASSERT_EQ(s.episodes.size(), 2u);
+  for (const ClosedLoopEpisode& e : s.episodes) {
+    EXPECT_EQ(e.alarm_step, 3);
+    EXPECT_EQ(e.alarm_window, 0);
+    EXPECT_EQ(e.length_monitored, 4);
+    EXPECT_TRUE(e.stopped);
+    EXPECT_FALSE(e.success_monitored);
+    EXPECT_EQ(e.interventions, 1);
+    EXPECT_EQ(e.verdict, e.success_continue ? "unnecessary" : "necessary");
+  }
+  EXPECT_EQ(s.summary.success_with_monitor, 0);
+  EXPECT_EQ(s.summary.interventions_per_episode, 1);
+  EXPECT_EQ(s.summary.success_no_monitor, n.summary.success_no_monitor);  // the same continued runs
+  ExpectCountsAddUp(s, OnAlarm::kStop);
+  EXPECT_TRUE(fs::exists(dir / "stop/closed_loop.json"));
+  EXPECT_TRUE(fs::exists(dir / "stop/tables/closed_loop_libero10.md"));
+
+  // always + takeover of the scripted expert by the expert from step 4: its own success
+  const ClosedLoopResult t = RunClosedLoop(Config("scripted", always, OnAlarm::kTakeover, dir / "takeover"));
+  for (const ClosedLoopEpisode& e : t.episodes) {
+    EXPECT_TRUE(e.success_continue) << e.id;
+    EXPECT_TRUE(e.success_monitored) << e.id;
+    EXPECT_EQ(e.verdict, "neutral");
+    EXPECT_GT(e.expert_steps, 0);
+  }
+  ExpectCountsAddUp(t, OnAlarm::kTakeover);
+
+  // always + replan on the chunked pi0 stand-in: the replayed prefix matched the snapshot (or
+  // RunClosedLoop would have thrown), and replans are bounded
+  ClosedLoopConfig rc = Config("pi0", Detector(dir, 256, -1.f, "always256.hns"), OnAlarm::kReplan, dir / "replan");
+  rc.tasks = {0};
+  rc.max_replans = 2;
+  const ClosedLoopResult r = RunClosedLoop(rc);
+  ASSERT_EQ(r.episodes.size(), 1u);
+  EXPECT_EQ(r.episodes[0].alarm_step, 3);
+  EXPECT_EQ(r.episodes[0].interventions, 2);
+  ExpectCountsAddUp(r, OnAlarm::kReplan);
+}
+
+TEST(ClosedLoop, BadInputFailsBeforeAnyEpisode) {
+  Dir dir("bad");
+  auto error_of = [](const ClosedLoopConfig& c) -> std::string {
+    try {
+      RunClosedLoop(c);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  const std::string d64 = Detector(dir, 64, 0.5f, "d64.hns");
+  // a detector for another embedding dimension
+  EXPECT_THAT(error_of(Config("pi0", d64, OnAlarm::kStop, dir / "a")), HasSubstr("64-dimensional embeddings, policy pi0 emits 256"));
+  EXPECT_THAT([] { ParseOnAlarm("pray"); }, ::testing::ThrowsMessage<Error>(HasSubstr("'pray' (stop, takeover, replan)")));
+  // replan for a policy without a plan to discard
+  EXPECT_THAT(error_of(Config("scripted", d64, OnAlarm::kReplan, dir / "b")), HasSubstr("keeps no plan across steps"));
+  // a band calibrated on another policy's rollouts
+  CollectConfig cc;
+  cc.suite = "libero10";
+  cc.policy = "scripted";
+  cc.tasks = {0};
+  cc.episodes_per_task = 1;
+  cc.out = dir / "scripted_data";
+  cc.quiet = true;
+  Collect(cc);
+  ClosedLoopConfig other = Config("pi0", "", OnAlarm::kStop, dir / "c");
+  other.train_data = cc.out;
+  EXPECT_THAT(error_of(other), HasSubstr("calibration data of policy scripted on libero10; the closed loop runs pi0"));
+  // a file without a band and nothing to calibrate it on
+  detector::HideAndSeek::Load(d64).detector->Save(dir / "noband.hns");
+  EXPECT_THAT(error_of(Config("scripted", dir / "noband.hns", OnAlarm::kStop, dir / "d")), HasSubstr("has no band"));
+  // alpha that the file's band was not calibrated for
+  ClosedLoopConfig alpha = Config("scripted", d64, OnAlarm::kStop, dir / "e");
+  alpha.alpha = 0.1;
+  EXPECT_THAT(error_of(alpha), HasSubstr("calibrated for alpha"));
+  for (const char* out : {"a", "b", "c", "d", "e"}) EXPECT_FALSE(fs::exists(dir / (std::string(out) + "/closed_loop.json"))) << out;
+}
+
+}  // namespace
+}  // namespace fdb::bench
