@@ -13,6 +13,7 @@
 #include "bench/collect.h"
 #include "bench/experiment.h"
 #include "bench/paper.h"
+#include "bench/plot.h"
 #include "bench/provenance.h"
 #include "bench/rollout.h"
 #include "core/dataset.h"
@@ -100,7 +101,16 @@ struct DetectorChoice {
   std::string path;
   double alpha = 0;
   int input_dim = 0;
+  std::vector<std::vector<float>> calib;  // with train_data: the calibration successes' curves
+  uint64_t band_seed = 0;
 };
+
+detector::Band SweepBand(const DetectorChoice& d, double alpha) {
+  detector::BandOptions bo;
+  bo.seed = d.band_seed;
+  bo.small = detector::SmallCalibration::kLargest;
+  return detector::FitFunctionalBand(d.calib, alpha, bo);
+}
 
 DetectorChoice PrepareDetector(const ClosedLoopConfig& c, int embed_dim) {
   DetectorChoice out;
@@ -164,10 +174,9 @@ DetectorChoice PrepareDetector(const ClosedLoopConfig& c, int embed_dim) {
   for (int i : split.calib)
     if (eps[size_t(i)]->success) calib.push_back(h->Score(*eps[size_t(i)]));
   if (calib.empty()) throw Error(where + ": no calibration successes in split seed 0 to calibrate the band on");
-  detector::BandOptions bo;
-  bo.seed = core::StreamKey(split.seed, "band/seen");
-  bo.small = detector::SmallCalibration::kLargest;
-  const detector::Band band = detector::FitFunctionalBand(calib, out.alpha, bo);
+  out.calib = std::move(calib);
+  out.band_seed = core::StreamKey(split.seed, "band/seen");
+  const detector::Band band = SweepBand(out, out.alpha);
   out.path = (fs::path(c.out) / "detector.hns").string();
   h->Save(out.path, band);
   out.input_dim = h->input_dim();
@@ -185,7 +194,69 @@ struct Worker {
 
 using Clock = std::chrono::steady_clock;
 
+using EventSet = std::set<std::pair<int, std::string>>;
+
+// stop / takeover from the copy taken after step `alarm_step`
+struct Branch {
+  bool success = false, stopped = false;
+  int length = 0, expert_steps = 0;
+  EventSet events;  // irreversible events from the alarm on
+};
+
+Branch Intervene(const ClosedLoopConfig& c, Worker& ws, sim::Env& fork, const sim::Task& task, const sim::EnvSnapshot& snap,
+                 const sim::FailureTracker& tracker_at_alarm, int alarm_step, uint64_t seed) {
+  Branch b;
+  fork.Restore(snap);
+  b.success = fork.Success();
+  b.length = alarm_step + 1;
+  if (c.on_alarm == OnAlarm::kStop) {
+    b.stopped = true;
+    return b;
+  }
+  sim::FailureTracker tracker = tracker_at_alarm;
+  const sim::VariantTask episode_task(task, fork.variant());
+  const RemainingPlan remaining(episode_task, tracker.AchievedPrefix(episode_task.Plan()));
+  if (!ws.expert) ws.expert = policies::MakePolicy("scripted", {});
+  ws.expert->Reset(remaining, seed);
+  int s = 0;
+  for (; s < c.takeover_steps && !b.success; ++s) {
+    fork.Step(ws.expert->Act(fork.Observe()).action);
+    tracker.Update(fork.data(), alarm_step + 1 + s);
+    b.success = fork.Success();
+  }
+  b.expert_steps = s;
+  b.length = alarm_step + 1 + s;
+  b.events = EventsFrom(tracker, alarm_step);
+  return b;
+}
+
+// the monitored fields and the verdict of an alarmed episode
+void Judge(ClosedLoopEpisode& e, OnAlarm a, const Branch& b, const EventSet& after) {
+  e.success_monitored = b.success;
+  e.length_monitored = b.length;
+  e.stopped = b.stopped;
+  e.expert_steps = b.expert_steps;
+  e.irreversible_after_alarm = int(after.size());
+  e.harm_avoided = 0;
+  for (const auto& ev : after) e.harm_avoided += b.events.count(ev) == 0;
+  if (a == OnAlarm::kStop) {
+    e.verdict = e.success_continue ? "unnecessary" : "necessary";
+  } else {
+    e.verdict = !e.success_continue && e.success_monitored   ? "rescued"
+                : e.success_continue && !e.success_monitored ? "harmful"
+                                                             : "neutral";
+  }
+}
+
+void NoAlarm(ClosedLoopEpisode& e) {
+  e.success_monitored = e.success_continue;
+  e.length_monitored = e.length_continue;
+  e.verdict = e.success_continue ? "clean" : "missed";
+}
+
 }  // namespace
+
+std::vector<double> AssistanceAlphas() { return {0.01, 0.02, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5}; }
 
 ClosedLoopSummary SummarizeClosedLoop(const std::vector<ClosedLoopEpisode>& episodes, OnAlarm on_alarm, int control_hz) {
   ClosedLoopSummary s;
@@ -308,6 +379,54 @@ Table MakeTable(const ClosedLoopConfig& c, const ClosedLoopResult& r, const std:
   return t;
 }
 
+// The assistance curve as a table: one row per alpha, then the references.
+Table SweepTable(const ClosedLoopConfig& c, const ClosedLoopResult& r) {
+  Table t;
+  t.id = "assistance_" + c.suite;
+  t.title = "Assistance curve on " + c.suite + ": " + c.policy + ", " + OnAlarmName(c.on_alarm) + " on the first alarm";
+  t.caption = "The same " + std::to_string(r.summary.episodes) +
+              " episodes under Hide-and-Seek's functional band at each alpha (calibrated on the training data's "
+              "calibration successes); no monitor and an oracle intervening at the simulator's onset as references.";
+  t.columns = {{{"Monitor"}}, {{"alpha"}}, {{"Interventions / episode"}}, {{"Success rate"}}, {{"Unnecessary rate"}},
+               {{"Rescue rate"}}, {{"Lead time (s)"}}};
+  auto row = [&](const std::string& name, double alpha, const ClosedLoopSummary& s) {
+    t.rows.push_back({TextCell(name), NumberCell(alpha, kNaN, 2), NumberCell(s.interventions_per_episode, kNaN, 2),
+                      NumberCell(100 * s.success_with_monitor, kNaN, 1), NumberCell(s.unnecessary_rate, kNaN, 2),
+                      NumberCell(s.rescue_rate, kNaN, 2), NumberCell(s.lead_seconds_mean, s.lead_seconds_sd, 2)});
+  };
+  ClosedLoopSummary none = r.summary;
+  none.interventions_per_episode = 0;
+  none.success_with_monitor = none.success_no_monitor;
+  none.unnecessary_rate = none.rescue_rate = none.lead_seconds_mean = none.lead_seconds_sd = kNaN;
+  row("no monitor", kNaN, none);
+  for (const SweepPoint& p : r.sweep) row("Hide-and-Seek", p.alpha, p.summary);
+  row("oracle at onset", kNaN, *r.oracle);
+  return t;
+}
+
+Figure AssistanceFigure(const ClosedLoopConfig& c, const ClosedLoopResult& r) {
+  LinePlot p;
+  p.title = c.policy + " on " + c.suite + ", " + OnAlarmName(c.on_alarm) + " on the first alarm (alpha " +
+            std::to_string(c.sweep_alphas.front()).substr(0, 4) + " to " + std::to_string(c.sweep_alphas.back()).substr(0, 4) + ")";
+  p.xlabel = "interventions per episode";
+  p.ylabel = "success rate (%)";
+  Series h{"Hide-and-Seek", {}, {}, {}, {}, "linespoints", "#1f77b4", false};
+  for (const SweepPoint& s : r.sweep) {
+    h.x.push_back(s.summary.interventions_per_episode);
+    h.y.push_back(100 * s.summary.success_with_monitor);
+  }
+  p.series.push_back(h);
+  p.series.push_back({"no monitor", {0.0, 1.0}, {100 * r.summary.success_no_monitor, 100 * r.summary.success_no_monitor},
+                      {}, {}, "lines", "#777777", true});
+  p.series.push_back({"oracle at onset", {r.oracle->interventions_per_episode}, {100 * r.oracle->success_with_monitor}, {}, {},
+                      "points", "#d62728", false});
+  p.xrange = std::make_pair(0.0, 1.0);
+  p.yrange = std::make_pair(0.0, 100.0);
+  Figure f;
+  f.panels.push_back(p);
+  return f;
+}
+
 }  // namespace
 
 ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
@@ -333,6 +452,10 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
                 " keeps no plan across steps (it infers every step), so --on-alarm replan would change nothing");
   fs::create_directories(c.out);
   const core::DirLock lock(c.out, "closed-loop folder");
+  if (!c.sweep_alphas.empty() && c.train_data.empty())
+    throw Error("closed-loop: the alpha sweep calibrates a band per alpha: give --train-data DIR");
+  if (!c.sweep_alphas.empty() && c.on_alarm == OnAlarm::kReplan)
+    throw Error("closed-loop: the alpha sweep is for stop and takeover (a replan's outcome depends on later alarms)");
   const DetectorChoice det = PrepareDetector(c, probe->EmbedDim());
 
   std::map<int, std::unique_ptr<sim::Scene>> scenes;
@@ -349,6 +472,13 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
   result.alpha = det.alpha;
   result.detector = det.path;
   result.episodes.resize(jobs.size());
+  std::vector<detector::Band> sweep_bands;
+  for (double a : c.sweep_alphas) {
+    if (!(a > 0 && a < 1)) throw Error("closed-loop: sweep alpha " + std::to_string(a) + " is not in (0, 1)");
+    sweep_bands.push_back(SweepBand(det, a));
+  }
+  std::vector<std::vector<ClosedLoopEpisode>> sweep_eps(sweep_bands.size(), std::vector<ClosedLoopEpisode>(jobs.size()));
+  std::vector<ClosedLoopEpisode> oracle_eps(sweep_bands.empty() ? 0 : jobs.size());
   core::ThreadPool pool(std::min<int>(c.jobs, int(jobs.size())));
   std::vector<Worker> workers(pool.size());
   const nn::ScopedThreads one_thread(1);
@@ -369,106 +499,124 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
     e.task = job.task->Id();
     e.seed = seed;
 
-    // the continued branch, the monitor watching
+    // the continued branch, the monitor watching; the sweep's bands judge the same scores
     RolloutOptions ro;
     ro.times = &ws.times;
     ws.monitor->Reset();
-    std::optional<sim::EnvSnapshot> snap;
-    std::optional<sim::FailureTracker> tracker_at_alarm;
-    core::Episode ep;
-    {
-      EpisodeStepper stepper(*env, *ws.policy, job.id, seed, ro, job.k);
-      while (!stepper.done()) {
-        const policies::PolicyOutput& out = stepper.Act();
-        const auto t0 = Clock::now();
-        const detector::MonitorOutput mo = ws.monitor->Step(out.embedding);
-        ws.monitor_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
-        ++ws.monitor_steps;
-        const int t = stepper.step();
-        stepper.Execute();
-        if (mo.alarm && e.alarm_step < 0) {
-          e.alarm_step = t;
-          e.alarm_window = mo.window_index;
-          snap = env->Snapshot();
-          tracker_at_alarm.emplace(stepper.tracker());
+    std::vector<int> sweep_alarm(sweep_bands.size(), -1), sweep_window(sweep_bands.size(), -1);
+    struct Fork {
+      sim::EnvSnapshot snap;
+      sim::FailureTracker tracker;
+    };
+    std::map<int, Fork> forks;  // by the alarm step they were taken after
+    EpisodeStepper stepper(*env, *ws.policy, job.id, seed, ro, job.k);
+    while (!stepper.done()) {
+      const policies::PolicyOutput& out = stepper.Act();
+      const auto t0 = Clock::now();
+      const detector::MonitorOutput mo = ws.monitor->Step(out.embedding);
+      ws.monitor_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+      ++ws.monitor_steps;
+      const int t = stepper.step();
+      stepper.Execute();
+      bool fork_here = false;
+      if (mo.alarm && e.alarm_step < 0) {
+        e.alarm_step = t;
+        e.alarm_window = mo.window_index;
+        fork_here = true;
+      }
+      for (size_t k = 0; k < sweep_bands.size(); ++k)
+        if (mo.updated && sweep_alarm[k] < 0 && sweep_bands[k].Alarm(size_t(mo.window_index), mo.score)) {
+          sweep_alarm[k] = t;
+          sweep_window[k] = mo.window_index;
+          fork_here = true;
+        }
+      if (fork_here) forks.emplace(t, Fork{env->Snapshot(), stepper.tracker()});
+    }
+    const core::Episode ep = stepper.Finish();
+    e.success_continue = ep.success;
+    e.length_continue = ep.length;
+    e.onset_step = ep.onset_step;
+    e.failure_type = ep.failure_type;
+    std::map<int, Branch> branches;  // stop / takeover outcomes by alarm step
+    auto branch_at = [&](int step) -> const Branch& {
+      auto it = branches.find(step);
+      if (it == branches.end()) {
+        const Fork& f = forks.at(step);
+        it = branches.emplace(step, Intervene(c, ws, *fork, *job.task, f.snap, f.tracker, step, seed)).first;
+      }
+      return it->second;
+    };
+    if (e.alarm_step < 0) {
+      NoAlarm(e);
+    } else if (c.on_alarm != OnAlarm::kReplan) {
+      e.interventions = 1;
+      Judge(e, c.on_alarm, branch_at(e.alarm_step), EventsFrom(stepper.tracker(), e.alarm_step));
+    } else {
+      // replan: the policy's state at the alarm, rebuilt by replaying the prefix
+      if (!ws.replay_policy) ws.replay_policy = policies::MakePolicy(c.policy, pc);
+      if (!ws.replay_monitor) ws.replay_monitor = std::make_unique<detector::Monitor>(detector::Monitor::Load(det.path));
+      ws.replay_monitor->Reset();
+      EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, {}, job.k);
+      while (!replay.done() && replay.step() <= e.alarm_step) {
+        ws.replay_monitor->Step(replay.Act().embedding);
+        replay.Execute();
+      }
+      const std::string diff = sim::StateDifference(fork->model(), fork->data(), forks.at(e.alarm_step).snap.data.get());
+      if (!diff.empty())
+        throw Error("closed-loop: episode " + std::to_string(job.id) + ": the replayed prefix differs from the snapshot at step " +
+                    std::to_string(e.alarm_step) + " in " + diff + " (the policy is not deterministic in its seed)");
+      ws.replay_policy->Replan();
+      e.interventions = 1;
+      while (!replay.done()) {
+        const detector::MonitorOutput mo = ws.replay_monitor->Step(replay.Act().embedding);
+        replay.Execute();
+        if (mo.alarm && e.interventions < c.max_replans && !replay.done()) {
+          ws.replay_policy->Replan();
+          ++e.interventions;
         }
       }
-      ep = stepper.Finish();
-      e.success_continue = ep.success;
-      e.length_continue = ep.length;
-      e.onset_step = ep.onset_step;
-      e.failure_type = ep.failure_type;
-      if (e.alarm_step >= 0) {
-        const auto after = EventsFrom(stepper.tracker(), e.alarm_step);
-        e.irreversible_after_alarm = int(after.size());
-        std::set<std::pair<int, std::string>> monitored;
-        // the intervened branch, from the copy taken after the alarmed step
-        if (c.on_alarm == OnAlarm::kStop) {
-          fork->Restore(*snap);
-          e.success_monitored = fork->Success();
-          e.length_monitored = e.alarm_step + 1;
-          e.stopped = true;
-          e.interventions = 1;
-        } else if (c.on_alarm == OnAlarm::kTakeover) {
-          fork->Restore(*snap);
-          sim::FailureTracker tracker = *tracker_at_alarm;
-          const sim::VariantTask episode_task(*job.task, fork->variant());
-          const RemainingPlan remaining(episode_task, tracker.AchievedPrefix(episode_task.Plan()));
-          if (!ws.expert) ws.expert = policies::MakePolicy("scripted", {});
-          ws.expert->Reset(remaining, seed);
-          e.interventions = 1;
-          bool success = fork->Success();
-          int s = 0;
-          for (; s < c.takeover_steps && !success; ++s) {
-            const policies::PolicyOutput out = ws.expert->Act(fork->Observe());
-            fork->Step(out.action);
-            tracker.Update(fork->data(), e.alarm_step + 1 + s);
-            success = fork->Success();
-          }
-          e.expert_steps = s;
-          e.success_monitored = success;
-          e.length_monitored = e.alarm_step + 1 + s;
-          monitored = EventsFrom(tracker, e.alarm_step);
-        } else {
-          // replan: the policy's state at the alarm, rebuilt by replaying the prefix
-          if (!ws.replay_policy) ws.replay_policy = policies::MakePolicy(c.policy, pc);
-          if (!ws.replay_monitor) ws.replay_monitor = std::make_unique<detector::Monitor>(detector::Monitor::Load(det.path));
-          ws.replay_monitor->Reset();
-          EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, {}, job.k);
-          while (!replay.done() && replay.step() <= e.alarm_step) {
-            ws.replay_monitor->Step(replay.Act().embedding);
-            replay.Execute();
-          }
-          const std::string diff = sim::StateDifference(fork->model(), fork->data(), snap->data.get());
-          if (!diff.empty())
-            throw Error("closed-loop: episode " + std::to_string(job.id) + ": the replayed prefix differs from the snapshot at step " +
-                        std::to_string(e.alarm_step) + " in " + diff + " (the policy is not deterministic in its seed)");
-          ws.replay_policy->Replan();
-          e.interventions = 1;
-          while (!replay.done()) {
-            const detector::MonitorOutput mo = ws.replay_monitor->Step(replay.Act().embedding);
-            replay.Execute();
-            if (mo.alarm && e.interventions < c.max_replans && !replay.done()) {
-              ws.replay_policy->Replan();
-              ++e.interventions;
-            }
-          }
-          e.success_monitored = replay.success();
-          e.length_monitored = replay.step();
-          monitored = EventsFrom(replay.tracker(), e.alarm_step);
-        }
-        for (const auto& ev : after) e.harm_avoided += monitored.count(ev) == 0;
-        if (c.on_alarm == OnAlarm::kStop) {
-          e.verdict = e.success_continue ? "unnecessary" : "necessary";
-        } else {
-          e.verdict = !e.success_continue && e.success_monitored   ? "rescued"
-                      : e.success_continue && !e.success_monitored ? "harmful"
-                                                                   : "neutral";
-        }
+      Branch b;
+      b.success = replay.success();
+      b.length = replay.step();
+      b.events = EventsFrom(replay.tracker(), e.alarm_step);
+      Judge(e, c.on_alarm, b, EventsFrom(stepper.tracker(), e.alarm_step));
+    }
+    // the assistance curve: the same episode under each sweep band
+    for (size_t k = 0; k < sweep_bands.size(); ++k) {
+      ClosedLoopEpisode& x = sweep_eps[k][i];
+      x = e;
+      x.alarm_step = sweep_alarm[k];
+      x.alarm_window = sweep_window[k];
+      x.interventions = x.alarm_step >= 0;
+      if (x.alarm_step < 0) {
+        NoAlarm(x);
       } else {
-        e.success_monitored = e.success_continue;
-        e.length_monitored = e.length_continue;
-        e.verdict = e.success_continue ? "clean" : "missed";
+        Judge(x, c.on_alarm, branch_at(x.alarm_step), EventsFrom(stepper.tracker(), x.alarm_step));
+      }
+    }
+    // the oracle: the intervention exactly at the simulator's onset (from step 1 for an onset
+    // at step 0), the policy's prefix replayed to it
+    if (!sweep_bands.empty()) {
+      ClosedLoopEpisode& o = oracle_eps[i];
+      o = e;
+      o.alarm_window = -1;
+      o.interventions = 0;
+      o.alarm_step = -1;
+      if (!e.success_continue && e.onset_step) {
+        const int at = std::max(*e.onset_step - 1, 0);
+        if (!ws.replay_policy) ws.replay_policy = policies::MakePolicy(c.policy, pc);
+        EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, {}, job.k);
+        while (!replay.done() && replay.step() <= at) {
+          replay.Act();
+          replay.Execute();
+        }
+        const sim::EnvSnapshot snap = fork->Snapshot();
+        o.alarm_step = at;
+        o.interventions = 1;
+        Judge(o, c.on_alarm, Intervene(c, ws, *fork, *job.task, snap, replay.tracker(), at, seed),
+              EventsFrom(stepper.tracker(), at));
+      } else {
+        NoAlarm(o);
       }
     }
     bar.Tick();
@@ -490,6 +638,17 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
 
   json prov = MakeProvenance("closed-loop", c.seed);
   result.table = MakeTable(c, result, CpuModel());
+  if (!sweep_bands.empty()) {
+    for (size_t k = 0; k < sweep_bands.size(); ++k)
+      result.sweep.push_back({c.sweep_alphas[k], SummarizeClosedLoop(sweep_eps[k], c.on_alarm, hz)});
+    result.oracle = SummarizeClosedLoop(oracle_eps, c.on_alarm, hz);
+    result.sweep_table = SweepTable(c, result);
+    if (GnuplotAvailable()) {
+      result.figure = (fs::path(c.out) / "figures" / ("assistance_" + c.suite + ".png")).string();
+      fs::create_directories(fs::path(result.figure).parent_path());
+      WriteFigure(AssistanceFigure(c, result), result.figure);
+    }
+  }
   json j = {{"format", "fdbench-closed-loop"},
             {"version", 1},
             {"config",
@@ -508,6 +667,12 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
             {"provenance", prov},
             {"episodes", json::array()}};
   for (const ClosedLoopEpisode& e : result.episodes) j["episodes"].push_back(ToJson(e));
+  if (result.oracle) {
+    j["sweep"] = json::array();
+    for (const SweepPoint& p : result.sweep) j["sweep"].push_back({{"alpha", p.alpha}, {"summary", SummaryJson(p.summary)}});
+    j["oracle_at_onset"] = SummaryJson(*result.oracle);
+    WriteTable(*result.sweep_table, (fs::path(c.out) / "tables").string());
+  }
   WriteTable(result.table, (fs::path(c.out) / "tables").string());
   core::WriteFileAtomic((fs::path(c.out) / "closed_loop.json").string(), j.dump(1) + "\n");
   return result;

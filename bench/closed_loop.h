@@ -52,6 +52,10 @@ struct ClosedLoopConfig {
   std::optional<double> alpha;  // default 0.2; with a banded file, must be the file's or absent
   int train_epochs = 0;         // > 0: Hide-and-Seek's epochs for train_data (default: its preset's)
   OnAlarm on_alarm = OnAlarm::kStop;
+  // the assistance curve (stop / takeover): the same episodes under a band per alpha (needs
+  // train_data's calibration successes), with "no monitor" and "oracle at onset" (the
+  // intervention exactly at the simulator's onset) as references; empty = none
+  std::vector<double> sweep_alphas;
   int takeover_steps = 300;     // the operator's budget
   int max_replans = 3;
   int jobs = 1;
@@ -101,12 +105,25 @@ struct ClosedLoopSummary {
   double seconds = 0;
 };
 
+struct SweepPoint {
+  double alpha = 0;
+  ClosedLoopSummary summary;
+};
+
+// The sweep's default alphas, 0.01 to 0.5.
+std::vector<double> AssistanceAlphas();
+
 struct ClosedLoopResult {
   std::vector<ClosedLoopEpisode> episodes;  // by id
   ClosedLoopSummary summary;
   double alpha = 0;
   std::string detector;  // the file the Monitor ran
   Table table;
+  // with sweep_alphas: one point per alpha, the oracle at onset, the table and figure
+  std::vector<SweepPoint> sweep;
+  std::optional<ClosedLoopSummary> oracle;
+  std::optional<Table> sweep_table;
+  std::string figure;  // OUT/figures/assistance_<suite>.png ("" without gnuplot)
 };
 
 // Runs every episode (deterministic whatever `jobs` is), writes OUT/closed_loop.json (config,

@@ -299,6 +299,7 @@ const std::vector<OptionSpec> kClosedLoopOptions = {
     {"epochs", true, "Hide-and-Seek epochs when fitting on --train-data (default: its preset's)"},
     {"on-alarm", true, "stop, takeover (the scripted expert from the true state) or replan"},
     {"takeover-steps", true, "the operator's step budget (default 300)"},
+    {"sweep", false, "also the assistance curve: the same episodes at alpha 0.01 .. 0.5, with no monitor and an oracle at the onset (stop, takeover; needs --train-data)"},
     {"max-replans", true, "replans per episode at most (default 3)"},
     {"jobs", true, "worker threads (default 1)"},
     {"out", true, "output folder: closed_loop.json, tables/, detector.hns"},
@@ -323,6 +324,7 @@ int ClosedLoop(int argc, char** argv) {
   c.on_alarm = fdb::bench::ParseOnAlarm(args.Str("on-alarm", ""));
   c.takeover_steps = args.Int("takeover-steps", c.takeover_steps);
   c.max_replans = args.Int("max-replans", c.max_replans);
+  if (args.Has("sweep")) c.sweep_alphas = fdb::bench::AssistanceAlphas();
   c.jobs = args.Int("jobs", c.jobs);
   c.out = args.Str("out", "");
   c.quiet = args.Has("quiet");
@@ -333,6 +335,7 @@ int ClosedLoop(int argc, char** argv) {
               s.episodes, fdb::bench::OnAlarmName(c.on_alarm), r.alpha, 100 * s.success_no_monitor,
               100 * s.success_with_monitor, s.alarms, s.necessary, s.unnecessary, s.monitor_us_per_step, s.seconds,
               c.out.c_str());
+  if (!r.figure.empty()) std::printf("closed-loop: assistance curve %s\n", r.figure.c_str());
   return 0;
 }
 

@@ -3,16 +3,20 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <unistd.h>
 
 #include "bench/collect.h"
+#include "bench/plot.h"
 #include "bench/rollout.h"
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/random.h"
 #include "detector/conformal.h"
 #include "detector/hide_and_seek.h"
+#include "detector/metrics.h"
 #include "detector/synthetic.h"
 #include "policies/registry.h"
 #include "sim/env.h"
@@ -173,6 +177,117 @@ TEST(ClosedLoop, AlwaysAndNeverAlarmingDetectorsGiveTheKnownExtremes) {
   EXPECT_EQ(r.episodes[0].alarm_step, 3);
   EXPECT_EQ(r.episodes[0].interventions, 2);
   ExpectCountsAddUp(r, OnAlarm::kReplan);
+}
+
+// The summary's formulas on hand-made episodes.
+TEST(ClosedLoop, SummaryKnownAnswers) {
+  auto ep = [](bool cont, bool mon, int alarm, std::optional<int> onset) {
+    ClosedLoopEpisode e;
+    e.success_continue = cont;
+    e.success_monitored = mon;
+    e.alarm_step = alarm;
+    e.interventions = alarm >= 0;
+    e.onset_step = onset;
+    return e;
+  };
+  // rescued (onset 60, alarm 20), harmful, neutral failure (onset 10, alarm 30), missed, clean
+  const std::vector<ClosedLoopEpisode> eps = {ep(false, true, 20, 60), ep(true, false, 5, std::nullopt),
+                                              ep(false, false, 30, 10), ep(false, false, -1, 7), ep(true, true, -1, std::nullopt)};
+  const ClosedLoopSummary s = SummarizeClosedLoop(eps, OnAlarm::kTakeover, 20);
+  EXPECT_EQ(s.alarms, 3);
+  EXPECT_EQ(s.necessary, 2);
+  EXPECT_EQ(s.unnecessary, 1);
+  EXPECT_EQ(s.rescued, 1);
+  EXPECT_EQ(s.harmful, 1);
+  EXPECT_EQ(s.neutral, 1);
+  EXPECT_EQ(s.missed, 1);
+  EXPECT_EQ(s.clean, 1);
+  EXPECT_DOUBLE_EQ(s.success_no_monitor, 2.0 / 5);
+  EXPECT_DOUBLE_EQ(s.success_with_monitor, 2.0 / 5);
+  EXPECT_DOUBLE_EQ(s.interventions_per_episode, 3.0 / 5);
+  EXPECT_DOUBLE_EQ(s.unnecessary_rate, 1.0 / 3);
+  EXPECT_DOUBLE_EQ(s.rescue_rate, 1.0 / 2);
+  EXPECT_DOUBLE_EQ(s.recovery_gain, (1.0 - 1.0) / 3);  // alarmed: 1 success either way
+  EXPECT_EQ(s.lead_count, 2);
+  EXPECT_DOUBLE_EQ(s.lead_seconds_mean, ((60 - 20) / 20.0 + (10 - 30) / 20.0) / 2);  // one early, one late
+  const ClosedLoopSummary stop = SummarizeClosedLoop(eps, OnAlarm::kStop, 20);
+  EXPECT_EQ(stop.rescued + stop.harmful + stop.neutral, 0);
+  EXPECT_TRUE(std::isnan(stop.rescue_rate));
+}
+
+// The Monitor inside the loop alarms where the offline protocol would: at the first window of
+// the detector's offline curve of the same episode that reaches the band.
+TEST(ClosedLoop, MonitorAlarmsWhereTheOfflineCurveDoes) {
+  Dir dir("offline");
+  auto tasks = sim::SuiteTasks("libero10");
+  const sim::Scene scene(*tasks[0]);
+  sim::Env env(scene);
+  policies::PolicyConfig pc;
+  pc.embed_dim = policies::DefaultEmbedDim("pi0");  // what closed-loop runs
+  auto policy = policies::MakePolicy("pi0", pc);
+  const core::Episode ep = RunEpisode(env, *policy, 0, EpisodeSeed(0, "libero10", tasks[0]->Name(), 0), {}, 0);
+  const std::string base = Detector(dir, 256, 2.f, "base.hns");
+  auto loaded = detector::HideAndSeek::Load(base);
+  const std::vector<float> curve = loaded.detector->Score(ep);
+  ASSERT_GT(curve.size(), 4u);
+  std::vector<float> sorted = curve;
+  std::sort(sorted.begin(), sorted.end());
+  const detector::Band band = detector::FixedBand(sorted[sorted.size() / 2]);  // the median: an alarm somewhere
+  const int want = detector::FirstAlarm(curve, band);
+  ASSERT_GE(want, 0);
+  loaded.detector->Save(dir / "median.hns", band);
+  ClosedLoopConfig c = Config("pi0", dir / "median.hns", OnAlarm::kStop, dir / "run");
+  c.tasks = {0};
+  const ClosedLoopResult r = RunClosedLoop(c);
+  ASSERT_EQ(r.episodes.size(), 1u);
+  EXPECT_EQ(r.episodes[0].alarm_window, want);
+  EXPECT_EQ(r.episodes[0].alarm_step, 4 * want + 3);
+  EXPECT_EQ(r.episodes[0].length_continue, ep.length);
+  EXPECT_EQ(r.episodes[0].success_continue, ep.success);
+}
+
+// The assistance curve: a band per alpha calibrated on a dataset of the same suite and policy;
+// a larger alpha lowers the band, so it never intervenes less; the references are there.
+TEST(ClosedLoop, SweepIsMonotoneInAlphaWithItsReferences) {
+  Dir dir("sweep");
+  core::DatasetInfo info;
+  info.suite = "libero10";
+  info.policy = "pi0";
+  info.embed_dim = 256;
+  info.action_dim = 7;
+  info.control_hz = 20;
+  for (int t = 0; t < 10; ++t) info.tasks.push_back({t, "task" + std::to_string(t), "do it"});
+  detector::SyntheticOptions so;
+  so.episodes = 60;
+  so.dim = 256;
+  so.min_steps = 40, so.max_steps = 60;
+  {
+    core::DatasetWriter w(dir / "train", info);
+    for (core::Episode& e : detector::MakeSyntheticEpisodes(so)) {
+      e.task = e.id % 10;
+      e.actions = core::MatrixF::Zero(e.length, 7);
+      if (!e.success) e.failure_type = core::FailureType::kOther;
+      w.Write(e);
+    }
+  }
+  ClosedLoopConfig c = Config("pi0", "", OnAlarm::kTakeover, dir / "run");
+  c.train_data = dir / "train";
+  c.train_epochs = 2;
+  c.sweep_alphas = {0.05, 0.5};
+  const ClosedLoopResult r = RunClosedLoop(c);
+  ASSERT_EQ(r.sweep.size(), 2u);
+  ASSERT_TRUE(r.oracle.has_value());
+  EXPECT_LE(r.sweep[0].summary.interventions_per_episode, r.sweep[1].summary.interventions_per_episode);
+  EXPECT_LE(r.sweep[0].summary.alarms, r.sweep[1].summary.alarms);
+  for (const SweepPoint& p : r.sweep) EXPECT_EQ(p.summary.success_no_monitor, r.summary.success_no_monitor);
+  ASSERT_TRUE(r.sweep_table.has_value());
+  EXPECT_EQ(r.sweep_table->rows.size(), 4u);  // no monitor, two alphas, the oracle
+  EXPECT_TRUE(fs::exists(dir / "run/tables/assistance_libero10.json"));
+  EXPECT_TRUE(fs::exists(dir / "run/detector.hns"));
+  if (GnuplotAvailable()) EXPECT_TRUE(fs::exists(r.figure));
+  c.out = dir / "replan";
+  c.on_alarm = OnAlarm::kReplan;
+  EXPECT_THAT([&] { RunClosedLoop(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("the alpha sweep is for stop and takeover")));
 }
 
 TEST(ClosedLoop, BadInputFailsBeforeAnyEpisode) {
