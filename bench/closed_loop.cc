@@ -8,8 +8,10 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <set>
 
+#include "baselines/registry.h"
 #include "bench/collect.h"
 #include "bench/experiment.h"
 #include "bench/paper.h"
@@ -101,15 +103,25 @@ struct DetectorChoice {
   std::string path;
   double alpha = 0;
   int input_dim = 0;
-  std::vector<std::vector<float>> calib;  // with train_data: the calibration successes' curves
+  std::vector<std::vector<float>> calib;  // with train_data: the held-out successes' curves
   uint64_t band_seed = 0;
+  int window = 0;
+  // the sweep's baselines, fitted on the same training episodes
+  struct Baseline {
+    std::string name, skipped;
+    std::unique_ptr<detector::FailureScorer> scorer;
+    std::vector<std::vector<float>> calib;
+    std::vector<detector::Band> bands;  // per sweep alpha
+    std::unique_ptr<std::mutex> mu;     // Score is const but may keep scratch: one caller at a time
+  };
+  std::vector<Baseline> baselines;
 };
 
-detector::Band SweepBand(const DetectorChoice& d, double alpha) {
+detector::Band SweepBand(const std::vector<std::vector<float>>& calib, uint64_t seed, double alpha) {
   detector::BandOptions bo;
-  bo.seed = d.band_seed;
+  bo.seed = seed;
   bo.small = detector::SmallCalibration::kLargest;
-  return detector::FitFunctionalBand(d.calib, alpha, bo);
+  return detector::FitFunctionalBand(calib, alpha, bo);
 }
 
 DetectorChoice PrepareDetector(const ClosedLoopConfig& c, int embed_dim) {
@@ -127,10 +139,11 @@ DetectorChoice PrepareDetector(const ClosedLoopConfig& c, int embed_dim) {
                     ", not --alpha " + std::to_string(*c.alpha) + " (give --train-data to calibrate another)");
       out.path = c.detector;
       out.alpha = file->band->alpha;
+      out.window = file->detector->window();
       return out;
     }
     if (c.train_data.empty())
-      throw Error(c.detector + ": the file has no band; give --train-data DIR to calibrate one on its calibration successes");
+      throw Error(c.detector + ": the file has no band; give --train-data DIR to calibrate one on its successes outside the training split");
   }
   if (c.train_data.empty()) throw Error("closed-loop: give --detector FILE or --train-data DIR");
   out.alpha = c.alpha.value_or(0.2);
@@ -170,16 +183,43 @@ DetectorChoice PrepareDetector(const ClosedLoopConfig& c, int embed_dim) {
     fitted->Fit(train, fo);
     h = fitted.get();
   }
+  // deployment: the band is calibrated on every success the detector was not trained on (split
+  // seed 0's calib, eval-seen and eval-unseen episodes), not the protocol's 10 % calibration set
+  std::vector<int> held_out;
+  for (const auto* part : {&split.calib, &split.eval_seen, &split.eval_unseen})
+    held_out.insert(held_out.end(), part->begin(), part->end());
+  std::sort(held_out.begin(), held_out.end());
   std::vector<std::vector<float>> calib;
-  for (int i : split.calib)
+  for (int i : held_out)
     if (eps[size_t(i)]->success) calib.push_back(h->Score(*eps[size_t(i)]));
-  if (calib.empty()) throw Error(where + ": no calibration successes in split seed 0 to calibrate the band on");
+  if (calib.empty()) throw Error(where + ": no successes outside split seed 0's training episodes to calibrate the band on");
   out.calib = std::move(calib);
   out.band_seed = core::StreamKey(split.seed, "band/seen");
-  const detector::Band band = SweepBand(out, out.alpha);
+  const detector::Band band = SweepBand(out.calib, out.band_seed, out.alpha);
   out.path = (fs::path(c.out) / "detector.hns").string();
   h->Save(out.path, band);
   out.input_dim = h->input_dim();
+  out.window = h->window();
+  for (const std::string& name : c.sweep_methods) {
+    DetectorChoice::Baseline b;
+    b.name = name;
+    b.mu = std::make_unique<std::mutex>();
+    b.skipped = baselines::NotApplicableReason(name, *eps.front());
+    if (b.skipped.empty()) {
+      b.scorer = baselines::MakeScorer(name);
+      std::vector<const core::Episode*> train;
+      for (int i : split.train) train.push_back(eps[size_t(i)]);
+      detector::FitOptions fo;
+      fo.window = out.window;
+      fo.seed = core::StreamKey(split.seed, "fit/" + name);
+      fo.threads = c.jobs;
+      b.scorer->Fit(train, fo);
+      for (int i : held_out)
+        if (eps[size_t(i)]->success) b.calib.push_back(b.scorer->Score(*eps[size_t(i)]));
+      for (double a : c.sweep_alphas) b.bands.push_back(SweepBand(b.calib, out.band_seed, a));
+    }
+    out.baselines.push_back(std::move(b));
+  }
   return out;
 }
 
@@ -204,11 +244,13 @@ struct Branch {
 };
 
 Branch Intervene(const ClosedLoopConfig& c, Worker& ws, sim::Env& fork, const sim::Task& task, const sim::EnvSnapshot& snap,
-                 const sim::FailureTracker& tracker_at_alarm, int alarm_step, uint64_t seed) {
+                 const sim::FailureTracker& tracker_at_alarm, int alarm_step, uint64_t seed, int length_continue) {
   Branch b;
   fork.Restore(snap);
   b.success = fork.Success();
   b.length = alarm_step + 1;
+  // an alarm on the episode's last step comes too late: there is nothing left to act on
+  if (alarm_step + 1 >= length_continue) return b;
   if (c.on_alarm == OnAlarm::kStop) {
     b.stopped = true;
     return b;
@@ -385,8 +427,10 @@ Table SweepTable(const ClosedLoopConfig& c, const ClosedLoopResult& r) {
   t.id = "assistance_" + c.suite;
   t.title = "Assistance curve on " + c.suite + ": " + c.policy + ", " + OnAlarmName(c.on_alarm) + " on the first alarm";
   t.caption = "The same " + std::to_string(r.summary.episodes) +
-              " episodes under Hide-and-Seek's functional band at each alpha (calibrated on the training data's "
-              "calibration successes); no monitor and an oracle intervening at the simulator's onset as references.";
+              " episodes under each method's functional band at each alpha (fitted on the training data's split-seed-0 "
+              "training episodes, calibrated on every other success; baselines at their default configs, their "
+              "first alarms from their causal curves on the run without a monitor); no monitor and an oracle "
+              "intervening at the simulator's onset as references.";
   t.columns = {{{"Monitor"}}, {{"alpha"}}, {{"Interventions / episode"}}, {{"Success rate"}}, {{"Unnecessary rate"}},
                {{"Rescue rate"}}, {{"Lead time (s)"}}};
   auto row = [&](const std::string& name, double alpha, const ClosedLoopSummary& s) {
@@ -399,7 +443,13 @@ Table SweepTable(const ClosedLoopConfig& c, const ClosedLoopResult& r) {
   none.success_with_monitor = none.success_no_monitor;
   none.unnecessary_rate = none.rescue_rate = none.lead_seconds_mean = none.lead_seconds_sd = kNaN;
   row("no monitor", kNaN, none);
-  for (const SweepPoint& p : r.sweep) row("Hide-and-Seek", p.alpha, p.summary);
+  for (const SweepCurve& curve : r.sweep) {
+    if (!curve.skipped.empty()) {
+      t.notes.push_back(curve.label + ": skipped, " + curve.skipped);
+      continue;
+    }
+    for (const SweepPoint& p : curve.points) row(curve.label, p.alpha, p.summary);
+  }
   row("oracle at onset", kNaN, *r.oracle);
   return t;
 }
@@ -410,12 +460,17 @@ Figure AssistanceFigure(const ClosedLoopConfig& c, const ClosedLoopResult& r) {
             std::to_string(c.sweep_alphas.front()).substr(0, 4) + " to " + std::to_string(c.sweep_alphas.back()).substr(0, 4) + ")";
   p.xlabel = "interventions per episode";
   p.ylabel = "success rate (%)";
-  Series h{"Hide-and-Seek", {}, {}, {}, {}, "linespoints", "#1f77b4", false};
-  for (const SweepPoint& s : r.sweep) {
-    h.x.push_back(s.summary.interventions_per_episode);
-    h.y.push_back(100 * s.summary.success_with_monitor);
+  const char* colors[] = {"#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22"};
+  size_t n = 0;
+  for (const SweepCurve& curve : r.sweep) {
+    if (!curve.skipped.empty()) continue;
+    Series h{curve.label, {}, {}, {}, {}, "linespoints", colors[n++ % 8], false};
+    for (const SweepPoint& s : curve.points) {
+      h.x.push_back(s.summary.interventions_per_episode);
+      h.y.push_back(100 * s.summary.success_with_monitor);
+    }
+    p.series.push_back(h);
   }
-  p.series.push_back(h);
   p.series.push_back({"no monitor", {0.0, 1.0}, {100 * r.summary.success_no_monitor, 100 * r.summary.success_no_monitor},
                       {}, {}, "lines", "#777777", true});
   p.series.push_back({"oracle at onset", {r.oracle->interventions_per_episode}, {100 * r.oracle->success_with_monitor}, {}, {},
@@ -452,6 +507,12 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
                 " keeps no plan across steps (it infers every step), so --on-alarm replan would change nothing");
   fs::create_directories(c.out);
   const core::DirLock lock(c.out, "closed-loop folder");
+  if (!c.sweep_methods.empty() && c.sweep_alphas.empty())
+    throw Error("closed-loop: --sweep-methods needs --sweep (the baselines are judged on the assistance curve)");
+  for (const std::string& m : c.sweep_methods) {
+    if (m == "hide-and-seek") throw Error("closed-loop: --sweep-methods: Hide-and-Seek is on the curve already");
+    baselines::FindMethod(m);  // unknown names: fdb::Error listing the known ones
+  }
   if (!c.sweep_alphas.empty() && c.train_data.empty())
     throw Error("closed-loop: the alpha sweep calibrates a band per alpha: give --train-data DIR");
   if (!c.sweep_alphas.empty() && c.on_alarm == OnAlarm::kReplan)
@@ -475,9 +536,12 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
   std::vector<detector::Band> sweep_bands;
   for (double a : c.sweep_alphas) {
     if (!(a > 0 && a < 1)) throw Error("closed-loop: sweep alpha " + std::to_string(a) + " is not in (0, 1)");
-    sweep_bands.push_back(SweepBand(det, a));
+    sweep_bands.push_back(SweepBand(det.calib, det.band_seed, a));
   }
-  std::vector<std::vector<ClosedLoopEpisode>> sweep_eps(sweep_bands.size(), std::vector<ClosedLoopEpisode>(jobs.size()));
+  // [method: Hide-and-Seek, then the baselines][alpha][episode]
+  std::vector<std::vector<std::vector<ClosedLoopEpisode>>> sweep_eps(
+      1 + det.baselines.size(),
+      std::vector<std::vector<ClosedLoopEpisode>>(sweep_bands.size(), std::vector<ClosedLoopEpisode>(jobs.size())));
   std::vector<ClosedLoopEpisode> oracle_eps(sweep_bands.empty() ? 0 : jobs.size());
   core::ThreadPool pool(std::min<int>(c.jobs, int(jobs.size())));
   std::vector<Worker> workers(pool.size());
@@ -537,12 +601,51 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
     e.length_continue = ep.length;
     e.onset_step = ep.onset_step;
     e.failure_type = ep.failure_type;
+    // the baselines' first alarms, from their causal curves on this run; the forks they need
+    // come from one replay of the episode
+    const size_t nb = det.baselines.size();
+    std::vector<std::vector<int>> base_alarm(nb, std::vector<int>(sweep_bands.size(), -1)), base_window = base_alarm;
+    std::set<int> need;
+    for (size_t m = 0; m < nb; ++m) {
+      const DetectorChoice::Baseline& b = det.baselines[m];
+      if (!b.skipped.empty()) continue;
+      std::vector<float> curve;
+      {
+        const std::lock_guard<std::mutex> hold(*b.mu);
+        curve = b.scorer->Score(ep);
+      }
+      for (size_t k = 0; k < sweep_bands.size(); ++k) {
+        const int a = detector::FirstAlarm(curve, b.bands[k]);
+        if (a < 0) continue;
+        base_window[m][k] = a;
+        base_alarm[m][k] = std::min(ep.length, (a + 1) * det.window) - 1;
+        if (!forks.count(base_alarm[m][k])) need.insert(base_alarm[m][k]);
+      }
+    }
+    if (!need.empty()) {
+      if (!ws.replay_policy) ws.replay_policy = policies::MakePolicy(c.policy, pc);
+      EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, {}, job.k);
+      while (!replay.done() && replay.step() <= *need.rbegin()) {
+        const int t = replay.step();
+        replay.Act();
+        replay.Execute();
+        if (need.count(t)) {
+          forks.emplace(t, Fork{fork->Snapshot(), replay.tracker()});
+        } else if (auto it = forks.find(t); it != forks.end()) {
+          // the online fork of this step: the replay must have reached it byte for byte
+          const std::string diff = sim::StateDifference(fork->model(), fork->data(), it->second.snap.data.get());
+          if (!diff.empty())
+            throw Error("closed-loop: episode " + std::to_string(job.id) + ": the replay differs from the run at step " +
+                        std::to_string(t) + " in " + diff + " (the policy is not deterministic in its seed)");
+        }
+      }
+    }
     std::map<int, Branch> branches;  // stop / takeover outcomes by alarm step
     auto branch_at = [&](int step) -> const Branch& {
       auto it = branches.find(step);
       if (it == branches.end()) {
         const Fork& f = forks.at(step);
-        it = branches.emplace(step, Intervene(c, ws, *fork, *job.task, f.snap, f.tracker, step, seed)).first;
+        it = branches.emplace(step, Intervene(c, ws, *fork, *job.task, f.snap, f.tracker, step, seed, ep.length)).first;
       }
       return it->second;
     };
@@ -581,17 +684,20 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
       b.events = EventsFrom(replay.tracker(), e.alarm_step);
       Judge(e, c.on_alarm, b, EventsFrom(stepper.tracker(), e.alarm_step));
     }
-    // the assistance curve: the same episode under each sweep band
-    for (size_t k = 0; k < sweep_bands.size(); ++k) {
-      ClosedLoopEpisode& x = sweep_eps[k][i];
-      x = e;
-      x.alarm_step = sweep_alarm[k];
-      x.alarm_window = sweep_window[k];
-      x.interventions = x.alarm_step >= 0;
-      if (x.alarm_step < 0) {
-        NoAlarm(x);
-      } else {
-        Judge(x, c.on_alarm, branch_at(x.alarm_step), EventsFrom(stepper.tracker(), x.alarm_step));
+    // the assistance curve: the same episode under each method's band at each alpha
+    for (size_t m = 0; m <= nb; ++m) {
+      if (m > 0 && !det.baselines[m - 1].skipped.empty()) continue;
+      for (size_t k = 0; k < sweep_bands.size(); ++k) {
+        ClosedLoopEpisode& x = sweep_eps[m][k][i];
+        x = e;
+        x.alarm_step = m == 0 ? sweep_alarm[k] : base_alarm[m - 1][k];
+        x.alarm_window = m == 0 ? sweep_window[k] : base_window[m - 1][k];
+        x.interventions = x.alarm_step >= 0;
+        if (x.alarm_step < 0) {
+          NoAlarm(x);
+        } else {
+          Judge(x, c.on_alarm, branch_at(x.alarm_step), EventsFrom(stepper.tracker(), x.alarm_step));
+        }
       }
     }
     // the oracle: the intervention exactly at the simulator's onset (from step 1 for an onset
@@ -613,7 +719,7 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
         const sim::EnvSnapshot snap = fork->Snapshot();
         o.alarm_step = at;
         o.interventions = 1;
-        Judge(o, c.on_alarm, Intervene(c, ws, *fork, *job.task, snap, replay.tracker(), at, seed),
+        Judge(o, c.on_alarm, Intervene(c, ws, *fork, *job.task, snap, replay.tracker(), at, seed, ep.length),
               EventsFrom(stepper.tracker(), at));
       } else {
         NoAlarm(o);
@@ -639,8 +745,16 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
   json prov = MakeProvenance("closed-loop", c.seed);
   result.table = MakeTable(c, result, CpuModel());
   if (!sweep_bands.empty()) {
-    for (size_t k = 0; k < sweep_bands.size(); ++k)
-      result.sweep.push_back({c.sweep_alphas[k], SummarizeClosedLoop(sweep_eps[k], c.on_alarm, hz)});
+    for (size_t m = 0; m < sweep_eps.size(); ++m) {
+      SweepCurve curve;
+      curve.method = m == 0 ? "hide-and-seek" : det.baselines[m - 1].name;
+      curve.label = MethodDisplayName(curve.method);
+      if (m > 0) curve.skipped = det.baselines[m - 1].skipped;
+      if (curve.skipped.empty())
+        for (size_t k = 0; k < sweep_bands.size(); ++k)
+          curve.points.push_back({c.sweep_alphas[k], SummarizeClosedLoop(sweep_eps[m][k], c.on_alarm, hz)});
+      result.sweep.push_back(std::move(curve));
+    }
     result.oracle = SummarizeClosedLoop(oracle_eps, c.on_alarm, hz);
     result.sweep_table = SweepTable(c, result);
     if (GnuplotAvailable()) {
@@ -669,7 +783,11 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
   for (const ClosedLoopEpisode& e : result.episodes) j["episodes"].push_back(ToJson(e));
   if (result.oracle) {
     j["sweep"] = json::array();
-    for (const SweepPoint& p : result.sweep) j["sweep"].push_back({{"alpha", p.alpha}, {"summary", SummaryJson(p.summary)}});
+    for (const SweepCurve& curve : result.sweep) {
+      json points = json::array();
+      for (const SweepPoint& p : curve.points) points.push_back({{"alpha", p.alpha}, {"summary", SummaryJson(p.summary)}});
+      j["sweep"].push_back({{"method", curve.method}, {"label", curve.label}, {"skipped", curve.skipped}, {"points", points}});
+    }
     j["oracle_at_onset"] = SummaryJson(*result.oracle);
     WriteTable(*result.sweep_table, (fs::path(c.out) / "tables").string());
   }

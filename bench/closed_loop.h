@@ -46,7 +46,8 @@ struct ClosedLoopConfig {
   uint64_t seed = 0;  // collection seed: episode k of a task is collect's episode k
   // the detector: a Hide-and-Seek file (HideAndSeek::Save) with its band, or without one and
   // `train_data` to calibrate it; or only `train_data`: fitted on its split-seed-0 training
-  // episodes and calibrated on its calibration successes (functional band at `alpha`)
+  // episodes. Bands (functional, at `alpha`) are calibrated on every success of `train_data`
+  // outside those training episodes.
   std::string detector;
   std::string train_data;
   std::optional<double> alpha;  // default 0.2; with a banded file, must be the file's or absent
@@ -56,6 +57,11 @@ struct ClosedLoopConfig {
   // train_data's calibration successes), with "no monitor" and "oracle at onset" (the
   // intervention exactly at the simulator's onset) as references; empty = none
   std::vector<double> sweep_alphas;
+  // baselines (registry names) judged on the sweep beside Hide-and-Seek: fitted on the same
+  // training episodes at their default configs, their first alarms taken from their causal
+  // curves on the run without a monitor, the intervention from a replay of the episode to
+  // that step
+  std::vector<std::string> sweep_methods;
   int takeover_steps = 300;     // the operator's budget
   int max_replans = 3;
   int jobs = 1;
@@ -109,6 +115,11 @@ struct SweepPoint {
   double alpha = 0;
   ClosedLoopSummary summary;
 };
+struct SweepCurve {
+  std::string method, label;  // "hide-and-seek", "Hide-and-Seek"; a baseline's name and display name
+  std::vector<SweepPoint> points;
+  std::string skipped;        // why a baseline did not apply to this policy's episodes
+};
 
 // The sweep's default alphas, 0.01 to 0.5.
 std::vector<double> AssistanceAlphas();
@@ -120,7 +131,7 @@ struct ClosedLoopResult {
   std::string detector;  // the file the Monitor ran
   Table table;
   // with sweep_alphas: one point per alpha, the oracle at onset, the table and figure
-  std::vector<SweepPoint> sweep;
+  std::vector<SweepCurve> sweep;  // Hide-and-Seek first
   std::optional<ClosedLoopSummary> oracle;
   std::optional<Table> sweep_table;
   std::string figure;  // OUT/figures/assistance_<suite>.png ("" without gnuplot)

@@ -299,6 +299,7 @@ const std::vector<OptionSpec> kClosedLoopOptions = {
     {"epochs", true, "Hide-and-Seek epochs when fitting on --train-data (default: its preset's)"},
     {"on-alarm", true, "stop, takeover (the scripted expert from the true state) or replan"},
     {"takeover-steps", true, "the operator's step budget (default 300)"},
+    {"sweep-methods", true, "baselines on the assistance curve beside Hide-and-Seek, comma separated (e.g. mahalanobis,safe-mlp)"},
     {"sweep", false, "also the assistance curve: the same episodes at alpha 0.01 .. 0.5, with no monitor and an oracle at the onset (stop, takeover; needs --train-data)"},
     {"max-replans", true, "replans per episode at most (default 3)"},
     {"jobs", true, "worker threads (default 1)"},
@@ -325,6 +326,7 @@ int ClosedLoop(int argc, char** argv) {
   c.takeover_steps = args.Int("takeover-steps", c.takeover_steps);
   c.max_replans = args.Int("max-replans", c.max_replans);
   if (args.Has("sweep")) c.sweep_alphas = fdb::bench::AssistanceAlphas();
+  c.sweep_methods = StrList(args.Str("sweep-methods", ""));
   c.jobs = args.Int("jobs", c.jobs);
   c.out = args.Str("out", "");
   c.quiet = args.Has("quiet");

@@ -1553,6 +1553,8 @@ std::vector<Split> EvalSplits(const core::Dataset& ds, const std::vector<const c
   return out;
 }
 
+std::string MethodDisplayName(const std::string& method) { return DisplayName(method); }
+
 std::string DefaultHnsPreset(const core::DatasetInfo& info) { return HnsPresetFor(info.suite, info.policy); }
 
 int EvalWindow(const core::DatasetInfo& info, const std::string& hns_preset) {

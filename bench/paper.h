@@ -84,6 +84,9 @@ PaperSummary RunEval(const EvalConfig& config);
 //   `protocol`, else 7 seen + 3 unseen of 10 tasks, else an error asking for them);
 std::vector<Split> EvalSplits(const core::Dataset& ds, const std::vector<const core::Episode*>& episodes, int seeds,
                               const std::optional<ProtocolConfig>& protocol = std::nullopt);
+// The name tables show for a method ("Hide-and-Seek (ours)", "k-NN (cosine)", ...).
+std::string MethodDisplayName(const std::string& method);
+
 // - Hide-and-Seek's preset for the dataset's policy (openvla-libero, pi0-libero, pi05-vlabench,
 //   default), and the window every method scores (that preset's, or `hns_preset`'s);
 std::string DefaultHnsPreset(const core::DatasetInfo& info);

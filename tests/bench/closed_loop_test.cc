@@ -274,20 +274,34 @@ TEST(ClosedLoop, SweepIsMonotoneInAlphaWithItsReferences) {
   c.train_data = dir / "train";
   c.train_epochs = 2;
   c.sweep_alphas = {0.05, 0.5};
+  c.sweep_methods = {"mahalanobis", "max-nll"};  // pi0 has no token statistics: max-nll is skipped
   const ClosedLoopResult r = RunClosedLoop(c);
-  ASSERT_EQ(r.sweep.size(), 2u);
+  ASSERT_EQ(r.sweep.size(), 3u);
+  EXPECT_EQ(r.sweep[0].method, "hide-and-seek");
+  EXPECT_EQ(r.sweep[1].method, "mahalanobis");
+  EXPECT_THAT(r.sweep[2].skipped, HasSubstr("token"));
   ASSERT_TRUE(r.oracle.has_value());
-  EXPECT_LE(r.sweep[0].summary.interventions_per_episode, r.sweep[1].summary.interventions_per_episode);
-  EXPECT_LE(r.sweep[0].summary.alarms, r.sweep[1].summary.alarms);
-  for (const SweepPoint& p : r.sweep) EXPECT_EQ(p.summary.success_no_monitor, r.summary.success_no_monitor);
+  for (size_t m = 0; m < 2; ++m) {
+    const auto& pts = r.sweep[m].points;
+    ASSERT_EQ(pts.size(), 2u);
+    EXPECT_LE(pts[0].summary.interventions_per_episode, pts[1].summary.interventions_per_episode) << m;
+    EXPECT_LE(pts[0].summary.alarms, pts[1].summary.alarms) << m;
+    for (const SweepPoint& p : pts) {
+      EXPECT_EQ(p.summary.success_no_monitor, r.summary.success_no_monitor);
+      EXPECT_EQ(p.summary.necessary + p.summary.unnecessary + p.summary.missed + p.summary.clean, p.summary.episodes);
+    }
+  }
   ASSERT_TRUE(r.sweep_table.has_value());
-  EXPECT_EQ(r.sweep_table->rows.size(), 4u);  // no monitor, two alphas, the oracle
+  EXPECT_EQ(r.sweep_table->rows.size(), 6u);  // no monitor, 2 x two alphas, the oracle
   EXPECT_TRUE(fs::exists(dir / "run/tables/assistance_libero10.json"));
   EXPECT_TRUE(fs::exists(dir / "run/detector.hns"));
   if (GnuplotAvailable()) EXPECT_TRUE(fs::exists(r.figure));
   c.out = dir / "replan";
   c.on_alarm = OnAlarm::kReplan;
   EXPECT_THAT([&] { RunClosedLoop(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("the alpha sweep is for stop and takeover")));
+  c.on_alarm = OnAlarm::kTakeover;
+  c.sweep_methods = {"telepathy"};
+  EXPECT_THAT([&] { RunClosedLoop(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("telepathy")));
 }
 
 TEST(ClosedLoop, BadInputFailsBeforeAnyEpisode) {
