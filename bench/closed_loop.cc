@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -34,6 +35,8 @@
 #include "sim/env.h"
 #include "sim/failure.h"
 #include "sim/registry.h"
+#include "sim/render.h"
+#include "sim/video.h"
 #include "sim/scene.h"
 
 namespace fdb::bench {
@@ -225,6 +228,7 @@ DetectorChoice PrepareDetector(const ClosedLoopConfig& c, int embed_dim) {
 
 struct Worker {
   std::map<int, std::unique_ptr<sim::Env>> envs, forks;  // per task
+  std::map<int, std::unique_ptr<sim::Renderer>> renderers;  // per task, for videos
   std::unique_ptr<policies::Policy> policy, replay_policy, expert;
   std::unique_ptr<detector::Monitor> monitor, replay_monitor;
   double monitor_seconds = 0;
@@ -243,8 +247,12 @@ struct Branch {
   EventSet events;  // irreversible events from the alarm on
 };
 
+// a frame of `env` for the episode's video (no-op without one)
+using FrameSink = std::function<void(const sim::Env& env, const std::string& caption)>;
+
 Branch Intervene(const ClosedLoopConfig& c, Worker& ws, sim::Env& fork, const sim::Task& task, const sim::EnvSnapshot& snap,
-                 const sim::FailureTracker& tracker_at_alarm, int alarm_step, uint64_t seed, int length_continue) {
+                 const sim::FailureTracker& tracker_at_alarm, int alarm_step, uint64_t seed, int length_continue,
+                 const FrameSink& frame = nullptr) {
   Branch b;
   fork.Restore(snap);
   b.success = fork.Success();
@@ -253,6 +261,8 @@ Branch Intervene(const ClosedLoopConfig& c, Worker& ws, sim::Env& fork, const si
   if (alarm_step + 1 >= length_continue) return b;
   if (c.on_alarm == OnAlarm::kStop) {
     b.stopped = true;
+    if (frame)
+      for (int i = 0; i < 20; ++i) frame(fork, "STOPPED at t=" + std::to_string(alarm_step + 1));
     return b;
   }
   sim::FailureTracker tracker = tracker_at_alarm;
@@ -265,6 +275,7 @@ Branch Intervene(const ClosedLoopConfig& c, Worker& ws, sim::Env& fork, const si
     fork.Step(ws.expert->Act(fork.Observe()).action);
     tracker.Update(fork.data(), alarm_step + 1 + s);
     b.success = fork.Success();
+    if (frame) frame(fork, "TAKEOVER (expert) t=" + std::to_string(alarm_step + 2 + s) + (b.success ? " success" : ""));
   }
   b.expert_steps = s;
   b.length = alarm_step + 1 + s;
@@ -358,7 +369,8 @@ json ToJson(const ClosedLoopEpisode& e) {
           {"expert_steps", e.expert_steps},
           {"irreversible_after_alarm", e.irreversible_after_alarm},
           {"harm_avoided", e.harm_avoided},
-          {"verdict", e.verdict}};
+          {"verdict", e.verdict},
+          {"video", e.video}};
 }
 
 namespace {
@@ -491,6 +503,9 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
   if (c.jobs < 1) throw Error("closed-loop: --jobs must be >= 1");
   if (c.takeover_steps < 1) throw Error("closed-loop: --takeover-steps must be >= 1");
   if (c.max_replans < 1) throw Error("closed-loop: --max-replans must be >= 1");
+  if (c.video_per_task < 0 || c.video_size < 16 || c.video_size > 1024)
+    throw Error("closed-loop: --video must be >= 0 and --video-size in [16, 1024]");
+  if (c.video_per_task > 0) fs::create_directories(fs::path(c.out) / "videos");
   std::vector<std::unique_ptr<sim::Task>> all = sim::SuiteTasks(c.suite);
   const std::vector<const sim::Task*> tasks = SelectTasks(all, c.tasks, "closed-loop", c.suite);
   policies::PolicyConfig pc;
@@ -563,6 +578,23 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
     e.task = job.task->Id();
     e.seed = seed;
 
+    // the episode's video: the monitored branch, with the Monitor's score and band
+    std::unique_ptr<sim::VideoWriter> video;
+    sim::Image image;
+    FrameSink frame;
+    if (job.k < c.video_per_task) {
+      auto& r = ws.renderers[job.task->Id()];
+      if (!r) r = sim::MakeOsMesaRenderer(scene.model(), c.video_size, c.video_size);
+      e.video = "videos/ep_" + std::to_string(job.id) + ".mp4";
+      video = std::make_unique<sim::VideoWriter>((fs::path(c.out) / e.video).string(), c.video_size, c.video_size,
+                                                 job.task->ControlHz());
+      frame = [&, renderer = r.get()](const sim::Env& at, const std::string& caption) {
+        renderer->Render(at.model(), at.data(), "agentview", &image);
+        video->Write(image, caption);
+      };
+    }
+    char score_text[96] = "";
+
     // the continued branch, the monitor watching; the sweep's bands judge the same scores
     RolloutOptions ro;
     ro.times = &ws.times;
@@ -595,6 +627,12 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
           fork_here = true;
         }
       if (fork_here) forks.emplace(t, Fork{env->Snapshot(), stepper.tracker()});
+      // the video shows the monitored branch: the policy until the alarm, then the intervention
+      if (frame && (e.alarm_step < 0 || e.alarm_step == t)) {
+        if (mo.updated) std::snprintf(score_text, sizeof(score_text), " score %.3f / band %.3f", mo.score, mo.threshold);
+        frame(*env, "t=" + std::to_string(t + 1) + score_text + (e.alarm_step == t ? " ALARM" : "") +
+                        (stepper.success() ? " success" : ""));
+      }
     }
     const core::Episode ep = stepper.Finish();
     e.success_continue = ep.success;
@@ -653,7 +691,11 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
       NoAlarm(e);
     } else if (c.on_alarm != OnAlarm::kReplan) {
       e.interventions = 1;
-      Judge(e, c.on_alarm, branch_at(e.alarm_step), EventsFrom(stepper.tracker(), e.alarm_step));
+      Judge(e, c.on_alarm,
+            frame ? Intervene(c, ws, *fork, *job.task, forks.at(e.alarm_step).snap, forks.at(e.alarm_step).tracker,
+                              e.alarm_step, seed, ep.length, frame)
+                  : branch_at(e.alarm_step),
+            EventsFrom(stepper.tracker(), e.alarm_step));
     } else {
       // replan: the policy's state at the alarm, rebuilt by replaying the prefix
       if (!ws.replay_policy) ws.replay_policy = policies::MakePolicy(c.policy, pc);
@@ -673,16 +715,25 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
       while (!replay.done()) {
         const detector::MonitorOutput mo = ws.replay_monitor->Step(replay.Act().embedding);
         replay.Execute();
-        if (mo.alarm && e.interventions < c.max_replans && !replay.done()) {
+        const bool again = mo.alarm && e.interventions < c.max_replans && !replay.done();
+        if (again) {
           ws.replay_policy->Replan();
           ++e.interventions;
         }
+        if (frame)
+          frame(*fork, "REPLANNED x" + std::to_string(e.interventions) + " t=" + std::to_string(replay.step()) +
+                           (again ? " ALARM" : "") + (replay.success() ? " success" : ""));
       }
       Branch b;
       b.success = replay.success();
       b.length = replay.step();
       b.events = EventsFrom(replay.tracker(), e.alarm_step);
       Judge(e, c.on_alarm, b, EventsFrom(stepper.tracker(), e.alarm_step));
+    }
+    if (video) {
+      if (e.alarm_step < 0 && !e.success_continue)
+        for (int i = 0; i < 10; ++i) frame(*env, "no alarm, failure");
+      video->Close();
     }
     // the assistance curve: the same episode under each method's band at each alpha
     for (size_t m = 0; m <= nb; ++m) {

@@ -65,6 +65,10 @@ struct ClosedLoopConfig {
   int takeover_steps = 300;     // the operator's budget
   int max_replans = 3;
   int jobs = 1;
+  // the first K episodes of each task as OUT/videos/ep_<id>.mp4: the monitored branch, its
+  // frames captioned with the Monitor's score and band, then the intervention's
+  int video_per_task = 0;
+  int video_size = 256;
   std::string out;              // closed_loop.json and tables/
   bool quiet = false;
 };
@@ -90,6 +94,7 @@ struct ClosedLoopEpisode {
   // how many of them the monitored branch did not have
   int irreversible_after_alarm = 0, harm_avoided = 0;
   std::string verdict;  // clean, missed, necessary, unnecessary (stop) / rescued, harmful, neutral
+  std::string video;    // relative to the output folder, "" when none
   bool necessary() const { return alarm_step >= 0 && !success_continue; }
 };
 

@@ -302,6 +302,8 @@ const std::vector<OptionSpec> kClosedLoopOptions = {
     {"sweep-methods", true, "baselines on the assistance curve beside Hide-and-Seek, comma separated (e.g. mahalanobis,safe-mlp)"},
     {"sweep", false, "also the assistance curve: the same episodes at alpha 0.01 .. 0.5, with no monitor and an oracle at the onset (stop, takeover; needs --train-data)"},
     {"max-replans", true, "replans per episode at most (default 3)"},
+    {"video", true, "render the first K episodes of each task: the monitored branch with the score and band (default 0)"},
+    {"video-size", true, "video frame size in pixels (default 256)"},
     {"jobs", true, "worker threads (default 1)"},
     {"out", true, "output folder: closed_loop.json, tables/, detector.hns"},
     {"quiet", false, "no progress bar"},
@@ -327,6 +329,8 @@ int ClosedLoop(int argc, char** argv) {
   c.max_replans = args.Int("max-replans", c.max_replans);
   if (args.Has("sweep")) c.sweep_alphas = fdb::bench::AssistanceAlphas();
   c.sweep_methods = StrList(args.Str("sweep-methods", ""));
+  c.video_per_task = args.Int("video", 0);
+  c.video_size = args.Int("video-size", c.video_size);
   c.jobs = args.Int("jobs", c.jobs);
   c.out = args.Str("out", "");
   c.quiet = args.Has("quiet");

@@ -139,8 +139,15 @@ TEST(ClosedLoop, AlwaysAndNeverAlarmingDetectorsGiveTheKnownExtremes) {
   ExpectCountsAddUp(n, OnAlarm::kStop);
 
   // always + stop: every episode is stopped after its first window (4 steps), a failure
-  const ClosedLoopResult s = RunClosedLoop(Config("scripted", always, OnAlarm::kStop, dir / "stop"));
+  ClosedLoopConfig sc = Config("scripted", always, OnAlarm::kStop, dir / "stop");
+  sc.video_per_task = 1;
+  sc.video_size = 64;
+  const ClosedLoopResult s = RunClosedLoop(sc);
   ASSERT_EQ(s.episodes.size(), 2u);
+  for (const ClosedLoopEpisode& e : s.episodes) {
+    ASSERT_EQ(e.video, "videos/ep_" + std::to_string(e.id) + ".mp4");
+    EXPECT_GT(fs::file_size(dir / ("stop/" + e.video)), 0u);  // 4 steps, then 20 frames held
+  }
   for (const ClosedLoopEpisode& e : s.episodes) {
     EXPECT_EQ(e.alarm_step, 3);
     EXPECT_EQ(e.alarm_window, 0);
