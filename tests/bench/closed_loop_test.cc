@@ -253,9 +253,12 @@ TEST(ClosedLoop, MonitorAlarmsWhereTheOfflineCurveDoes) {
   EXPECT_EQ(r.episodes[0].success_continue, ep.success);
 }
 
-// The assistance curve: a band per alpha calibrated on a dataset of the same suite and policy;
-// a larger alpha lowers the band, so it never intervenes less; the references are there.
-TEST(ClosedLoop, SweepIsMonotoneInAlphaWithItsReferences) {
+// The assistance curve: a band per alpha calibrated on a dataset of the same suite and policy.
+// (The functional band is not monotone in alpha: its modulation sigma comes from the curves
+// within the conformal rank, so a larger alpha may reshape the band.) The sweep's point at the
+// run's own alpha is the run itself; the references are there; baselines that do not apply are
+// named.
+TEST(ClosedLoop, SweepAtTheRunsAlphaIsTheRunWithItsReferences) {
   Dir dir("sweep");
   core::DatasetInfo info;
   info.suite = "libero10";
@@ -280,6 +283,7 @@ TEST(ClosedLoop, SweepIsMonotoneInAlphaWithItsReferences) {
   ClosedLoopConfig c = Config("pi0", "", OnAlarm::kTakeover, dir / "run");
   c.train_data = dir / "train";
   c.train_epochs = 2;
+  c.alpha = 0.5;
   c.sweep_alphas = {0.05, 0.5};
   c.sweep_methods = {"mahalanobis", "max-nll"};  // pi0 has no token statistics: max-nll is skipped
   const ClosedLoopResult r = RunClosedLoop(c);
@@ -288,11 +292,14 @@ TEST(ClosedLoop, SweepIsMonotoneInAlphaWithItsReferences) {
   EXPECT_EQ(r.sweep[1].method, "mahalanobis");
   EXPECT_THAT(r.sweep[2].skipped, HasSubstr("token"));
   ASSERT_TRUE(r.oracle.has_value());
+  const ClosedLoopSummary& same = r.sweep[0].points[1].summary;  // Hide-and-Seek at alpha 0.5 = the run's
+  EXPECT_EQ(same.alarms, r.summary.alarms);
+  EXPECT_EQ(same.interventions_per_episode, r.summary.interventions_per_episode);
+  EXPECT_EQ(same.success_with_monitor, r.summary.success_with_monitor);
+  EXPECT_EQ(same.necessary, r.summary.necessary);
   for (size_t m = 0; m < 2; ++m) {
     const auto& pts = r.sweep[m].points;
     ASSERT_EQ(pts.size(), 2u);
-    EXPECT_LE(pts[0].summary.interventions_per_episode, pts[1].summary.interventions_per_episode) << m;
-    EXPECT_LE(pts[0].summary.alarms, pts[1].summary.alarms) << m;
     for (const SweepPoint& p : pts) {
       EXPECT_EQ(p.summary.success_no_monitor, r.summary.success_no_monitor);
       EXPECT_EQ(p.summary.necessary + p.summary.unnecessary + p.summary.missed + p.summary.clean, p.summary.episodes);
