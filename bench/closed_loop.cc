@@ -477,9 +477,14 @@ Figure AssistanceFigure(const ClosedLoopConfig& c, const ClosedLoopResult& r) {
   for (const SweepCurve& curve : r.sweep) {
     if (!curve.skipped.empty()) continue;
     Series h{curve.label, {}, {}, {}, {}, "linespoints", colors[n++ % 8], false};
-    for (const SweepPoint& s : curve.points) {
-      h.x.push_back(s.summary.interventions_per_episode);
-      h.y.push_back(100 * s.summary.success_with_monitor);
+    // drawn in the order of interventions (alpha does not order them: the band is not
+    // monotone in alpha)
+    std::vector<std::pair<double, double>> xy;
+    for (const SweepPoint& s : curve.points) xy.push_back({s.summary.interventions_per_episode, 100 * s.summary.success_with_monitor});
+    std::stable_sort(xy.begin(), xy.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& [x, y] : xy) {
+      h.x.push_back(x);
+      h.y.push_back(y);
     }
     p.series.push_back(h);
   }
