@@ -21,7 +21,10 @@ if(FDB_NATIVE AND NOT FDB_SANITIZE)
   # AVX-512 matters for the hand-written networks in nn/. GCC 12 reports a false
   # -Wmaybe-uninitialized inside avx512fintrin.h when Eigen's packet code is inlined with
   # -march=native; that diagnostic alone is silenced for native builds.
-  add_compile_options(-march=native -Wno-maybe-uninitialized)
+  add_compile_options(-march=native)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
 endif()
 if(FDB_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -72,6 +75,8 @@ endif()
 
 if(FDB_BUILD_TESTS)
   add_subdirectory(tests)
+elseif(FDB_FUZZ)
+  add_subdirectory(tests/fuzz)  # the libFuzzer binaries without the test suite
 endif()
 if(FDB_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

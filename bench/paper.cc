@@ -507,10 +507,12 @@ json FieldExtra(const VariantResult& v) {
     for (size_t h = 0; h < detector::kHorizons.size(); ++h)
       j["horizon_auroc"][std::to_string(int(std::lround(100 * detector::kHorizons[h])))] =
           stat([&](const SplitResult& r) { return F(r).threshold_free.horizon_auroc[h]; });
-    for (const auto& [name, ci] : {std::pair{"tpr_ci", &FieldResult::tpr_ci}, std::pair{"tnr_ci", &FieldResult::tnr_ci},
-                                   std::pair{"bacc_ci", &FieldResult::bacc_ci}})
-      j[name] = {{"low", stat([&](const SplitResult& r) { return (F(r).*ci).low; })},
-                 {"high", stat([&](const SplitResult& r) { return (F(r).*ci).high; })}};
+    for (const auto& named : {std::pair{"tpr_ci", &FieldResult::tpr_ci}, std::pair{"tnr_ci", &FieldResult::tnr_ci},
+                              std::pair{"bacc_ci", &FieldResult::bacc_ci}}) {
+      const auto ci = named.second;  // not a structured binding: lambdas capture it (clang 14)
+      j[named.first] = {{"low", stat([&](const SplitResult& r) { return (F(r).*ci).low; })},
+                        {"high", stat([&](const SplitResult& r) { return (F(r).*ci).high; })}};
+    }
     out[pass ? "unseen" : "seen"] = std::move(j);
   }
   return out;

@@ -52,7 +52,8 @@ class Fields {
                   ": must be an object, got " + j.type_name());
     }
     // unknown keys are errors: a typo must not silently drop a field
-    for (const auto& [key, value] : j.items()) {
+    for (const auto& item : j.items()) {
+      const std::string& key = item.key();  // not a structured binding: lambdas capture it (clang 14)
       if (std::find_if(keys.begin(), keys.end(), [&](const char* k) { return key == k; }) ==
           keys.end()) {
         Fail(key, "unknown key");
@@ -300,7 +301,8 @@ json ReadJsonFile(const std::string& path) {
   ss << in.rdbuf();
   try {
     return json::parse(ss.str());
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // a syntax error, or a number that overflows (out_of_range): both are the file's fault
     throw Error(path + ": JSON syntax error: " + e.what());
   }
 }

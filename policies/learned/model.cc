@@ -71,7 +71,8 @@ ModelConfig ModelConfigFromJson(const json& j) {
   });
   if (seen != j.size()) {
     ModelConfig known;
-    for (const auto& [key, _] : j.items()) {
+    for (const auto& item : j.items()) {
+      const std::string& key = item.key();  // not a structured binding: lambdas capture it (clang 14)
       bool found = false;
       VisitFields(known, [&](const char* name, auto&) { found = found || key == name; });
       if (!found) throw Error("policy model config: unknown field '" + key + "'");
