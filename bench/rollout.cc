@@ -19,9 +19,9 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
 
-// checks the options before the env is touched, then resets it; returns the task
-const sim::Task& ResetFor(sim::Env& env, const policies::Policy& policy, const RolloutOptions& options, uint64_t seed,
-                          int init_index) {
+// checks the options before the env is touched, then resets it; returns the episode's variant
+int ResetFor(sim::Env& env, const policies::Policy& policy, const RolloutOptions& options, uint64_t seed,
+             int init_index) {
   const int image_size = policy.ImageSize();
   if (image_size < 0 || image_size > kMaxImageSize) {
     throw Error("policy " + policy.Name() + ": ImageSize() " + std::to_string(image_size) +
@@ -32,7 +32,7 @@ const sim::Task& ResetFor(sim::Env& env, const policies::Policy& policy, const R
                 std::to_string(options.action_noise));
   }
   env.Reset(seed, init_index);
-  return env.scene().task();
+  return env.variant();
 }
 
 }  // namespace
@@ -62,7 +62,8 @@ EpisodeStepper::EpisodeStepper(sim::Env& env, policies::Policy& policy, int epis
     : env_(env),
       policy_(policy),
       options_(options),
-      task_(ResetFor(env, policy, options, seed, init_index), env.variant()),
+      variant_(ResetFor(env, policy, options, seed, init_index)),
+      task_(env.scene().task(), variant_),
       tracker_(env.scene(), task_.Plan()),
       b_(std::make_unique<Buffers>()),
       episode_id_(episode_id),

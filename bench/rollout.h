@@ -83,6 +83,7 @@ class EpisodeStepper {
   sim::Env& env_;
   policies::Policy& policy_;
   RolloutOptions options_;
+  int variant_;  // initialised by resetting the env, before task_ (declaration order)
   sim::VariantTask task_;
   sim::FailureTracker tracker_;
   std::unique_ptr<Buffers> b_;
