@@ -21,7 +21,7 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 bash scripts/install-deps.sh
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFDB_FUZZ=ON \
-  -DFDB_BUILD_TESTS=OFF -DFDB_BUILD_BENCHMARKS=OFF -DFDB_BUILD_PYTHON=OFF > build-fuzz.log
+  -DFDB_BUILD_TESTS=OFF -DFDB_BUILD_BENCHMARKS=OFF -DFDB_BUILD_PYTHON=OFF > build-fuzz-configure.log 2>&1 && mv build-fuzz-configure.log build-fuzz/configure.log
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   targets=(npy manifest init-states detector hns-checkpoint policy-file score-csv score-export table-json cli)
