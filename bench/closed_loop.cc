@@ -165,6 +165,8 @@ DetectorChoice PrepareDetector(const ClosedLoopConfig& c, int embed_dim) {
                 std::to_string(embed_dim));
   const auto eps = rd.Pointers();
   const Split split = EvalSplits(rd.dataset, eps, 1).front();
+  std::vector<const core::Episode*> train;
+  for (int i : split.train) train.push_back(eps[size_t(i)]);
   std::unique_ptr<detector::HideAndSeek> fitted;
   const detector::HideAndSeek* h = nullptr;
   if (file) {
@@ -176,8 +178,6 @@ DetectorChoice PrepareDetector(const ClosedLoopConfig& c, int embed_dim) {
       hc.warmup_epochs = std::min(hc.warmup_epochs, hc.epochs);
     }
     fitted = std::make_unique<detector::HideAndSeek>(hc);
-    std::vector<const core::Episode*> train;
-    for (int i : split.train) train.push_back(eps[size_t(i)]);
     detector::FitOptions fo;
     fo.window = hc.window;
     fo.seed = core::StreamKey(split.seed, "fit/hide-and-seek");
@@ -210,8 +210,6 @@ DetectorChoice PrepareDetector(const ClosedLoopConfig& c, int embed_dim) {
     b.skipped = baselines::NotApplicableReason(name, *eps.front());
     if (b.skipped.empty()) {
       b.scorer = baselines::MakeScorer(name);
-      std::vector<const core::Episode*> train;
-      for (int i : split.train) train.push_back(eps[size_t(i)]);
       detector::FitOptions fo;
       fo.window = out.window;
       fo.seed = core::StreamKey(split.seed, "fit/" + name);
@@ -239,6 +237,14 @@ struct Worker {
 using Clock = std::chrono::steady_clock;
 
 using EventSet = std::set<std::pair<int, std::string>>;
+
+// A replay of an episode's prefix must reach the state the run had at `step` byte for byte.
+void CheckReplay(const sim::Env& replayed, const sim::EnvSnapshot& run, int episode, int step) {
+  const std::string diff = sim::StateDifference(replayed.model(), replayed.data(), run.data.get());
+  if (!diff.empty())
+    throw Error("closed-loop: episode " + std::to_string(episode) + ": the replay differs from the run at step " +
+                std::to_string(step) + " in " + diff + " (the policy is not deterministic in its seed)");
+}
 
 // stop / takeover from the copy taken after step `alarm_step`
 struct Branch {
@@ -675,20 +681,17 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
         if (need.count(t)) {
           forks.emplace(t, Fork{fork->Snapshot(), replay.tracker()});
         } else if (auto it = forks.find(t); it != forks.end()) {
-          // the online fork of this step: the replay must have reached it byte for byte
-          const std::string diff = sim::StateDifference(fork->model(), fork->data(), it->second.snap.data.get());
-          if (!diff.empty())
-            throw Error("closed-loop: episode " + std::to_string(job.id) + ": the replay differs from the run at step " +
-                        std::to_string(t) + " in " + diff + " (the policy is not deterministic in its seed)");
+          CheckReplay(*fork, it->second.snap, job.id, t);  // the online fork of this step
         }
       }
     }
     std::map<int, Branch> branches;  // stop / takeover outcomes by alarm step
-    auto branch_at = [&](int step) -> const Branch& {
+    // the primary alarm's branch is the one the video shows (frame), the others run unseen
+    auto branch_at = [&](int step, const FrameSink& sink = nullptr) -> const Branch& {
       auto it = branches.find(step);
       if (it == branches.end()) {
         const Fork& f = forks.at(step);
-        it = branches.emplace(step, Intervene(c, ws, *fork, *job.task, f.snap, f.tracker, step, seed, ep.length)).first;
+        it = branches.emplace(step, Intervene(c, ws, *fork, *job.task, f.snap, f.tracker, step, seed, ep.length, sink)).first;
       }
       return it->second;
     };
@@ -696,11 +699,7 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
       NoAlarm(e);
     } else if (c.on_alarm != OnAlarm::kReplan) {
       e.interventions = 1;
-      Judge(e, c.on_alarm,
-            frame ? Intervene(c, ws, *fork, *job.task, forks.at(e.alarm_step).snap, forks.at(e.alarm_step).tracker,
-                              e.alarm_step, seed, ep.length, frame)
-                  : branch_at(e.alarm_step),
-            EventsFrom(stepper.tracker(), e.alarm_step));
+      Judge(e, c.on_alarm, branch_at(e.alarm_step, frame), EventsFrom(stepper.tracker(), e.alarm_step));
     } else {
       // replan: the policy's state at the alarm, rebuilt by replaying the prefix
       if (!ws.replay_policy) ws.replay_policy = policies::MakePolicy(c.policy, pc);
@@ -711,10 +710,7 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
         ws.replay_monitor->Step(replay.Act().embedding);
         replay.Execute();
       }
-      const std::string diff = sim::StateDifference(fork->model(), fork->data(), forks.at(e.alarm_step).snap.data.get());
-      if (!diff.empty())
-        throw Error("closed-loop: episode " + std::to_string(job.id) + ": the replayed prefix differs from the snapshot at step " +
-                    std::to_string(e.alarm_step) + " in " + diff + " (the policy is not deterministic in its seed)");
+      CheckReplay(*fork, forks.at(e.alarm_step).snap, job.id, e.alarm_step);
       ws.replay_policy->Replan();
       e.interventions = 1;
       while (!replay.done()) {

@@ -234,7 +234,10 @@ py::dict Evaluate(const PyDataset& d, const py::object& scores, const std::strin
     r = bench::EvaluateOutside(*d.ds, eps, splits, std::move(methods), p, hns_preset);
   }
   py::list per_split;
-  const char* names[] = {"bacc", "wacc", "twa", "tpr", "tnr", "detection_time", "lag"};
+  const std::pair<const char*, double detector::Metrics::*> summarized[] = {
+      {"bacc", &detector::Metrics::bacc}, {"wacc", &detector::Metrics::wacc}, {"twa", &detector::Metrics::twa},
+      {"tpr", &detector::Metrics::tpr},   {"tnr", &detector::Metrics::tnr},
+      {"detection_time", &detector::Metrics::detection_time}, {"lag", &detector::Metrics::lag}};
   std::map<std::string, std::map<std::string, std::vector<double>>> pooled;
   for (size_t k = 0; k < splits.size(); ++k) {
     const bench::SplitResult& x = r.results[0][k];
@@ -246,13 +249,10 @@ py::dict Evaluate(const PyDataset& d, const py::object& scores, const std::strin
     s["unseen_field"] = FieldDict(x.unseen_field);
     s["fallbacks"] = x.fallbacks;
     per_split.append(s);
-    for (const char* n : names)
-      for (const auto& [pass, m] : {std::pair{"seen", &x.seen}, std::pair{"unseen", &x.unseen}}) {
-        const std::string key = n;
-        const double v = key == "bacc" ? m->bacc : key == "wacc" ? m->wacc : key == "twa" ? m->twa : key == "tpr" ? m->tpr
-                       : key == "tnr" ? m->tnr : key == "detection_time" ? m->detection_time : m->lag;
-        pooled[pass][key].push_back(v);
-      }
+    for (const auto& [name, member] : summarized) {
+      pooled["seen"][name].push_back(x.seen.*member);
+      pooled["unseen"][name].push_back(x.unseen.*member);
+    }
   }
   py::dict summary;
   for (const auto& [pass, byname] : pooled) {

@@ -65,6 +65,18 @@ def compare(ds, rows, check_name=None, check=False):
             sys.exit("check: %s has seen bACC %.3f, expected > 0.6 on the synthetic drift" % (check_name, mine))
 
 
+def evaluate_per_seed(ds, seeds, name, train_and_score):
+    """The protocol's rows of an outside method trained per split seed: train_and_score(train,
+    seed) gets the positions of split `seed`'s training episodes and returns one causal curve per
+    episode of the dataset (dataset order)."""
+    ids = ds.ids
+    per_seed = []
+    for seed in range(seeds):
+        train = [ids.index(i) for i in fdbench.splits(ds, seed)["train"]]
+        per_seed.append(train_and_score(train, seed))
+    return fdbench.evaluate(ds, per_seed, name, per_seed=True, window=fdbench.default_window(ds))
+
+
 def builtin_rows(ds, names, seeds):
     rows = []
     for m in [n for n in names.split(",") if n]:

@@ -12,7 +12,7 @@ protocol requires.
 import numpy as np
 
 import fdbench
-from example_common import builtin_rows, causal_features, compare, open_dataset, parse_args
+from example_common import builtin_rows, causal_features, compare, evaluate_per_seed, open_dataset, parse_args
 
 
 def fit_logistic(x, y, l2=1e-2, steps=500, lr=0.5):
@@ -34,15 +34,14 @@ def main():
     ds = open_dataset(args)
     window = fdbench.default_window(ds)
     feats = [causal_features(ds[i].embeddings, window) for i in range(len(ds))]
-    ids = ds.ids
-    per_seed = []
-    for seed in range(args.seeds):
-        train = [ids.index(i) for i in fdbench.splits(ds, seed)["train"]]
+
+    def train_and_score(train, seed):
         x = np.concatenate([feats[i] for i in train])
         y = np.concatenate([np.full(len(feats[i]), 0.0 if ds.labels[i] else 1.0) for i in train])
         score = fit_logistic(x, y)
-        per_seed.append([score(f).astype(np.float32) for f in feats])
-    mine = fdbench.evaluate(ds, per_seed, "logistic regression (numpy)", per_seed=True, window=window)
+        return [score(f).astype(np.float32) for f in feats]
+
+    mine = evaluate_per_seed(ds, args.seeds, "logistic regression (numpy)", train_and_score)
     compare(ds, [mine] + builtin_rows(ds, args.builtin, args.seeds), mine["name"], args.check)
 
 

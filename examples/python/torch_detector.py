@@ -20,7 +20,7 @@ except ImportError:
     sys.exit(77)
 
 import fdbench
-from example_common import builtin_rows, compare, open_dataset, parse_args, window_means
+from example_common import builtin_rows, compare, evaluate_per_seed, open_dataset, parse_args, window_means
 
 
 class Gru(torch.nn.Module):
@@ -64,13 +64,12 @@ def main():
     ds = open_dataset(args)
     window = fdbench.default_window(ds)
     seqs = [window_means(ds[i].embeddings, window) for i in range(len(ds))]
-    ids = ds.ids
-    per_seed = []
-    for seed in range(args.seeds):
-        train = [ids.index(i) for i in fdbench.splits(ds, seed)["train"]]
+
+    def train_and_score(train, seed):
         score = fit([seqs[i] for i in train], [not ds.labels[i] for i in train], seed)
-        per_seed.append([score(s) for s in seqs])
-    mine = fdbench.evaluate(ds, per_seed, "GRU (PyTorch)", per_seed=True, window=window)
+        return [score(s) for s in seqs]
+
+    mine = evaluate_per_seed(ds, args.seeds, "GRU (PyTorch)", train_and_score)
     compare(ds, [mine] + builtin_rows(ds, args.builtin, args.seeds), mine["name"], args.check)
 
 

@@ -33,14 +33,6 @@ void Put(const fs::path& dir, const std::string& name, const std::string& bytes)
   core::WriteFileAtomic((dir / name).string(), bytes);
 }
 
-std::vector<core::Episode> Synthetic(int n, int dim) {
-  detector::SyntheticOptions so;
-  so.episodes = n;
-  so.dim = dim;
-  so.min_steps = 6, so.max_steps = 8;
-  return detector::MakeSyntheticEpisodes(so);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -93,26 +85,20 @@ int main(int argc, char** argv) {
       Put(root / "init-states", "ok_two.json", sim::InitStatesToJson(s, *tasks[0]));
     }
 
-    // detector and its training checkpoint: a tiny Hide-and-Seek
+    // detector and its training checkpoint: the checkpoint target's own fit
     {
-      const auto eps = Synthetic(4, 3);
+      const fdb::fuzz::TinyFit fit = fdb::fuzz::CheckpointFit();
       std::vector<const core::Episode*> train;
-      for (const auto& e : eps) train.push_back(&e);
-      detector::HnsConfig c;
-      c.hidden = 4;
-      c.epochs = 2;
-      c.warmup_epochs = 1;
-      c.batch_size = 2;
-      detector::HideAndSeek h(c);
-      detector::FitOptions fo;
-      fo.window = 2;
-      h.Fit(train, fo);
+      for (const auto& e : fit.episodes) train.push_back(&e);
+      detector::HideAndSeek h(fit.config);
+      h.Fit(train, fit.options);
       h.Save((tmp / "d.hns").string(), detector::FixedBand(0.5f));
       Put(root / "detector", "ok_banded.hns", core::ReadFile((tmp / "d.hns").string()));
       h.Save((tmp / "n.hns").string());
       Put(root / "detector", "ok_plain.hns", core::ReadFile((tmp / "n.hns").string()));
-      // the checkpoint target's own fit (its config and data): stopped after one epoch
-      detector::HideAndSeek g(c);
+      // stopped after one epoch: a checkpoint the target's fit resumes from
+      detector::HideAndSeek g(fit.config);
+      detector::FitOptions fo = fit.options;
       fo.checkpoint = (tmp / "fit.ckpt").string();
       fo.stop_after_epochs = 1;
       try {

@@ -84,23 +84,11 @@ void Detector(const uint8_t* data, size_t size) {
 // A training checkpoint: a tiny fit resumes from the input when it is a valid checkpoint of the
 // same fit, and must ignore (or refuse with fdb::Error) anything else.
 void HnsCheckpoint(const uint8_t* data, size_t size) {
-  static const std::vector<core::Episode> eps = [] {
-    detector::SyntheticOptions so;
-    so.episodes = 4;
-    so.dim = 3;
-    so.min_steps = 6, so.max_steps = 8;
-    return detector::MakeSyntheticEpisodes(so);
-  }();
+  static const TinyFit fit = CheckpointFit();
   std::vector<const core::Episode*> train;
-  for (const auto& e : eps) train.push_back(&e);
-  detector::HnsConfig c;
-  c.hidden = 4;
-  c.epochs = 2;
-  c.warmup_epochs = 1;
-  c.batch_size = 2;
-  detector::HideAndSeek h(c);
-  detector::FitOptions fo;
-  fo.window = 2;
+  for (const auto& e : fit.episodes) train.push_back(&e);
+  detector::HideAndSeek h(fit.config);
+  detector::FitOptions fo = fit.options;
   fo.checkpoint = (Scratch() / "fit.ckpt").string();
   WriteBytes(fo.checkpoint, data, size);
   h.Fit(train, fo);
@@ -193,6 +181,21 @@ void Cli(const uint8_t* data, size_t size) {
 }
 
 }  // namespace
+
+TinyFit CheckpointFit() {
+  TinyFit f;
+  detector::SyntheticOptions so;
+  so.episodes = 4;
+  so.dim = 3;
+  so.min_steps = 6, so.max_steps = 8;
+  f.episodes = detector::MakeSyntheticEpisodes(so);
+  f.config.hidden = 4;
+  f.config.epochs = 2;
+  f.config.warmup_epochs = 1;
+  f.config.batch_size = 2;
+  f.options.window = 2;
+  return f;
+}
 
 void WriteScoreExportSeed(const std::string& dir) {
   bench::ScoreSet set;

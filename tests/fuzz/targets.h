@@ -10,6 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "core/episode.h"
+#include "detector/hide_and_seek.h"
+
 namespace fdb::fuzz {
 
 struct Target {
@@ -21,6 +24,16 @@ struct Target {
 // table-json, cli
 const std::vector<Target>& Targets();
 const Target& FindTarget(const std::string& name);
+
+// The small Hide-and-Seek fit of the hns-checkpoint target: its training data, config and
+// options. fuzz_seeds stops the same fit after one epoch for the target's valid checkpoint, so
+// the two must not drift apart.
+struct TinyFit {
+  std::vector<core::Episode> episodes;
+  detector::HnsConfig config;
+  detector::FitOptions options;
+};
+TinyFit CheckpointFit();
 
 // A valid score export (`<dir>/m.json`) of the score-export target's episodes and split, for
 // its seed corpus (fuzz_seeds).
