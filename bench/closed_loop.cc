@@ -209,7 +209,8 @@ DetectorChoice PrepareDetector(const ClosedLoopConfig& c, int embed_dim) {
     b.mu = std::make_unique<std::mutex>();
     b.skipped = baselines::NotApplicableReason(name, *eps.front());
     if (b.skipped.empty()) {
-      b.scorer = baselines::MakeScorer(name);
+      const auto config = c.sweep_configs.find(name);
+      b.scorer = baselines::MakeScorer(name, config == c.sweep_configs.end() ? nlohmann::json(nullptr) : config->second);
       detector::FitOptions fo;
       fo.window = out.window;
       fo.seed = core::StreamKey(split.seed, "fit/" + name);
@@ -410,10 +411,12 @@ json SummaryJson(const ClosedLoopSummary& s) {
           {"seconds", s.seconds}};
 }
 
+std::string Stem(const ClosedLoopConfig& c) { return c.name.empty() ? c.suite : c.name; }
+
 Table MakeTable(const ClosedLoopConfig& c, const ClosedLoopResult& r, const std::string& machine) {
   const ClosedLoopSummary& s = r.summary;
   Table t;
-  t.id = "closed_loop_" + c.suite;
+  t.id = "closed_loop_" + Stem(c);
   t.title = "Closed loop on " + c.suite + ": " + c.policy + " with the Hide-and-Seek monitor";
   t.caption = std::to_string(s.episodes) + " episodes (" + std::to_string(c.episodes_per_task) +
               " per task, collection seed " + std::to_string(c.seed) + "); intervention on the first alarm, from the next step; " +
@@ -442,12 +445,13 @@ Table MakeTable(const ClosedLoopConfig& c, const ClosedLoopResult& r, const std:
 // The assistance curve as a table: one row per alpha, then the references.
 Table SweepTable(const ClosedLoopConfig& c, const ClosedLoopResult& r) {
   Table t;
-  t.id = "assistance_" + c.suite;
+  t.id = "assistance_" + Stem(c);
   t.title = "Assistance curve on " + c.suite + ": " + c.policy + ", " + OnAlarmName(c.on_alarm) + " on the first alarm";
   t.caption = "The same " + std::to_string(r.summary.episodes) +
               " episodes under each method's functional band at each alpha (fitted on the training data's split-seed-0 "
-              "training episodes, calibrated on every other success; baselines at their default configs, their "
-              "first alarms from their causal curves on the run without a monitor); no monitor and an oracle "
+              "training episodes, calibrated on every other success; baselines at " +
+              std::string(c.sweep_configs.empty() ? "their default configs" : "the configs chosen on seen tasks") +
+              ", their first alarms from their causal curves on the run without a monitor); no monitor and an oracle "
               "intervening at the simulator's onset as references.";
   t.columns = {{{"Monitor"}}, {{"alpha"}}, {{"Interventions / episode"}}, {{"Success rate"}}, {{"Unnecessary rate"}},
                {{"Rescue rate"}}, {{"Lead time (s)"}}};
@@ -535,6 +539,15 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
   const core::DirLock lock(c.out, "closed-loop folder");
   if (!c.sweep_methods.empty() && c.sweep_alphas.empty())
     throw Error("closed-loop: --sweep-methods needs --sweep (the baselines are judged on the assistance curve)");
+  for (const auto& [m, config] : c.sweep_configs) {
+    if (!std::count(c.sweep_methods.begin(), c.sweep_methods.end(), m))
+      throw Error("closed-loop: a config for " + m + ", which is not among the sweep's methods");
+    try {
+      baselines::MakeScorer(m, config);
+    } catch (const Error& e) {
+      throw Error("closed-loop: the config of " + m + ": " + e.what());
+    }
+  }
   for (const std::string& m : c.sweep_methods) {
     if (m == "hide-and-seek") throw Error("closed-loop: --sweep-methods: Hide-and-Seek is on the curve already");
     baselines::FindMethod(m);  // unknown names: fdb::Error listing the known ones
@@ -810,7 +823,7 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
     result.oracle = SummarizeClosedLoop(oracle_eps, c.on_alarm, hz);
     result.sweep_table = SweepTable(c, result);
     if (GnuplotAvailable()) {
-      result.figure = (fs::path(c.out) / "figures" / ("assistance_" + c.suite + ".png")).string();
+      result.figure = (fs::path(c.out) / "figures" / ("assistance_" + Stem(c) + ".png")).string();
       fs::create_directories(fs::path(result.figure).parent_path());
       WriteFigure(AssistanceFigure(c, result), result.figure);
     }
@@ -828,7 +841,10 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
               {"alpha", det.alpha},
               {"on_alarm", OnAlarmName(c.on_alarm)},
               {"takeover_steps", c.takeover_steps},
-              {"max_replans", c.max_replans}}},
+              {"max_replans", c.max_replans},
+              {"sweep_alphas", c.sweep_alphas},
+              {"sweep_methods", c.sweep_methods},
+              {"sweep_configs", c.sweep_configs}}},
             {"summary", SummaryJson(result.summary)},
             {"provenance", prov},
             {"episodes", json::array()}};

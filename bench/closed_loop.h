@@ -24,6 +24,7 @@
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -62,6 +63,9 @@ struct ClosedLoopConfig {
   // curves on the run without a monitor, the intervention from a replay of the episode to
   // that step
   std::vector<std::string> sweep_methods;
+  // their configs by name (`fdbench paper` passes the ones it chose on seen tasks); a method
+  // without one runs at its defaults
+  std::map<std::string, nlohmann::json> sweep_configs;
   int takeover_steps = 300;     // the operator's budget
   int max_replans = 3;
   int jobs = 1;
@@ -70,6 +74,8 @@ struct ClosedLoopConfig {
   int video_per_task = 0;
   int video_size = 256;
   std::string out;              // closed_loop.json and tables/
+  // the stem of the tables and the figure: closed_loop_NAME, assistance_NAME (default: the suite)
+  std::string name;
   bool quiet = false;
 };
 

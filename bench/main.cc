@@ -13,6 +13,7 @@
 #include "bench/paper.h"
 #include "core/dataset.h"
 #include "core/error.h"
+#include "core/files.h"
 #include "detector/hide_and_seek.h"
 #include "sim/registry.h"
 #include "sim/world.h"
@@ -300,6 +301,7 @@ const std::vector<OptionSpec> kClosedLoopOptions = {
     {"on-alarm", true, "stop, takeover (the scripted expert from the true state) or replan"},
     {"takeover-steps", true, "the operator's step budget (default 300)"},
     {"sweep-methods", true, "baselines on the assistance curve beside Hide-and-Seek, comma separated (e.g. mahalanobis,safe-mlp)"},
+    {"sweep-configs", true, "a JSON file {method: config} with the sweep baselines' configs (default: each one's defaults)"},
     {"sweep", false, "also the assistance curve: the same episodes at alpha 0.01 .. 0.5, with no monitor and an oracle at the onset (stop, takeover; needs --train-data)"},
     {"max-replans", true, "replans per episode at most (default 3)"},
     {"video", true, "render the first K episodes of each task: the monitored branch with the score and band (default 0)"},
@@ -329,6 +331,20 @@ int ClosedLoop(int argc, char** argv) {
   c.max_replans = args.Int("max-replans", c.max_replans);
   if (args.Has("sweep")) c.sweep_alphas = fdb::bench::AssistanceAlphas();
   c.sweep_methods = StrList(args.Str("sweep-methods", ""));
+  if (args.Has("sweep-configs")) {
+    const std::string file = args.Str("sweep-configs", "");
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(fdb::core::ReadFile(file));
+    } catch (const nlohmann::json::exception& e) {
+      throw fdb::Error(file + ": not JSON (" + e.what() + ")");
+    }
+    if (!j.is_object()) throw fdb::Error(file + ": must be a JSON object {method: config object}");
+    for (const auto& [name, config] : j.items()) {
+      if (!config.is_object()) throw fdb::Error(file + ": the config of " + name + " is not a JSON object");
+      c.sweep_configs[name] = config;
+    }
+  }
   c.video_per_task = args.Int("video", 0);
   c.video_size = args.Int("video-size", c.video_size);
   c.jobs = args.Int("jobs", c.jobs);

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "baselines/registry.h"
+#include "bench/closed_loop.h"
 #include "bench/collect.h"
 #include "bench/experiment.h"
 #include "bench/latent.h"
@@ -60,6 +61,9 @@ Preset GetPreset(const std::string& name) {
     p.layers = {0, -1};
     p.videos_per_task = 1;
     p.video_tasks = {0, 1};
+    p.closed_loop_episodes = 1;
+    p.closed_loop_tasks = {0, 1};
+    p.closed_loop_alphas = {0.1, 0.5};
   } else if (name == "quick") {
     // the README's main job: all tables at reduced scale
     p.episodes_per_task = 8;
@@ -75,6 +79,8 @@ Preset GetPreset(const std::string& name) {
     p.layers = {0, 4, -1};
     p.videos_per_task = 1;
     p.video_tasks = {0, 1, 2};
+    p.closed_loop_episodes = 2;
+    p.closed_loop_alphas = AssistanceAlphas();
   } else if (name == "full") {
     // paper scale for Tables 1 and 2; the ablations run one seed (each table says so)
     p.episodes_per_task = 50;
@@ -86,6 +92,8 @@ Preset GetPreset(const std::string& name) {
     p.tune = true;
     p.videos_per_task = 1;
     p.video_tasks = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
+    p.closed_loop_episodes = 10;
+    p.closed_loop_alphas = AssistanceAlphas();
   } else {
     throw Error("unknown preset '" + name + "' (known: tiny, quick, full)");
   }
@@ -1081,6 +1089,134 @@ void EpisodeStrips(Pipeline& pl, const Data& d, const VariantResult& hns, int ma
   }
 }
 
+// ---- the closed loop (issue 18) --------------------------------------------------------------
+
+std::string Joined(const std::vector<std::string>& parts) {
+  std::string s;
+  for (const std::string& x : parts) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+// The strongest baseline of each family in a dataset's main rows (the highest mean of seen and
+// unseen bACC, ties to the earlier row), families in table order, each with the config it ran at.
+std::vector<std::pair<std::string, json>> StrongestPerFamily(const std::vector<VariantResult>& rows) {
+  std::vector<std::string> families;
+  std::map<std::string, std::pair<double, size_t>> best;  // family -> (score, row)
+  for (size_t r = 0; r < rows.size(); ++r) {
+    const VariantResult& v = rows[r];
+    if (v.method == "hide-and-seek" || v.sets.empty() || !v.skipped.empty() || !v.error.empty()) continue;
+    const double score = v.Stat([](const SplitResult& s) { return 0.5 * (s.seen.bacc + s.unseen.bacc); }).mean;
+    if (!std::isfinite(score)) continue;
+    const std::string family = FamilyName(v.method);
+    auto it = best.find(family);
+    if (it == best.end()) {
+      best.emplace(family, std::make_pair(score, r));
+      families.push_back(family);
+    } else if (score > it->second.first) {
+      it->second = {score, r};
+    }
+  }
+  std::vector<std::pair<std::string, json>> out;
+  for (const std::string& f : families) {
+    const VariantResult& v = rows[best.at(f).second];
+    out.push_back({v.method, v.sets.front().config});
+  }
+  return out;
+}
+
+// Takeover on fresh episodes of the dataset's policy, driven by Hide-and-Seek's split-seed-0
+// detector of the main table and judged along the assistance curve beside the strongest baseline
+// of each family (refitted on the same training episodes at the configs the table used). Cached
+// in RUN/closed_loop/NAME/ under a key of everything that decides it; returns its seconds.
+double ClosedLoopStage(Pipeline& pl, const Data& d, const std::vector<VariantResult>& rows, uint64_t seed) {
+  const Preset& p = pl.p;
+  const VariantResult& hns = rows.front();
+  if (hns.method != "hide-and-seek" || hns.sets.empty() || hns.sets.front().model_path.empty())
+    throw Error("closed loop on " + d.name + ": no saved Hide-and-Seek detector of split seed 0" +
+                (hns.error.empty() ? std::string() : " (" + hns.error + ")"));
+  // the closed loop calibrates on the successes outside split seed 0's training episodes, the
+  // ones this detector was trained on
+  const Split& s0 = d.splits.front();
+  const Split check = EvalSplits(d.rd.dataset, d.eps, 1).front();
+  if (s0.seed != check.seed || s0.train != check.train)
+    throw Error("closed loop on " + d.name + ": the main table's first split is not the closed loop's split seed 0");
+  ClosedLoopConfig c;
+  c.suite = d.suite;
+  c.policy = d.policy;
+  c.tasks = p.closed_loop_tasks;
+  c.episodes_per_task = p.closed_loop_episodes;
+  c.seed = seed + 1;  // fresh episodes: none of them trained or calibrated the detector
+  c.detector = hns.sets.front().model_path;
+  c.train_data = d.dir;
+  c.alpha = 0.2;
+  c.on_alarm = OnAlarm::kTakeover;
+  c.sweep_alphas = p.closed_loop_alphas;
+  std::vector<std::string> chosen;
+  for (const auto& [method, config] : StrongestPerFamily(rows)) {
+    c.sweep_methods.push_back(method);
+    c.sweep_configs[method] = config;
+    chosen.push_back(DisplayName(method) + " (" + FamilyName(method) + ")");
+  }
+  c.jobs = pl.jobs;
+  c.quiet = pl.quiet;
+  c.name = d.name;
+  c.out = (fs::path(pl.run_dir) / "closed_loop" / d.name).string();
+  const std::string bytes = core::ReadFile(c.detector);
+  const json key = {{"version", 1},
+                    {"dataset", d.ctx.dataset_key},
+                    {"detector", c.detector},
+                    {"detector_fnv1a", core::Fnv1a64(bytes.data(), bytes.size())},
+                    {"tasks", c.tasks},
+                    {"episodes_per_task", c.episodes_per_task},
+                    {"seed", c.seed},
+                    {"alpha", *c.alpha},
+                    {"on_alarm", OnAlarmName(c.on_alarm)},
+                    {"takeover_steps", c.takeover_steps},
+                    {"sweep_alphas", c.sweep_alphas},
+                    {"sweep_methods", c.sweep_methods},
+                    {"sweep_configs", c.sweep_configs}};
+  const fs::path out(c.out), stamp = out / "paper_stage.json";
+  const std::vector<std::string> ids = {"closed_loop_" + d.name, "assistance_" + d.name};
+  std::vector<Table> tables;
+  double seconds = 0;
+  bool figure = false;
+  if (fs::exists(stamp)) {
+    try {  // a stamp from another key, or tables gone: run again
+      const json j = json::parse(core::ReadFile(stamp.string()));
+      if (j.at("key") == key) {
+        for (const std::string& id : ids)
+          tables.push_back(TableFromJson(json::parse(core::ReadFile((out / "tables" / (id + ".json")).string()))));
+        seconds = j.at("seconds").get<double>();
+        figure = j.at("figure").get<bool>();
+      }
+    } catch (const std::exception&) {
+      tables.clear();
+    }
+  }
+  if (tables.size() != ids.size()) {
+    const ClosedLoopResult r = RunClosedLoop(c);
+    tables = {r.table, *r.sweep_table};
+    seconds = r.summary.seconds;
+    figure = !r.figure.empty();
+    core::WriteFileAtomic(stamp.string(), json{{"key", key}, {"seconds", seconds}, {"figure", figure}}.dump(1) + "\n");
+  }
+  tables[1].notes.push_back("baselines on the curve: the strongest of each family in the main table (mean of seen and "
+                            "unseen bACC): " + (chosen.empty() ? std::string("none ran") : Joined(chosen)));
+  for (const Table& t : tables) pl.Publish(t);
+  if (figure)
+    pl.figures.Try("assistance_" + d.name + ".png",
+                   "Assistance curve of " + d.name + ": success with takeover by the scripted expert against "
+                   "interventions per episode as alpha sweeps, Hide-and-Seek and the strongest baseline of each family; "
+                   "no monitor and an oracle intervening at the simulator's onset as references (fresh episodes, "
+                   "collection seed " + std::to_string(c.seed) + ").",
+                   [&](const std::string& path) {
+                     fs::create_directories(fs::path(path).parent_path());
+                     fs::copy_file(out / "figures" / ("assistance_" + d.name + ".png"), path,
+                                   fs::copy_options::overwrite_existing);
+                   });
+  return seconds;
+}
+
 void WriteReport(Pipeline& pl, const json& provenance, const std::string& title, const std::string& policies) {
   Report r(title);
   r.Paragraph(std::string("Every table below is also in results/tables/ as Markdown, LaTeX, CSV and JSON. ") +
@@ -1090,11 +1226,26 @@ void WriteReport(Pipeline& pl, const json& provenance, const std::string& title,
                      "failing by themselves, not from real VLAs; "
                    : "Numbers come from the scripted competence stand-ins of docs/policies.md, not from real VLAs; ") +
               "see the README for how they compare with the paper.");
+  auto closed_loop = [](const std::string& name) {
+    return name.rfind("closed_loop_", 0) == 0 || name.rfind("assistance_", 0) == 0 ||
+           name.rfind("figures/assistance_", 0) == 0;
+  };
   r.Section("tables", "Tables");
-  for (const Table& t : pl.tables) r.AddTable(t);
+  for (const Table& t : pl.tables)
+    if (!closed_loop(t.id)) r.AddTable(t);
   r.Section("figures", "Figures");
   for (const auto& [png, caption] : pl.figures.list)
-    if (png.find("/curve_") == std::string::npos) r.AddFigure(png, caption);
+    if (png.find("/curve_") == std::string::npos && !closed_loop(png)) r.AddFigure(png, caption);
+  r.Section("closed-loop", "Closed loop: takeover on the first alarm");
+  r.Paragraph("Each policy runs fresh episodes (the next collection seed) with the Monitor inside the rollout; on "
+              "the first alarm the scripted expert takes over from the true state, standing in for a human "
+              "operator. Every episode is also continued from a copy of the simulator's state as if no monitor "
+              "were there, so each alarm is judged necessary or not, and rescued, harmful or neutral "
+              "(docs/closed-loop.md). The detectors are the main table's split-seed-0 fits.");
+  for (const Table& t : pl.tables)
+    if (closed_loop(t.id)) r.AddTable(t);
+  for (const auto& [png, caption] : pl.figures.list)
+    if (closed_loop(png)) r.AddFigure(png, caption);
   if (!pl.videos.empty()) {
     r.Section("videos", "Rollout videos and their score curves");
     for (size_t i = 0; i < pl.videos.size(); ++i) r.AddVideo(pl.videos[i].first, pl.videos[i].second, pl.video_captions[i]);
@@ -1443,7 +1594,18 @@ PaperSummary RunPaper(const PaperConfig& config) {
                    });
   }
 
-  // 6. report and provenance
+  // 6. the closed loop: takeover on Hide-and-Seek's and the strongest baselines' alarms
+  double closed_loop_seconds = 0;
+  for (Data* d : all) {
+    try {
+      closed_loop_seconds += ClosedLoopStage(pl, *d, main_all.at(d->name), config.seed);
+    } catch (const std::exception& e) {
+      ++pl.runner.errors;
+      std::fprintf(stderr, "fdbench: the closed loop on %s failed: %s\n", d->name.c_str(), e.what());
+    }
+  }
+
+  // 7. report and provenance
   json prov = MakeProvenance("fdbench paper --preset " + p.name, config.seed, p.name);
   prov["split_seeds"] = p.seeds;
   prov["ablation_split_seeds"] = p.ablation_seeds;
@@ -1455,6 +1617,8 @@ PaperSummary RunPaper(const PaperConfig& config) {
   prov["errors"] = pl.runner.errors + pl.figures.errors;
   prov["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   prov["method_seconds"] = pl.runner.method_seconds;
+  prov["closed_loop_seconds"] = closed_loop_seconds;
+  prov["closed_loop_episodes_per_task"] = p.closed_loop_episodes;
   core::WriteFileAtomic((fs::path(config.results_dir) / "provenance.json").string(), prov.dump(2) + "\n");
   WriteReport(pl, prov, "fdbench: Hide-and-Seek and baselines on simulated VLA rollouts (preset " + p.name + ")",
               config.policies);

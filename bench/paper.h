@@ -34,6 +34,12 @@ struct Preset {
   int videos_per_task = 1;
   std::vector<int> video_tasks;  // tasks with rendered videos (empty = all)
   int embed_dim = 256;
+  // the closed loop (issue 18): Hide-and-Seek and the strongest baseline of each family drive
+  // takeover on fresh episodes (collection seed + 1) of these tasks (empty = all), along the
+  // assistance curve's alphas
+  int closed_loop_episodes = 10;
+  std::vector<int> closed_loop_tasks;
+  std::vector<double> closed_loop_alphas;
 };
 Preset GetPreset(const std::string& name);  // tiny, quick, full; fdb::Error otherwise
 std::vector<std::string> PresetNames();

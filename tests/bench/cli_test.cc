@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "core/files.h"
 
 namespace fdb::bench {
 namespace {
@@ -57,6 +58,24 @@ TEST(CliTest, ExecutableExitsNonZeroOnBadInputWithoutOutput) {
   EXPECT_NE(RunFdbench("info /nonexistent/dataset"), 0);
   EXPECT_NE(RunFdbench("frobnicate"), 0);
   EXPECT_EQ(RunFdbench("--help"), 0);
+  // closed-loop's --sweep-configs: a JSON object of config objects, or an error naming the file
+  const std::string cfg = (std::filesystem::temp_directory_path() / "fdb_cli_sweep.json").string();
+  const std::string log = (std::filesystem::temp_directory_path() / "fdb_cli_sweep.log").string();
+  for (const auto& [text, message] : std::vector<std::pair<std::string, std::string>>{
+           {"[1, 2]", "must be a JSON object"}, {"{\"knn\": 3}", "the config of knn is not a JSON object"}, {"{", "not JSON"}}) {
+    core::WriteFileAtomic(cfg, text);
+    const std::string cmd = std::string(FDBENCH_BINARY) + " closed-loop --suite libero10 --policy pi0 --on-alarm stop "
+                            "--train-data /nonexistent --sweep --sweep-methods knn --sweep-configs " + cfg + " --out " + out +
+                            " > " + log + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    EXPECT_NE(WEXITSTATUS(status), 0) << text;
+    const std::string said = core::ReadFile(log);
+    EXPECT_THAT(said, HasSubstr(cfg)) << text;
+    EXPECT_THAT(said, HasSubstr(message)) << said;
+  }
+  EXPECT_FALSE(std::filesystem::exists(out + "/closed_loop.json"));
+  std::filesystem::remove(cfg);
+  std::filesystem::remove(log);
 }
 
 }  // namespace

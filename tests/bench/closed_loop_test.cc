@@ -80,7 +80,9 @@ void ExpectCountsAddUp(const ClosedLoopResult& r, OnAlarm a) {
   const ClosedLoopSummary& s = r.summary;
   EXPECT_EQ(s.necessary + s.unnecessary + s.missed + s.clean, s.episodes);
   EXPECT_EQ(s.necessary + s.unnecessary, s.alarms);
-  if (a != OnAlarm::kStop) EXPECT_EQ(s.rescued + s.harmful + s.neutral, s.alarms);
+  if (a != OnAlarm::kStop) {
+    EXPECT_EQ(s.rescued + s.harmful + s.neutral, s.alarms);
+  }
   EXPECT_EQ(int(r.episodes.size()), s.episodes);
 }
 
@@ -309,13 +311,23 @@ TEST(ClosedLoop, SweepAtTheRunsAlphaIsTheRunWithItsReferences) {
   EXPECT_EQ(r.sweep_table->rows.size(), 6u);  // no monitor, 2 x two alphas, the oracle
   EXPECT_TRUE(fs::exists(dir / "run/tables/assistance_libero10.json"));
   EXPECT_TRUE(fs::exists(dir / "run/detector.hns"));
-  if (GnuplotAvailable()) EXPECT_TRUE(fs::exists(r.figure));
+  if (GnuplotAvailable()) {
+    EXPECT_TRUE(fs::exists(r.figure));
+  }
   c.out = dir / "replan";
   c.on_alarm = OnAlarm::kReplan;
   EXPECT_THAT([&] { RunClosedLoop(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("the alpha sweep is for stop and takeover")));
   c.on_alarm = OnAlarm::kTakeover;
   c.sweep_methods = {"telepathy"};
   EXPECT_THAT([&] { RunClosedLoop(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("telepathy")));
+  // a baseline's config (the paper passes its tuned ones): checked before any episode
+  c.out = dir / "configs";
+  c.sweep_methods = {"mahalanobis"};
+  c.sweep_configs = {{"knn", nlohmann::json::object()}};
+  EXPECT_THAT([&] { RunClosedLoop(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("a config for knn, which is not among")));
+  c.sweep_configs = {{"mahalanobis", {{"no_such_key", 1}}}};
+  EXPECT_THAT([&] { RunClosedLoop(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("the config of mahalanobis")));
+  EXPECT_FALSE(fs::exists(dir / "configs/closed_loop.json"));
 }
 
 TEST(ClosedLoop, BadInputFailsBeforeAnyEpisode) {

@@ -12,9 +12,11 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <set>
 #include <sstream>
 #include <nlohmann/json.hpp>
 
+#include "baselines/registry.h"
 #include "core/error.h"
 #include "core/dataset.h"
 #include "core/dir_lock.h"
@@ -32,7 +34,9 @@ const std::vector<std::string> kTables = {
     "ablation_architecture", "ablation_loss",    "ablation_uniform",     "ablation_margins",
     "ablation_window",       "ablation_onset_proxy", "ablation_thresholding", "detection_lag",
     "ablation_layers",       "latency",          "field_metrics",        "horizon_auroc",
-    "ablation_patience",     "rate_intervals"};
+    "ablation_patience",     "rate_intervals",
+    "closed_loop_libero10-openvla", "assistance_libero10-openvla", "closed_loop_libero10-pi0",
+    "assistance_libero10-pi0",      "closed_loop_vlabench-pi05",   "assistance_vlabench-pi05"};
 
 nlohmann::json ReadJson(const fs::path& p) { return nlohmann::json::parse(core::ReadFile(p.string())); }
 
@@ -103,6 +107,32 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
   ASSERT_EQ(std::sscanf(tpr.at("text").get<std::string>().c_str(), "%*f [%lf, %lf]", &lo, &hi), 2) << tpr.dump();
   EXPECT_LE(lo, tpr.at("mean").get<double>());
   EXPECT_GE(hi, tpr.at("mean").get<double>());
+  // the closed loop: takeover on fresh episodes (collection seed 1) of the preset's 2 tasks, one
+  // row per method and alpha between "no monitor" and the oracle; Hide-and-Seek first, then one
+  // baseline per family; the outcome counts add up
+  const Preset tiny = GetPreset("tiny");
+  for (const char* name : {"libero10-openvla", "libero10-pi0", "vlabench-pi05"}) {
+    const auto cl = ReadJson(root / "run" / "closed_loop" / name / "closed_loop.json");
+    EXPECT_EQ(cl.at("config").at("seed"), 1);
+    EXPECT_EQ(cl.at("config").at("on_alarm"), "takeover");
+    EXPECT_EQ(cl.at("episodes").size(), tiny.closed_loop_tasks.size() * size_t(tiny.closed_loop_episodes));
+    const auto& sum = cl.at("summary");
+    EXPECT_EQ(sum.at("necessary").get<int>() + sum.at("unnecessary").get<int>() + sum.at("missed").get<int>() +
+                  sum.at("clean").get<int>(), sum.at("episodes").get<int>());
+    const auto methods = cl.at("config").at("sweep_methods");
+    EXPECT_GE(methods.size(), 2u) << name;  // at least the OOD and classifier families
+    std::set<std::string> families;
+    for (const auto& m : methods) families.insert(baselines::FindMethod(m.get<std::string>()).family);
+    EXPECT_EQ(families.size(), methods.size()) << name;
+    const auto a = ReadJson(root / "results" / "tables" / (std::string("assistance_") + name + ".json"));
+    const auto& rows = a.at("rows");
+    ASSERT_GE(rows.size(), 2u + tiny.closed_loop_alphas.size());
+    EXPECT_EQ(rows.front()[0].at("text"), "no monitor");
+    EXPECT_EQ(rows.back()[0].at("text"), "oracle at onset");
+    EXPECT_EQ(rows[1][0].at("text"), "Hide-and-Seek (ours)");
+    EXPECT_THAT(a.dump(), HasSubstr("strongest of each family"));
+    EXPECT_TRUE(fs::exists(root / "results" / "figures" / (std::string("assistance_") + name + ".png"))) << name;
+  }
   for (const char* fig : {"tradeoff_libero10-openvla.png", "tradeoff_libero10-pi0.png", "tradeoff_vlabench-pi05.png",
                           "dynamics_libero10-openvla.png", "margin_heatmap.png", "window_size.png", "layers.png"})
     EXPECT_TRUE(fs::exists(root / "results" / "figures" / fig)) << fig;
@@ -130,6 +160,8 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
   const size_t cached = cache_files();
   const auto manifest = root / "run" / "data" / "libero10-openvla" / "ep_000000" / "embeddings.npy";
   const auto manifest_time = fs::last_write_time(manifest);
+  const auto closed_loop = root / "run" / "closed_loop" / "libero10-pi0" / "closed_loop.json";
+  const auto closed_loop_time = fs::last_write_time(closed_loop);
   const double method_seconds = ReadJson(root / "results" / "provenance.json").at("method_seconds").get<double>();
   EXPECT_GT(method_seconds, 0.0);
   const PaperSummary again = RunPaper(c);
@@ -138,6 +170,7 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
   EXPECT_EQ(ReadJson(root / "results" / "provenance.json").at("method_seconds").get<double>(), method_seconds);
   EXPECT_EQ(cache_files(), cached);
   EXPECT_EQ(fs::last_write_time(manifest), manifest_time);
+  EXPECT_EQ(fs::last_write_time(closed_loop), closed_loop_time);  // the closed loop is not run again
   EXPECT_EQ(ReadJson(root / "results" / "tables" / "table1_libero10.json").at("rows"), t1.at("rows"));
   fs::remove_all(root);
 }
