@@ -162,6 +162,7 @@ ScoreSet RunMethod(const MethodRun& run, const std::vector<const core::Episode*>
     fo.threads = ctx.threads;
     fo.quiet = ctx.quiet;
     if (!stem.empty()) fo.checkpoint = stem + ".ckpt";  // a killed Hide-and-Seek fit resumes from here
+    fo.checkpoint_seconds = ctx.checkpoint_seconds;
     std::unique_ptr<detector::FailureScorer> scorer;
     detector::HideAndSeek* hns = nullptr;
     if (run.method == "hide-and-seek") {

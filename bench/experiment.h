@@ -49,6 +49,7 @@ struct RunContext {
   int window = 4;           // every method scores the same windows
   int threads = 1;
   bool quiet = true;
+  double checkpoint_seconds = 300;  // a Hide-and-Seek fit's training checkpoints, this often
 };
 
 // A key for the dataset's content: suite, policy, dims and every episode's id, seed, label

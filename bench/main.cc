@@ -199,6 +199,7 @@ const std::vector<OptionSpec> kPaperOptions = {
     {"jobs", true, "worker threads (default 1)"},
     {"seed", true, "collection seed (default 0)"},
     {"policies", true, "learned (openvla-bc, pi0-bc, pi05-bc) or standins (openvla, pi0, pi05; default)"},
+    {"checkpoint-seconds", true, "seconds between a Hide-and-Seek fit's training checkpoints (default 300)"},
     {"quiet", false, "no progress bars"},
 };
 
@@ -213,8 +214,15 @@ const std::vector<OptionSpec> kEvalOptions = {
     {"out", true, "run folder for caches and score exports (default runs/eval)"},
     {"results", true, "where the tables go (default OUT/results)"},
     {"jobs", true, "worker threads (default 1)"},
+    {"checkpoint-seconds", true, "seconds between a Hide-and-Seek fit's training checkpoints (default 300)"},
     {"quiet", false, "no progress bars"},
 };
+
+double CheckpointSeconds(const Args& args) {
+  const double s = args.Double("checkpoint-seconds", 300);
+  if (!(s > 0)) throw fdb::Error("--checkpoint-seconds must be > 0");
+  return s;
+}
 
 std::vector<std::string> StrList(const std::string& s) {
   std::vector<std::string> out;
@@ -242,6 +250,7 @@ int Paper(int argc, char** argv) {
   c.seed = args.U64("seed", 0);
   c.policies = args.Str("policies", c.policies);
   fdb::bench::PaperPolicies(c.policies);  // checks the name before any work
+  c.checkpoint_seconds = CheckpointSeconds(args);
   c.quiet = args.Has("quiet");
   const auto s = fdb::bench::RunPaper(c);
   std::printf("paper (preset %s): %d tables, %d figures, %d errors in %.1f s; report %s/index.html\n",
@@ -269,6 +278,7 @@ int Eval(int argc, char** argv) {
   c.run_dir = args.Str("out", "runs/eval");
   c.results_dir = args.Str("results", c.run_dir + "/results");
   c.jobs = args.Int("jobs", 1);
+  c.checkpoint_seconds = CheckpointSeconds(args);
   c.quiet = args.Has("quiet");
   const auto s = fdb::bench::RunEval(c);
   std::printf("eval: %d tables in %s/tables, %d errors, %.1f s\n", s.tables, c.results_dir.c_str(), s.errors, s.seconds);

@@ -1285,6 +1285,7 @@ PaperSummary RunPaper(const PaperConfig& config) {
   const std::string cache_root = (fs::path(config.run_dir) / "cache").string();
   for (Data& d : data) {
     LoadData(d, cache_root, config.jobs, config.quiet);
+    d.ctx.checkpoint_seconds = config.checkpoint_seconds;
     d.splits = pl.Splits(d, p.seeds, {});
   }
   std::vector<Data*> libero = {&data[0], &data[1]}, vlab = {&data[2]}, all = {&data[0], &data[1], &data[2]};
@@ -1694,6 +1695,7 @@ PaperSummary RunEval(const EvalConfig& config) {
   d.hns_preset = config.hns_preset;
   d.name = DataName(config.data);
   LoadData(d, (fs::path(config.run_dir) / "cache").string(), config.jobs, config.quiet);
+  d.ctx.checkpoint_seconds = config.checkpoint_seconds;
   d.splits = pl.Splits(d, p.seeds, EvalProtocol(d.rd.dataset, config.protocol));
   // outside methods' scores: read and checked before any fit
   std::vector<OutsideMethod> outside;

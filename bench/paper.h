@@ -54,6 +54,7 @@ struct PaperConfig {
   // "learned": the behaviour-cloned openvla-bc, pi0-bc and pi05-bc (default); "standins":
   // the competence stand-ins openvla, pi0 and pi05 (docs/policies.md)
   std::string policies = "standins";
+  double checkpoint_seconds = 300;  // Hide-and-Seek fits checkpoint this often (a killed run resumes)
 };
 // The three (suite, policy) datasets of a paper run: LIBERO-10 with the OpenVLA and pi0
 // stand-ins, VLABench with the pi0.5 one; fdb::Error on another `policies`.
@@ -79,6 +80,7 @@ struct EvalConfig {
   std::string results_dir = "runs/eval/results";
   int jobs = 1;
   bool quiet = false;
+  double checkpoint_seconds = 300;
 };
 PaperSummary RunEval(const EvalConfig& config);
 

@@ -395,8 +395,10 @@ void WriteTextFile(const std::string& path, const std::string& text) {
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) throw Error(path + ": cannot open for writing: " + std::strerror(errno));
   const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  int err = ok ? 0 : errno;
   const bool closed = std::fclose(f) == 0;
-  if (!ok || !closed) throw Error(path + ": write failed: " + std::strerror(errno));
+  if (!closed && ok) err = errno;
+  if (!ok || !closed) throw Error(WriteFailure(path, text.size(), err));
 }
 
 void Rename(const fs::path& from, const fs::path& to) {

@@ -24,6 +24,20 @@ std::string TempSuffix() {
   return buf;
 }
 
+std::string FreeSpaceNote(const std::string& path) {
+  std::error_code ec;
+  fs::path dir = fs::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  const fs::space_info s = fs::space(dir, ec);
+  return ec ? std::string() : std::to_string(s.available) + " bytes free on its filesystem";
+}
+
+std::string WriteFailure(const std::string& path, size_t bytes, int err) {
+  const std::string free = FreeSpaceNote(path);
+  return path + ": write failed: " + std::strerror(err) + " (wanted " + std::to_string(bytes) + " bytes" +
+         (free.empty() ? "" : "; " + free) + ")";
+}
+
 void WriteFileAtomic(const std::string& path, const std::string& bytes) {
   const fs::path p(path);
   std::error_code ec;
@@ -35,11 +49,12 @@ void WriteFileAtomic(const std::string& path, const std::string& bytes) {
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw Error(path + ": cannot open for writing: " + std::strerror(errno));
   const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+  int err = ok ? 0 : errno;
   const bool closed = std::fclose(f) == 0;
+  if (!closed && ok) err = errno;
   if (!ok || !closed) {
-    const std::string why = std::strerror(errno);
     fs::remove(tmp, ec);
-    throw Error(path + ": write failed: " + why);
+    throw Error(WriteFailure(path, bytes.size(), err));
   }
   fs::rename(tmp, p, ec);
   if (ec) {

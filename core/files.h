@@ -12,6 +12,13 @@ namespace fdb::core {
 // Throws fdb::Error naming the path.
 void WriteFileAtomic(const std::string& path, const std::string& bytes);
 
+// The message of a write that failed with errno `err`: the path, the reason, the bytes the write
+// wanted and the space left on the path's filesystem, e.g. "D/x.npy: write failed: No space left
+// on device (wanted 1048704 bytes; 4096 bytes free on its filesystem)".
+std::string WriteFailure(const std::string& path, size_t bytes, int err);
+// "4096 bytes free on its filesystem" for path's folder ("" when that cannot be told)
+std::string FreeSpaceNote(const std::string& path);
+
 // Reads a whole file; throws fdb::Error naming the path when it cannot be read.
 std::string ReadFile(const std::string& path);
 

@@ -1,5 +1,7 @@
 #include "core/npy.h"
 
+#include "core/files.h"
+
 #include <algorithm>
 #include <bit>
 #include <cerrno>
@@ -12,6 +14,7 @@
 #include <unistd.h>
 
 #include "core/error.h"
+#include "core/files.h"
 
 namespace fdb::core {
 
@@ -280,8 +283,8 @@ void WriteNpy(const std::string& path, NpyDtype dtype, const std::vector<int64_t
   bool ok = std::fwrite(header.data(), 1, header.size(), f.get()) == header.size();
   const size_t bytes = static_cast<size_t>(count) * static_cast<size_t>(NpyItemSize(dtype));
   if (ok && bytes > 0) ok = std::fwrite(data, 1, bytes, f.get()) == bytes;
-  if (!ok) throw Error(path + ": write failed: " + std::strerror(errno));
-  if (std::fclose(f.release()) != 0) throw Error(path + ": close failed: " + std::strerror(errno));
+  if (!ok) throw Error(WriteFailure(path, header.size() + bytes, errno));
+  if (std::fclose(f.release()) != 0) throw Error(WriteFailure(path, header.size() + bytes, errno));
 }
 
 }  // namespace

@@ -1,10 +1,14 @@
 #include "sim/video.h"
 
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
+#include <string>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "core/error.h"
+#include "core/files.h"
 
 namespace fdb::sim {
 
@@ -49,10 +53,62 @@ void VideoWriter::Write(const Image& frame, const std::string& caption) {
   ++frames_;
 }
 
+// FFmpeg writes moov last, so a write cut short by a full disk lacks it
+std::string Mp4Problem(const std::string& path) {
+  std::error_code ec;
+  const uint64_t size = std::filesystem::file_size(path, ec);
+  if (ec) return "cannot be read: " + ec.message();
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return "cannot be opened";
+  bool ftyp = false, moov = false;
+  uint64_t at = 0;
+  std::string problem;
+  while (at < size) {
+    unsigned char h[16];
+    if (std::fseek(f, long(at), SEEK_SET) != 0 || std::fread(h, 1, 8, f) != 8) {
+      problem = "a box header cut short at byte " + std::to_string(at);
+      break;
+    }
+    uint64_t len = (uint64_t(h[0]) << 24) | (uint64_t(h[1]) << 16) | (uint64_t(h[2]) << 8) | h[3];
+    const std::string type(reinterpret_cast<const char*>(h + 4), 4);
+    if (len == 1) {  // 64-bit size
+      if (std::fread(h + 8, 1, 8, f) != 8) {
+        problem = "a box header cut short at byte " + std::to_string(at);
+        break;
+      }
+      len = 0;
+      for (int i = 8; i < 16; ++i) len = (len << 8) | h[i];
+    } else if (len == 0) {
+      len = size - at;  // to the end of the file
+    }
+    if (len < 8 || at + len > size) {
+      problem = "box '" + type + "' at byte " + std::to_string(at) + " runs past the end of the file";
+      break;
+    }
+    ftyp |= type == "ftyp";
+    moov |= type == "moov";
+    at += len;
+  }
+  std::fclose(f);
+  if (problem.empty() && !(ftyp && moov)) problem = ftyp ? "no moov box" : "no ftyp box";
+  return problem;
+}
+
 void VideoWriter::Close() {
   if (closed_) return;
   impl_->writer.release();
   closed_ = true;
+  // OpenCV reports no write errors: a video cut short (a full disk) is found here, and not
+  // published
+  const std::string problem = Mp4Problem(tmp_path_);
+  if (!problem.empty()) {
+    std::error_code ec;
+    const uint64_t bytes = std::filesystem::file_size(tmp_path_, ec);
+    std::filesystem::remove(tmp_path_, ec);
+    const std::string free = core::FreeSpaceNote(path_);
+    throw Error(path_ + ": the video was not written completely (" + problem + "; " + std::to_string(bytes) +
+                " bytes written" + (free.empty() ? "" : ", " + free) + ")");
+  }
   std::filesystem::rename(tmp_path_, path_);
 }
 

@@ -31,6 +31,11 @@ class VideoWriter {
   bool closed_ = false;
 };
 
+// "" when the file at `path` is a whole MP4 (top-level boxes that tile the file exactly, ftyp
+// and moov among them), otherwise what is wrong. Close() publishes only whole files: OpenCV
+// reports no write errors, so a video cut short by a full disk is found this way.
+std::string Mp4Problem(const std::string& path);
+
 // Number of frames in a video file as decoded by OpenCV (for tests and `fdbench info`).
 int CountVideoFrames(const std::string& path);
 

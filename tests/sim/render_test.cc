@@ -1,11 +1,13 @@
 #include "sim/render.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <unistd.h>
 
+#include "core/files.h"
 #include "sim/video.h"
 #include "sim/world.h"
 #include "tests/sim/fixture.h"
@@ -111,6 +113,15 @@ TEST_F(RenderTest, WrittenVideoDecodesToTheExpectedFrameCount) {
   std::ifstream in(path, std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(bytes.find("avc1"), std::string::npos);
+  // whole, and not once cut short (as by a full disk) or with a box running past the end
+  EXPECT_EQ(Mp4Problem(path), "");
+  const std::string cut = path + ".cut.mp4";
+  for (size_t keep : {bytes.size() - 1, bytes.size() / 2, size_t(20), size_t(3)}) {
+    core::WriteFileAtomic(cut, bytes.substr(0, keep));
+    EXPECT_NE(Mp4Problem(cut), "") << keep << " of " << bytes.size() << " bytes";
+  }
+  EXPECT_THAT(Mp4Problem(path + ".missing"), ::testing::HasSubstr("cannot be read"));
+  std::filesystem::remove(cut);
   std::filesystem::remove(path);
 }
 
