@@ -1,4 +1,5 @@
 // fdbench: a thin main over the bench library (STYLE.md 4).
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -206,6 +207,7 @@ const std::vector<OptionSpec> kPaperOptions = {
 const std::vector<OptionSpec> kEvalOptions = {
     {"data", true, "dataset folder (fdbench collect, or scripts/convert_safe.py output)"},
     {"preset", true, "tiny, quick or full: split seeds and epochs (default quick)"},
+    {"epochs", true, "Hide-and-Seek epochs (default: the preset's)"},
     {"seen", true, "seen task count (default 7 of 10)"},
     {"unseen", true, "unseen task count (default 3 of 10)"},
     {"methods", true, "comma-separated methods (default: hide-and-seek and every baseline; none: only the --scores methods)"},
@@ -264,6 +266,11 @@ int Eval(int argc, char** argv) {
   fdb::bench::EvalConfig c;
   c.data = args.Str("data", "");
   c.preset = fdb::bench::GetPreset(args.Str("preset", "quick"));
+  if (args.Has("epochs")) {
+    c.preset.epochs = args.Int("epochs", c.preset.epochs);
+    if (c.preset.epochs < 1) throw fdb::Error("eval: --epochs must be >= 1");
+    c.preset.warmup = std::min(c.preset.warmup, c.preset.epochs);
+  }
   if (args.Has("seen") != args.Has("unseen")) throw fdb::Error("eval: give both --seen and --unseen, or neither");
   if (args.Has("seen")) {
     fdb::bench::ProtocolConfig pc;

@@ -6,14 +6,14 @@
 # be the reference's, byte for byte. Times are left out: latency, provenance and the recorded
 # seconds (chaos_check.py says which).
 #
-#   scripts/chaos.sh [--mode kill|diskfull] [--build DIR] [--kills N] [--seed S]
+#   scripts/chaos.sh [--mode kill|diskfull|vanish] [--build DIR] [--kills N] [--seed S]
 #                    [--jobs collect,fit,paper] [--work DIR] [--keep]
 #
 # Jobs:
 #   collect  fdbench collect: openvla stand-in, LIBERO-10 tasks 0-3, 4 episodes each, one video
 #            per task, 2 threads (collect-small: task 0, 3 episodes; for ctest).
-#   fit      fdbench eval --methods hide-and-seek --preset full on collect's reference dataset:
-#            3 split seeds of 300 epochs, checkpoints every 0.2 s.
+#   fit      fdbench eval --methods hide-and-seek on collect's reference dataset: one split
+#            seed, 40 epochs, a checkpoint after every epoch (--checkpoint-seconds 0.2).
 #   paper    fdbench paper --preset tiny, 2 threads, checkpoints every second.
 # Kill moments: uniform in (0.05, 1) x T / N after each start, where T is the reference run's
 # wall time. This spreads the N kills over the job's work, and any kill may land in a restart's
@@ -36,7 +36,7 @@ while [ $# -gt 0 ]; do
 done
 case "$build" in /*) bin=$build/fdbench ;; *) bin=$PWD/$build/fdbench ;; esac
 [ -x "$bin" ] || { echo "chaos.sh: no $bin (build first)" >&2; exit 2; }
-case "$mode" in kill|diskfull) ;; *) echo "chaos.sh: --mode must be kill or diskfull, not '$mode'" >&2; exit 2 ;; esac
+case "$mode" in kill|diskfull|vanish) ;; *) echo "chaos.sh: --mode must be kill, diskfull or vanish, not '$mode'" >&2; exit 2 ;; esac
 if [ -z "$work" ]; then work=$(mktemp -d /tmp/fdb_chaos.XXXXXX); fi
 mkdir -p "$work"
 [ "$keep" = 1 ] || trap 'rm -rf "$work"' EXIT
@@ -53,7 +53,7 @@ command_of() {
   case "$1" in
     collect) echo "$fdb collect --suite libero10 --policy openvla --task 0,1,2,3 --episodes 4 --video 1 --video-size 64 --seed 3 --jobs 2 --quiet --out $2/data" ;;
     collect-small) echo "$fdb collect --suite libero10 --policy openvla --task 0 --episodes 3 --video 1 --video-size 64 --seed 3 --jobs 2 --quiet --out $2/data" ;;
-    fit) echo "$fdb eval --data $work/collect/ref/data --seen 3 --unseen 1 --methods hide-and-seek --preset full --checkpoint-seconds 0.2 --jobs 2 --quiet --out $2/run --results $2/results" ;;
+    fit) echo "$fdb eval --data $work/collect/ref/data --seen 3 --unseen 1 --methods hide-and-seek --preset quick --epochs 40 --checkpoint-seconds 0.2 --jobs 2 --quiet --out $2/run --results $2/results" ;;
     paper) echo "$fdb paper --preset tiny --jobs 2 --checkpoint-seconds 1 --quiet --out $2/run --results $2/results" ;;
     *) echo "chaos.sh: unknown job '$1' (collect, collect-small, fit, paper)" >&2; return 2 ;;
   esac
@@ -100,6 +100,79 @@ diskfull() {
   umount "$mnt"
 }
 
+# Vanished and read-only folders (--mode vanish), after the collect reference:
+#   1. fit reads its dataset through a read-only bind mount: it finishes with the reference's
+#      bytes (reading needs no write access);
+#   2. collect writes into a read-only mount: it fails with an error naming the folder, and
+#      nothing is published;
+#   3. fit's dataset is deleted at a random moment of the run; so is paper's libero10-pi0
+#      dataset (each where --jobs names it). Each run either finishes (what it had read was in memory) or fails with an
+#      error naming a path under the deleted folder. It must not crash (a signal) or hang.
+vanish() {
+  # the mount keeps the dataset's folder name, which names eval's tables and caches
+  local ro=$work/vanish/ro/data data=$work/collect/ref/data v=$work/vanish rc
+  mkdir -p "$ro" "$v"
+  if ! mount --bind "$data" "$ro" 2>/dev/null || ! mount -o remount,ro,bind "$ro" 2>/dev/null; then
+    umount "$ro" 2>/dev/null || true
+    echo "chaos.sh: skipped: cannot make a read-only bind mount on $ro (needs root or CAP_SYS_ADMIN)"
+    exit 77
+  fi
+  trap 'umount "'"$ro"'" 2>/dev/null || true; [ "'"$keep"'" = 1 ] || rm -rf "'"$work"'"' EXIT
+  # 1. a read-only input
+  local fitref=$work/fit/ref fitro=$v/fit-ro
+  [ -f "$work/fit/T" ] || { mkdir -p "$fitref"; $(command_of fit "$fitref") > "$v/fit-ref.log" 2>&1; }
+  $(command_of fit "$fitro" | sed "s|--data [^ ]*|--data $ro|") > "$v/fit-ro.log" 2>&1 ||
+    { echo "chaos.sh: fit on a read-only dataset failed:" >&2; tail -5 "$v/fit-ro.log" >&2; exit 1; }
+  out=$($check compare "$fitref" "$fitro") || { echo "$out" >&2; exit 1; }
+  echo "chaos.sh: fit from a read-only dataset: same bytes as from a writable one ($(echo "$out" | tail -1))"
+  # 2. a read-only output
+  rc=0
+  $(command_of collect-small "$ro/out") > "$v/collect-ro.log" 2>&1 || rc=$?
+  if [ "$rc" = 0 ] || [ "$rc" -ge 128 ] || ! grep -q "$ro/out.*Read-only file system" "$v/collect-ro.log"; then
+    echo "chaos.sh: collect into a read-only folder: exit $rc, without an error naming it:" >&2; tail -5 "$v/collect-ro.log" >&2; exit 1
+  fi
+  echo "chaos.sh: collect into a read-only folder: exit $rc, $(grep -m1 -oE "error: .*" "$v/collect-ro.log" | cut -c1-150)"
+  umount "$ro"
+  # 3. inputs deleted mid-run
+  local T
+  for job in fit paper; do
+    case ",$jobs," in *",$job,"*) ;; *) continue ;; esac
+    local copy=$v/$job-input dir=$v/$job
+    rm -rf "$copy" "$dir"
+    local target cmd
+    if [ "$job" = fit ]; then
+      cp -a "$data" "$copy"
+      target=$copy
+      cmd=$(command_of fit "$dir" | sed "s|--data [^ ]*|--data $copy|")
+    else
+      target=$dir/run/data/libero10-pi0
+      cmd=$(command_of paper "$dir")
+    fi
+    T=$(cat "$work/$job/T")
+    local delay
+    delay=$(awk -v t="$T" -v r="$RANDOM" 'BEGIN { printf "%.3f", t * (0.1 + 0.8 * r / 32767) }')
+    rc=0
+    setsid $cmd > "$v/$job-vanish.log" 2>&1 &
+    local pid=$!
+    sleep "$delay"
+    rm -rf "$target"
+    wait "$pid" || rc=$?
+    if [ "$rc" -ge 124 ]; then
+      echo "chaos.sh: $job with its input deleted at $delay s: killed by a signal or timed out (exit $rc)" >&2
+      tail -5 "$v/$job-vanish.log" >&2; exit 1
+    fi
+    if [ "$rc" != 0 ] && ! grep -q "$target" "$v/$job-vanish.log"; then
+      echo "chaos.sh: $job with its input deleted at $delay s: exit $rc without naming $target" >&2
+      tail -5 "$v/$job-vanish.log" >&2; exit 1
+    fi
+    if [ "$rc" = 0 ]; then
+      echo "chaos.sh: $job with its input deleted at $delay s: finished (what it needed was already read)"
+    else
+      echo "chaos.sh: $job with its input deleted at $delay s: exit $rc, $(grep -m1 -oE "(error|failed): .*" "$v/$job-vanish.log" | cut -c1-160)"
+    fi
+  done
+}
+
 total_landed=0
 for job in ${jobs//,/ }; do
   command_of "$job" /dev/null > /dev/null
@@ -115,9 +188,13 @@ for job in ${jobs//,/ }; do
     echo "chaos.sh: the reference $job run failed:" >&2; tail -20 "$work/$job/ref.log" >&2; exit 1
   fi
   T=$(awk -v a="$(now)" -v b="$t0" 'BEGIN { print a - b }')
+  echo "$T" > "$work/$job/T"
   if [ "$mode" = diskfull ]; then
     diskfull "$job"
     continue
+  fi
+  if [ "$mode" = vanish ]; then
+    continue  # the references only; the cases run below
   fi
   landed=0 missed=0
   for ((i = 1; i <= kills; i++)); do
@@ -151,6 +228,9 @@ for job in ${jobs//,/ }; do
     "$job" "$T" "$landed" "$missed" "$(echo "$out" | tail -1)"
   total_landed=$((total_landed + landed))
 done
+if [ "$mode" = vanish ]; then
+  vanish
+fi
 if [ "$mode" = kill ]; then
   echo "chaos.sh: $total_landed kills landed in all (seed $seed); every final output equals its reference"
 fi

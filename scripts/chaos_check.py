@@ -10,8 +10,8 @@ moov box; an HTML page ends with </html>; a dataset manifest's episodes have the
 arrays of the listed length and their listed videos. A file being written right now by a
 process that was not killed would fail these checks, so run it on a tree no process writes.
 
-`compare` puts both trees through the same reading. Files that carry measured time are
-compared with their timings taken out:
+`compare` puts both trees through the same reading. In JSON, the tree's own absolute path is
+written as <ROOT>. Files that carry measured time are compared with their timings taken out:
   - JSON keys naming times (seconds, *_us_per_step, *_ms_per_step, date, ...) are dropped,
     and so is every dataset manifest's provenance.
   - The latency table, the closed-loop tables (their monitor latency column), the report page
@@ -150,21 +150,24 @@ def check(root):
     return problems, temps, files
 
 
-def without_times(v, in_manifest=False):
+def without_times(v, root, in_manifest=False):
+    """v without its timing keys, the tree's own location written as <ROOT>"""
     if isinstance(v, dict):
-        return {k: without_times(x) for k, x in v.items()
+        return {k: without_times(x, root) for k, x in v.items()
                 if not TIME_KEY.search(k) and not (in_manifest and k == "provenance")}
     if isinstance(v, list):
-        return [without_times(x) for x in v]
+        return [without_times(x, root) for x in v]
+    if isinstance(v, str):
+        return v.replace(root, "<ROOT>")
     return v
 
 
-def digest(rel, path):
+def digest(rel, path, root):
     if rel.endswith(".json"):
         with open(path, encoding="utf-8") as fh:
             j = json.load(fh)
         manifest = os.path.basename(rel) == "dataset.json"
-        return hashlib.sha256(json.dumps(without_times(j, manifest), sort_keys=True).encode()).hexdigest()
+        return hashlib.sha256(json.dumps(without_times(j, root, manifest), sort_keys=True).encode()).hexdigest()
     h = hashlib.sha256()
     with open(path, "rb") as fh:
         for block in iter(lambda: fh.read(1 << 20), b""):
@@ -187,7 +190,7 @@ def compare(ref, tree):
     diffs += ["only in %s: %s" % (tree, r) for r in sorted(set(b) - set(a))]
     same = 0
     for rel in sorted(set(a) & set(b)):
-        if digest(rel, a[rel]) == digest(rel, b[rel]):
+        if digest(rel, a[rel], os.path.abspath(ref)) == digest(rel, b[rel], os.path.abspath(tree)):
             same += 1
         else:
             diffs.append("differs: %s" % rel)
