@@ -50,7 +50,12 @@ double Rng::Uniform() {
   return static_cast<double>(NextU64() >> 11) * 0x1.0p-53;
 }
 
-double Rng::Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
+// The multiply-adds are explicit fused ones: a compiler contracts lo + (hi - lo) * u into an FMA
+// where the target has one (-march=native on any FMA CPU) and not elsewhere (a generic or
+// sanitizer build), which changed the last bit of the sampled initial states between builds.
+// std::fma rounds once on every build (in hardware or in libm), the same as the contracted
+// native code that sampled the stored states.
+double Rng::Uniform(double lo, double hi) { return std::fma(hi - lo, Uniform(), lo); }
 
 double Rng::Normal() {
   if (has_spare_) {
@@ -66,7 +71,7 @@ double Rng::Normal() {
   return r * std::cos(kTwoPi * u2);
 }
 
-double Rng::Normal(double mean, double stddev) { return mean + stddev * Normal(); }
+double Rng::Normal(double mean, double stddev) { return std::fma(stddev, Normal(), mean); }
 
 int Rng::UniformInt(int lo, int hi) {
   FDB_CHECK_MSG(lo <= hi, "UniformInt(" + std::to_string(lo) + ", " + std::to_string(hi) + ")");

@@ -15,6 +15,20 @@ else
 fi
 cmake --build "$dir" -j"$(nproc)"
 ctest --test-dir "$dir" --output-on-failure -j"$(nproc)"
+# the fast modules once more under AddressSanitizer + UndefinedBehaviorSanitizer, every time
+# (issue 21): their test binaries run straight from build-asan/ (FDB_ASAN_MODULES=0 skips this;
+# FDB_SANITIZE=1 above runs the whole suite that way instead)
+if [ "$dir" = build ] && [ "${FDB_ASAN_MODULES:-1}" = "1" ]; then
+  modules="core nn detector baselines replay"
+  export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
+  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFDB_SANITIZE=ON \
+    -DFDB_BUILD_BENCHMARKS=OFF -DFDB_BUILD_PYTHON=OFF > /dev/null
+  cmake --build build-asan -j"$(nproc)" --target $(for m in $modules; do printf '%s_test ' "$m"; done)
+  for m in $modules; do
+    echo "sanitizer build: ${m}_test"
+    FDB_ASSETS="$PWD/assets" "build-asan/tests/$m/${m}_test" --gtest_brief=1
+  done
+fi
 # an outside project builds against the installed package (issue 4), when that part exists
 if [ -x scripts/ci-example.sh ] && [ "$dir" = build ]; then
   bash scripts/ci-example.sh "$dir"
