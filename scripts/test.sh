@@ -22,7 +22,7 @@ if [ "$dir" = build ] && [ "${FDB_ASAN_MODULES:-1}" = "1" ]; then
   modules="core nn detector baselines replay"
   export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFDB_SANITIZE=ON \
-    -DFDB_BUILD_BENCHMARKS=OFF -DFDB_BUILD_PYTHON=OFF > /dev/null
+    -DFDB_BUILD_BENCHMARKS=OFF > /dev/null
   cmake --build build-asan -j"$(nproc)" --target $(for m in $modules; do printf '%s_test ' "$m"; done)
   for m in $modules; do
     echo "sanitizer build: ${m}_test"

@@ -202,3 +202,51 @@ TEST(CollectTest, ScriptedPolicyWalksThroughEveryPhaseOfThePlan) {
 
 }  // namespace
 }  // namespace fdb::bench
+
+namespace fdb::bench {
+namespace {
+
+// Builds agree (issue 21, README "Same bytes on other machines"): 8 episodes of the openvla
+// stand-in, recorded from the native (-march=native, AVX-512) build on AMD EPYC Zen 5. A generic
+// x86-64 build (SSE2, no FMA) and the sanitizer build sum the embedding projection with other
+// vector widths, so arrays differ in their last bits; the stored starts, every action token,
+// outcome and length must still be the recording's, and the first step's embedding within 1e-5.
+TEST(CrossBuild, OpenvlaStandinOutcomesAreTheNativeRecording) {
+  struct Recorded {
+    int task, id;
+    bool success;
+    int length;
+    float embedding0[3];
+  };
+  const Recorded kNative[] = {
+      {0, 0, true, 295, {-0.300968f, 0.826173f, 0.796240f}}, {0, 1, false, 520, {-0.312001f, 0.894840f, 0.812585f}},
+      {0, 2, true, 284, {-0.387979f, 0.848059f, 0.778196f}}, {0, 3, true, 228, {-0.257513f, 0.877189f, 0.864176f}},
+      {1, 4, false, 520, {-0.286105f, 0.547614f, 0.627769f}}, {1, 5, true, 244, {-0.213944f, 0.654356f, 0.549451f}},
+      {1, 6, false, 520, {-0.274229f, 0.587484f, 0.561211f}}, {1, 7, false, 520, {-0.301244f, 0.575827f, 0.534372f}},
+  };
+  TempDir dir("crossbuild");
+  CollectConfig c;
+  c.suite = "libero10";
+  c.tasks = {0, 1};
+  c.policy = "openvla";
+  c.episodes_per_task = 4;
+  c.seed = 3;
+  c.jobs = 2;
+  c.out = dir.str();
+  c.quiet = true;
+  Collect(c);
+  const core::Dataset ds = core::OpenDataset(dir.str());
+  ASSERT_EQ(ds.metas.size(), 8u);
+  for (const Recorded& r : kNative) {
+    SCOPED_TRACE("episode " + std::to_string(r.id));
+    const core::EpisodeMeta& m = ds.metas[size_t(r.id)];
+    EXPECT_EQ(m.task, r.task);
+    EXPECT_EQ(m.success, r.success);
+    EXPECT_EQ(m.length, r.length);
+    const core::Episode e = core::LoadEpisode(ds, m);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(e.embeddings(0, i), r.embedding0[i], 1e-5f) << i;
+  }
+}
+
+}  // namespace
+}  // namespace fdb::bench
