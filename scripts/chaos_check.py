@@ -43,31 +43,37 @@ def walk(root):
             yield os.path.relpath(full, root), full
 
 
-def npy_problem(path):
+def npy_header(path):
+    """(data offset, shape, descr) of an NPY file, or None when it is not one"""
     with open(path, "rb") as fh:
-        head = fh.read(10)
+        head = fh.read(12)
         if len(head) < 10 or head[:6] != b"\x93NUMPY":
-            return "not an NPY file"
-        major = head[6]
-        if major == 1:
-            hlen = struct.unpack("<H", head[8:10])[0]
-            start = 10
+            return None
+        if head[6] == 1:
+            hlen, start = struct.unpack("<H", head[8:10])[0], 10
         else:
-            fh.seek(8)
-            hlen = struct.unpack("<I", fh.read(4))[0]
-            start = 12
+            if len(head) < 12:
+                return None
+            hlen, start = struct.unpack("<I", head[8:12])[0], 12
         fh.seek(start)
         header = fh.read(hlen).decode("latin1")
     m_shape = re.search(r"'shape':\s*\(([^)]*)\)", header)
     m_descr = re.search(r"'descr':\s*'([^']*)'", header)
     if not m_shape or not m_descr:
-        return "NPY header without shape or descr"
+        return None
     dims = [int(x) for x in m_shape.group(1).replace(" ", "").split(",") if x]
+    return start + hlen, dims, m_descr.group(1)
+
+
+def npy_problem(path):
+    h = npy_header(path)
+    if h is None:
+        return "not an NPY file, or a header without shape or descr"
+    offset, dims, descr = h
     count = 1
     for d in dims:
         count *= d
-    itemsize = int(re.sub(r"\D", "", m_descr.group(1)) or "1")
-    want = start + hlen + count * itemsize
+    want = offset + count * int(re.sub(r"\D", "", descr) or "1")
     have = os.path.getsize(path)
     if have != want:
         return "NPY of shape %s should be %d bytes, is %d" % (dims, want, have)
@@ -75,13 +81,8 @@ def npy_problem(path):
 
 
 def npy_rows(path):
-    with open(path, "rb") as fh:
-        head = fh.read(12)
-        hlen = struct.unpack("<H", head[8:10])[0] if head[6] == 1 else struct.unpack("<I", head[8:12])[0]
-        fh.seek(10 if head[6] == 1 else 12)
-        header = fh.read(hlen).decode("latin1")
-    dims = re.search(r"'shape':\s*\(([^)]*)\)", header).group(1).replace(" ", "").split(",")
-    return int(dims[0]) if dims and dims[0] else 0
+    dims = npy_header(path)[1]
+    return dims[0] if dims else 0
 
 
 def file_problem(rel, path):
