@@ -125,6 +125,22 @@ std::string DatasetKey(const std::vector<const core::Episode*>& episodes, const 
   return core::HashHex(k.str());
 }
 
+std::string CacheEntry(const MethodRun& run, const Split& split, const std::vector<const core::Episode*>& episodes,
+                       const RunContext& ctx) {
+  if (ctx.cache_dir.empty()) return "";
+  return (fs::path(ctx.cache_dir) / CacheKey(run, split, episodes, ctx)).string();
+}
+
+bool Finished(const MethodRun& run, const Split& split, const std::vector<const core::Episode*>& episodes,
+              const RunContext& ctx) {
+  if (episodes.empty()) return true;
+  if (run.method != "hide-and-seek" && !baselines::NotApplicableReason(run.method, *episodes.front()).empty())
+    return true;
+  const std::string stem = CacheEntry(run, split, episodes, ctx);
+  ScoreSet s;
+  return !stem.empty() && LoadCached(stem, episodes.size(), s);
+}
+
 ScoreSet RunMethod(const MethodRun& run, const std::vector<const core::Episode*>& episodes,
                    const Split& split, const RunContext& ctx) {
   ScoreSet s;

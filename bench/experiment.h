@@ -63,6 +63,15 @@ std::string DatasetKey(const std::vector<const core::Episode*>& episodes, const 
 ScoreSet RunMethod(const MethodRun& run, const std::vector<const core::Episode*>& episodes,
                    const Split& split, const RunContext& ctx);
 
+// Where RunMethod(run, episodes, split, ctx) keeps its result: the cache entry's path without
+// extension ("" without a cache), and whether that entry is complete (or the method does not
+// apply, so that there is nothing to compute). Work items of a run over several processes
+// (bench/cluster.h) are the calls that are not finished yet.
+std::string CacheEntry(const MethodRun& run, const Split& split, const std::vector<const core::Episode*>& episodes,
+                       const RunContext& ctx);
+bool Finished(const MethodRun& run, const Split& split, const std::vector<const core::Episode*>& episodes,
+              const RunContext& ctx);
+
 enum class Threshold { kFunctional, kSplit, kFixed };
 
 // The scale bands are built on. kProbability: the scores as they are. kLogit: logit(s) with s

@@ -5,13 +5,16 @@
 
 #include "bench/cli.h"
 #include "bench/closed_loop.h"
+#include "bench/cluster.h"
 #include "bench/collect.h"
 #include "bench/export_hdf5.h"
 #include "bench/merge.h"
 #include "bench/plan.h"
+#include "bench/provenance.h"
 #include "bench/demos.h"
 #include "bench/train_policy_cli.h"
 #include "bench/paper.h"
+#include "bench/work_items.h"
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/files.h"
@@ -62,7 +65,9 @@ int Collect(int argc, char** argv) {
   c.images = args.Has("images");
   if (args.Has("shard")) c.shard = fdb::bench::ParseShard(args.Str("shard", ""));
   c.quiet = args.Has("quiet");
-  fdb::bench::CollectSummary s = fdb::bench::Collect(c);
+  // under mpirun: ranks > 0 collect the shards rank 0 hands out (bench/work_items.h)
+  if (fdb::bench::cluster::Rank() > 0) return fdb::bench::ServeWorkItems(c.jobs);
+  fdb::bench::CollectSummary s = fdb::bench::CollectOverRanks(c);
   std::printf("collected %d episodes in %.1f s (%d already complete); dataset %s holds %d, "
               "success %.1f%%, %d videos written\n",
               s.collected, s.seconds, s.episodes - s.collected, c.out.c_str(), s.episodes,
@@ -254,6 +259,7 @@ int Paper(int argc, char** argv) {
   fdb::bench::PaperPolicies(c.policies);  // checks the name before any work
   c.checkpoint_seconds = CheckpointSeconds(args);
   c.quiet = args.Has("quiet");
+  if (fdb::bench::cluster::Rank() > 0) return fdb::bench::ServeWorkItems(c.jobs);  // under mpirun
   const auto s = fdb::bench::RunPaper(c);
   std::printf("paper (preset %s): %d tables, %d figures, %d errors in %.1f s; report %s/index.html\n",
               c.preset.name.c_str(), s.tables, s.figures, s.errors, s.seconds, c.results_dir.c_str());
@@ -287,6 +293,7 @@ int Eval(int argc, char** argv) {
   c.jobs = args.Int("jobs", 1);
   c.checkpoint_seconds = CheckpointSeconds(args);
   c.quiet = args.Has("quiet");
+  if (fdb::bench::cluster::Rank() > 0) return fdb::bench::ServeWorkItems(c.jobs);  // under mpirun
   const auto s = fdb::bench::RunEval(c);
   std::printf("eval: %d tables in %s/tables, %d errors, %.1f s\n", s.tables, c.results_dir.c_str(), s.errors, s.seconds);
   return s.errors ? 3 : 0;
@@ -401,6 +408,15 @@ void PrintHelp() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // under mpirun / srun: MPI for the whole run, finalised (and the other ranks stopped) on exit
+  fdb::bench::cluster::Session mpi(argc, argv);
+  if (argc >= 2 && std::string(argv[1]) == "--version") {
+    const std::string lib = fdb::bench::cluster::MpiLibrary();
+    std::printf("fdbench %s\nMPI: %s\n", fdb::bench::BuildVersion().c_str(),
+                lib.empty() ? "not built (install libopenmpi-dev and rebuild for mpirun -n R fdbench paper|eval|collect)"
+                            : (lib + " (mpirun -n R fdbench paper|eval|collect)").c_str());
+    return 0;
+  }
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "help") {
     PrintHelp();
     return argc < 2 ? 2 : 0;
@@ -421,6 +437,8 @@ int main(int argc, char** argv) {
       else if (cmd == "init-states") std::cout << fdb::bench::Usage("init-states", kInitStatesOptions);
       return 0;
     }
+    const bool distributed = cmd == "collect" || cmd == "paper" || cmd == "eval";
+    if (fdb::bench::cluster::Rank() > 0 && !distributed) return 0;  // under mpirun: rank 0 alone runs the rest
     if (cmd == "collect") return Collect(argc, argv);
     if (cmd == "demos") return Demos(argc, argv);
     if (cmd == "train-policy") return fdb::bench::TrainPolicyCommand(argc, argv);

@@ -14,6 +14,7 @@
 
 #include "baselines/registry.h"
 #include "bench/closed_loop.h"
+#include "bench/cluster.h"
 #include "bench/collect.h"
 #include "bench/experiment.h"
 #include "bench/latent.h"
@@ -22,6 +23,7 @@
 #include "bench/report.h"
 #include "bench/score_files.h"
 #include "bench/table.h"
+#include "bench/work_items.h"
 #include "core/dir_lock.h"
 #include "core/error.h"
 #include "core/files.h"
@@ -225,6 +227,90 @@ struct VariantResult {
   }
 };
 
+// ---- work items over MPI ranks (bench/cluster.h) ---------------------------------------------
+
+// One RunMethod call the pipeline is about to make.
+struct Planned {
+  Data* d = nullptr;
+  MethodRun run;
+  Split split;
+  int window = 4;  // the context's window for this call (the window ablation varies it)
+};
+
+json SplitToJson(const Split& s) {
+  return {{"seed", s.seed},   {"seen_tasks", s.seen_tasks}, {"unseen_tasks", s.unseen_tasks}, {"train", s.train},
+          {"calib", s.calib}, {"eval_seen", s.eval_seen},   {"eval_unseen", s.eval_unseen}};
+}
+
+Split SplitFromJson(const json& j) {
+  Split s;
+  s.seed = j.at("seed").get<uint64_t>();
+  for (auto [key, v] : std::initializer_list<std::pair<const char*, std::vector<int>*>>{
+           {"seen_tasks", &s.seen_tasks}, {"unseen_tasks", &s.unseen_tasks}, {"train", &s.train},
+           {"calib", &s.calib}, {"eval_seen", &s.eval_seen}, {"eval_unseen", &s.eval_unseen}})
+    *v = j.at(key).get<std::vector<int>>();
+  return s;
+}
+
+// Expected seconds of a fit: the method's recorded seconds per scored step in this dataset's
+// cache (from any earlier entry) times the dataset's steps; without a record, a prior that puts
+// Hide-and-Seek (scaled by its epochs) before the baselines.
+double ExpectedSeconds(const Planned& p, std::map<std::string, double>& rates) {
+  const Data& d = *p.d;
+  double steps = 0;
+  for (const auto* e : d.eps) steps += double(e->length);
+  const std::string key = d.ctx.cache_dir + "|" + p.run.method;
+  if (!rates.count(key)) {
+    double seconds = 0, scored = 0;
+    std::error_code ec;
+    for (const auto& f : fs::directory_iterator(d.ctx.cache_dir, ec)) {
+      const std::string name = f.path().filename().string();
+      if (f.path().extension() != ".json" || name.rfind(p.run.method + "_", 0) != 0) continue;
+      try {
+        const json j = json::parse(core::ReadFile(f.path().string()));
+        seconds += j.at("fit_seconds").get<double>() + j.at("score_seconds").get<double>();
+        scored += double(j.at("scored_steps").get<int64_t>());
+      } catch (const std::exception&) {
+      }
+    }
+    rates[key] = scored > 0 ? seconds / scored : -1;
+  }
+  if (rates[key] > 0) return rates[key] * steps;
+  if (p.run.method == "hide-and-seek")
+    return 1e-4 * steps * (p.run.config.is_object() ? double(p.run.config.value("epochs", 300)) : 300.0);
+  return 1e-5 * steps;
+}
+
+json FitSpec(const Planned& p, const std::string& entry) {
+  const Data& d = *p.d;
+  return {{"data", d.dir},
+          {"suite", d.suite},
+          {"policy", d.policy},
+          {"name", d.name},
+          {"hns_preset", d.hns_preset},
+          {"cache_dir", d.ctx.cache_dir},
+          {"dataset_key", d.ctx.dataset_key},
+          {"window", p.window},
+          {"checkpoint_seconds", d.ctx.checkpoint_seconds},
+          {"run", {{"label", p.run.label}, {"method", p.run.method}, {"config", p.run.config}, {"layer", p.run.layer}}},
+          {"split", SplitToJson(p.split)},
+          {"entry", entry}};
+}
+
+// Runs one planned fit here; its result lands in the cache. Throws on failure.
+void RunPlanned(Data& d, const MethodRun& run, const Split& split, int window, const std::string& name) {
+  RunContext ctx = d.ctx;
+  ctx.window = window;
+  const ScoreSet s = RunMethod(run, d.eps, split, ctx);
+  if (!s.error.empty()) throw Error(name + ": " + s.error);
+}
+
+// The datasets a rank other than 0 has loaded for its items, by folder.
+std::map<std::string, std::unique_ptr<Data>>& WorkerData() {
+  static std::map<std::string, std::unique_ptr<Data>> data;
+  return data;
+}
+
 struct Runner {
   const Preset& preset;
   int errors = 0;
@@ -234,6 +320,41 @@ struct Runner {
   // computed: cached runs count their recorded time, so a resumed run reports what the whole
   // run cost, however often it was interrupted (provenance "method_seconds")
   double method_seconds = 0;
+
+  // Under MPI (bench/cluster.h): runs the planned calls that are not finished yet over every
+  // rank, so that the Run calls that follow find them in the cache. A no-op in one process.
+  void Prefetch(const std::vector<Planned>& plan) {
+    if (!cluster::Active()) return;
+    std::vector<cluster::Item> items;
+    std::map<std::string, const Planned*> local;
+    std::map<std::string, double> rates;
+    for (const Planned& p : plan) {
+      RunContext ctx = p.d->ctx;
+      ctx.window = p.window;
+      if (Finished(p.run, p.split, p.d->eps, ctx)) continue;
+      const std::string entry = CacheEntry(p.run, p.split, p.d->eps, ctx);
+      if (entry.empty() || local.count(entry)) continue;
+      local[entry] = &p;
+      items.push_back({"fit", FitSpec(p, entry),
+                       p.d->name + " " + p.run.label + " (" + p.run.method + ", split seed " + std::to_string(p.split.seed) +
+                           (p.run.layer >= 0 ? ", layer " + std::to_string(p.run.layer) : "") + ", window " +
+                           std::to_string(p.window) + ")",
+                       ExpectedSeconds(p, rates)});
+    }
+    if (items.empty()) return;
+    if (!quiet)
+      std::fprintf(stderr, "cluster: %zu work items over %d ranks\n", items.size(), cluster::Size());
+    cluster::RunItems(items, [&](const cluster::Item& it) {
+      const Planned& p = *local.at(it.spec.at("entry").get<std::string>());
+      RunPlanned(*p.d, p.run, p.split, p.window, it.name);
+    });
+  }
+  void Prefetch(Data& d, const std::vector<MethodRun>& runs, const std::vector<Split>& splits) {
+    std::vector<Planned> plan;
+    for (const auto& r : runs)
+      for (const auto& s : splits) plan.push_back({&d, r, s, d.ctx.window});
+    Prefetch(plan);
+  }
 
   VariantResult Run(Data& d, const MethodRun& run, const std::vector<Split>& splits,
                     core::ProgressBar* bar, const EvalOptions& eo = {}, bool export_scores = false) {
@@ -462,6 +583,14 @@ std::map<std::string, json> TuneBaselines(Data& d, const Preset& p, Runner& runn
     for (size_t k = 0; k < idx.size(); ++k) (int(k) < int(idx.size()) - hold ? inner.train : inner.eval_seen).push_back(idx[k]);
   }
   inner.eval_unseen = inner.eval_seen;  // unused by the criterion
+  {  // under MPI: the whole grid over the ranks first
+    std::vector<Planned> plan;
+    for (const auto& m : baselines::Methods())
+      if (wanted(m.name) && baselines::NotApplicableReason(m, *d.eps.front()).empty())
+        for (const auto& cfg : m.search_space)
+          plan.push_back({&d, {DisplayName(m.name), m.name, BaselineConfig(m.name, p, cfg), -1}, inner, d.ctx.window});
+    runner.Prefetch(plan);
+  }
   size_t total = 0;
   for (const auto& m : baselines::Methods()) total += wanted(m.name) ? m.search_space.size() : 0;
   core::ProgressBar bar("tune " + d.name, total, runner.quiet);
@@ -765,11 +894,19 @@ struct Pipeline {
   std::map<std::string, std::vector<VariantResult>> RunMain(std::vector<Data*>& ds,
                                                             const std::vector<std::string>& only = {}) {
     std::map<std::string, std::vector<VariantResult>> rows;
+    std::vector<std::vector<MethodRun>> runs;
+    std::vector<Planned> plan;
     for (Data* d : ds) {
       const auto tuned = TuneBaselines(*d, p, runner, tuning_log, only);
-      const auto runs = MainMethods(*d, p, tuned, only);
-      core::ProgressBar bar("methods " + d->name, runs.size() * d->splits.size(), quiet);
-      for (const auto& r : runs) rows[d->name].push_back(runner.Run(*d, r, d->splits, &bar, {}, true));
+      runs.push_back(MainMethods(*d, p, tuned, only));
+      for (const auto& r : runs.back())
+        for (const auto& s : d->splits) plan.push_back({d, r, s, d->ctx.window});
+    }
+    runner.Prefetch(plan);  // under MPI: every dataset's fits over the ranks at once
+    for (size_t k = 0; k < ds.size(); ++k) {
+      Data* d = ds[k];
+      core::ProgressBar bar("methods " + d->name, runs[k].size() * d->splits.size(), quiet);
+      for (const auto& r : runs[k]) rows[d->name].push_back(runner.Run(*d, r, d->splits, &bar, {}, true));
     }
     return rows;
   }
@@ -787,6 +924,13 @@ struct Pipeline {
     t.columns = {{{"", "Variant"}}};
     for (auto& c : BaccColumns(cds)) t.columns.push_back(c);
     std::vector<std::vector<VariantResult>> per(ds.size());
+    {
+      std::vector<Planned> plan;
+      for (Data* d : ds)
+        for (const Split& s : Splits(*d, p.ablation_seeds, {}))
+          for (size_t i = 0; i < labels.size(); ++i) plan.push_back({d, {labels[i], "hide-and-seek", config_of(*d, i), -1}, s, d->ctx.window});
+      runner.Prefetch(plan);
+    }
     for (size_t k = 0; k < ds.size(); ++k) {
       Data& d = *ds[k];
       const auto splits = Splits(d, p.ablation_seeds, {});
@@ -840,7 +984,7 @@ void CollectData(const Data& d, const Preset& p, int jobs, bool quiet, uint64_t 
   c.embed_dim = policies::IsLearnedPolicy(d.policy) ? 0 : p.embed_dim;  // learned: their width
   c.out = d.dir;
   c.quiet = quiet;
-  const CollectSummary s = Collect(c);
+  const CollectSummary s = CollectOverRanks(c);  // under MPI: as shards over the ranks
   if (!quiet)
     std::fprintf(stderr, "collect %s: %d episodes (%d new) in %.1f s\n", d.name.c_str(), s.episodes,
                  s.collected, s.seconds);
@@ -1128,7 +1272,14 @@ std::vector<std::pair<std::string, json>> StrongestPerFamily(const std::vector<V
 // detector of the main table and judged along the assistance curve beside the strongest baseline
 // of each family (refitted on the same training episodes at the configs the table used). Cached
 // in RUN/closed_loop/NAME/ under a key of everything that decides it; returns its seconds.
-double ClosedLoopStage(Pipeline& pl, const Data& d, const std::vector<VariantResult>& rows, uint64_t seed) {
+// What the closed-loop stage of one dataset runs, and the key of its stamp.
+struct StagePlan {
+  ClosedLoopConfig c;
+  json key;
+  std::vector<std::string> chosen;  // the sweep's baselines, for the table note
+};
+
+StagePlan PlanClosedLoop(const Pipeline& pl, const Data& d, const std::vector<VariantResult>& rows, uint64_t seed) {
   const Preset& p = pl.p;
   const VariantResult& hns = rows.front();
   if (hns.method != "hide-and-seek" || hns.sets.empty() || hns.sets.front().model_path.empty())
@@ -1140,7 +1291,8 @@ double ClosedLoopStage(Pipeline& pl, const Data& d, const std::vector<VariantRes
   const Split check = EvalSplits(d.rd.dataset, d.eps, 1).front();
   if (s0.seed != check.seed || s0.train != check.train)
     throw Error("closed loop on " + d.name + ": the main table's first split is not the closed loop's split seed 0");
-  ClosedLoopConfig c;
+  StagePlan sp;
+  ClosedLoopConfig& c = sp.c;
   c.suite = d.suite;
   c.policy = d.policy;
   c.tasks = p.closed_loop_tasks;
@@ -1151,55 +1303,96 @@ double ClosedLoopStage(Pipeline& pl, const Data& d, const std::vector<VariantRes
   c.alpha = 0.2;
   c.on_alarm = OnAlarm::kTakeover;
   c.sweep_alphas = p.closed_loop_alphas;
-  std::vector<std::string> chosen;
   for (const auto& [method, config] : StrongestPerFamily(rows)) {
     c.sweep_methods.push_back(method);
     c.sweep_configs[method] = config;
-    chosen.push_back(DisplayName(method) + " (" + FamilyName(method) + ")");
+    sp.chosen.push_back(DisplayName(method) + " (" + FamilyName(method) + ")");
   }
   c.jobs = pl.jobs;
   c.quiet = pl.quiet;
   c.name = d.name;
   c.out = (fs::path(pl.run_dir) / "closed_loop" / d.name).string();
   const std::string bytes = core::ReadFile(c.detector);
-  const json key = {{"version", 1},
-                    {"dataset", d.ctx.dataset_key},
-                    {"detector", c.detector},
-                    {"detector_fnv1a", core::Fnv1a64(bytes.data(), bytes.size())},
-                    {"tasks", c.tasks},
-                    {"episodes_per_task", c.episodes_per_task},
-                    {"seed", c.seed},
-                    {"alpha", *c.alpha},
-                    {"on_alarm", OnAlarmName(c.on_alarm)},
-                    {"takeover_steps", c.takeover_steps},
-                    {"sweep_alphas", c.sweep_alphas},
-                    {"sweep_methods", c.sweep_methods},
-                    {"sweep_configs", c.sweep_configs}};
+  sp.key = {{"version", 1},
+            {"dataset", d.ctx.dataset_key},
+            {"detector", c.detector},
+            {"detector_fnv1a", core::Fnv1a64(bytes.data(), bytes.size())},
+            {"tasks", c.tasks},
+            {"episodes_per_task", c.episodes_per_task},
+            {"seed", c.seed},
+            {"alpha", *c.alpha},
+            {"on_alarm", OnAlarmName(c.on_alarm)},
+            {"takeover_steps", c.takeover_steps},
+            {"sweep_alphas", c.sweep_alphas},
+            {"sweep_methods", c.sweep_methods},
+            {"sweep_configs", c.sweep_configs}};
+  return sp;
+}
+
+const std::vector<std::string> StageTables(const std::string& name) { return {"closed_loop_" + name, "assistance_" + name}; }
+
+// The stage's tables when its stamp matches `key` (a finished stage); empty otherwise.
+std::vector<Table> StampedTables(const ClosedLoopConfig& c, const json& key, double& seconds, bool& figure) {
   const fs::path out(c.out), stamp = out / "paper_stage.json";
-  const std::vector<std::string> ids = {"closed_loop_" + d.name, "assistance_" + d.name};
   std::vector<Table> tables;
+  if (!fs::exists(stamp)) return tables;
+  try {  // a stamp from another key, or tables gone: run again
+    const json j = json::parse(core::ReadFile(stamp.string()));
+    if (j.at("key") != key) return tables;
+    for (const std::string& id : StageTables(c.name))
+      tables.push_back(TableFromJson(json::parse(core::ReadFile((out / "tables" / (id + ".json")).string()))));
+    seconds = j.at("seconds").get<double>();
+    figure = j.at("figure").get<bool>();
+  } catch (const std::exception&) {
+    tables.clear();
+  }
+  return tables;
+}
+
+// Runs the stage's closed loop and stamps it (on whichever rank runs it).
+std::vector<Table> RunStage(const ClosedLoopConfig& c, const json& key, double& seconds, bool& figure) {
+  const ClosedLoopResult r = RunClosedLoop(c);
+  seconds = r.summary.seconds;
+  figure = !r.figure.empty();
+  core::WriteFileAtomic((fs::path(c.out) / "paper_stage.json").string(),
+                        json{{"key", key}, {"seconds", seconds}, {"figure", figure}}.dump(1) + "\n");
+  return {r.table, *r.sweep_table};
+}
+
+json ClosedLoopSpec(const ClosedLoopConfig& c, const json& key) {
+  return {{"suite", c.suite},
+          {"tasks", c.tasks},
+          {"policy", c.policy},
+          {"policy_file", c.policy_file},
+          {"episodes_per_task", c.episodes_per_task},
+          {"seed", c.seed},
+          {"detector", c.detector},
+          {"train_data", c.train_data},
+          {"alpha", c.alpha ? json(*c.alpha) : json(nullptr)},
+          {"train_epochs", c.train_epochs},
+          {"on_alarm", OnAlarmName(c.on_alarm)},
+          {"sweep_alphas", c.sweep_alphas},
+          {"sweep_methods", c.sweep_methods},
+          {"sweep_configs", c.sweep_configs},
+          {"takeover_steps", c.takeover_steps},
+          {"max_replans", c.max_replans},
+          {"video_per_task", c.video_per_task},
+          {"video_size", c.video_size},
+          {"out", c.out},
+          {"name", c.name},
+          {"key", key}};
+}
+
+double ClosedLoopStage(Pipeline& pl, const Data& d, const std::vector<VariantResult>& rows, uint64_t seed) {
+  const StagePlan sp = PlanClosedLoop(pl, d, rows, seed);
+  const ClosedLoopConfig& c = sp.c;
+  const json& key = sp.key;
+  const std::vector<std::string>& chosen = sp.chosen;
+  const fs::path out(c.out);
   double seconds = 0;
   bool figure = false;
-  if (fs::exists(stamp)) {
-    try {  // a stamp from another key, or tables gone: run again
-      const json j = json::parse(core::ReadFile(stamp.string()));
-      if (j.at("key") == key) {
-        for (const std::string& id : ids)
-          tables.push_back(TableFromJson(json::parse(core::ReadFile((out / "tables" / (id + ".json")).string()))));
-        seconds = j.at("seconds").get<double>();
-        figure = j.at("figure").get<bool>();
-      }
-    } catch (const std::exception&) {
-      tables.clear();
-    }
-  }
-  if (tables.size() != ids.size()) {
-    const ClosedLoopResult r = RunClosedLoop(c);
-    tables = {r.table, *r.sweep_table};
-    seconds = r.summary.seconds;
-    figure = !r.figure.empty();
-    core::WriteFileAtomic(stamp.string(), json{{"key", key}, {"seconds", seconds}, {"figure", figure}}.dump(1) + "\n");
-  }
+  std::vector<Table> tables = StampedTables(c, key, seconds, figure);
+  if (tables.size() != 2) tables = RunStage(c, key, seconds, figure);
   tables[1].notes.push_back("baselines on the curve: the strongest of each family in the main table (mean of seen and "
                             "unseen bACC): " + (chosen.empty() ? std::string("none ran") : Joined(chosen)));
   for (const Table& t : tables) pl.Publish(t);
@@ -1260,6 +1453,69 @@ void WriteReport(Pipeline& pl, const json& provenance, const std::string& title,
 }
 
 }  // namespace
+
+void RunFitItem(const json& spec, int jobs) {
+  const std::string dir = spec.at("data").get<std::string>(), cache_dir = spec.at("cache_dir").get<std::string>();
+  auto& data = WorkerData();
+  if (!data.count(dir)) {
+    auto d = std::make_unique<Data>();
+    d->suite = spec.at("suite").get<std::string>();
+    d->policy = spec.at("policy").get<std::string>();
+    d->name = spec.at("name").get<std::string>();
+    d->dir = dir;
+    d->hns_preset = spec.at("hns_preset").get<std::string>();
+    LoadData(*d, fs::path(cache_dir).parent_path().string(), jobs, true);
+    data[dir] = std::move(d);
+  }
+  Data& d = *data.at(dir);
+  if (d.ctx.dataset_key != spec.at("dataset_key").get<std::string>())
+    throw Error(dir + ": this rank reads other data there than rank 0 (dataset key " + d.ctx.dataset_key + ", rank 0 " +
+                spec.at("dataset_key").get<std::string>() + "); the run folder must be on storage every rank shares");
+  d.ctx.cache_dir = cache_dir;
+  d.ctx.threads = jobs;
+  d.ctx.checkpoint_seconds = spec.at("checkpoint_seconds").get<double>();
+  const json& r = spec.at("run");
+  const MethodRun run{r.at("label").get<std::string>(), r.at("method").get<std::string>(), r.at("config"),
+                      r.at("layer").get<int>()};
+  const Split split = SplitFromJson(spec.at("split"));
+  for (const auto* v : {&split.train, &split.calib, &split.eval_seen, &split.eval_unseen})
+    for (int i : *v)
+      if (i < 0 || size_t(i) >= d.eps.size()) throw Error(dir + ": a work item's split names episode index " + std::to_string(i));
+  RunContext ctx = d.ctx;
+  ctx.window = spec.at("window").get<int>();
+  if (CacheEntry(run, split, d.eps, ctx) != spec.at("entry").get<std::string>())
+    throw Error(dir + ": this rank's cache entry for " + run.label + " differs from rank 0's");
+  RunPlanned(d, run, split, ctx.window, d.name + " " + run.label);
+}
+
+void RunClosedLoopItem(const json& spec, int jobs) {
+  ClosedLoopConfig c;
+  c.suite = spec.at("suite").get<std::string>();
+  c.tasks = spec.at("tasks").get<std::vector<int>>();
+  c.policy = spec.at("policy").get<std::string>();
+  c.policy_file = spec.at("policy_file").get<std::string>();
+  c.episodes_per_task = spec.at("episodes_per_task").get<int>();
+  c.seed = spec.at("seed").get<uint64_t>();
+  c.detector = spec.at("detector").get<std::string>();
+  c.train_data = spec.at("train_data").get<std::string>();
+  if (!spec.at("alpha").is_null()) c.alpha = spec.at("alpha").get<double>();
+  c.train_epochs = spec.at("train_epochs").get<int>();
+  c.on_alarm = ParseOnAlarm(spec.at("on_alarm").get<std::string>());
+  c.sweep_alphas = spec.at("sweep_alphas").get<std::vector<double>>();
+  c.sweep_methods = spec.at("sweep_methods").get<std::vector<std::string>>();
+  for (const auto& [name, config] : spec.at("sweep_configs").items()) c.sweep_configs[name] = config;
+  c.takeover_steps = spec.at("takeover_steps").get<int>();
+  c.max_replans = spec.at("max_replans").get<int>();
+  c.video_per_task = spec.at("video_per_task").get<int>();
+  c.video_size = spec.at("video_size").get<int>();
+  c.out = spec.at("out").get<std::string>();
+  c.name = spec.at("name").get<std::string>();
+  c.jobs = jobs;
+  c.quiet = true;
+  double seconds = 0;
+  bool figure = false;
+  RunStage(c, spec.at("key"), seconds, figure);
+}
 
 std::vector<std::pair<std::string, std::string>> PaperPolicies(const std::string& policies) {
   if (policies == "learned") return {{"libero10", "openvla-bc"}, {"libero10", "pi0-bc"}, {"vlabench", "pi05-bc"}};
@@ -1361,6 +1617,14 @@ PaperSummary RunPaper(const PaperConfig& config) {
     t.columns = {{{"", "Variant"}}};
     for (auto& c : BaccColumns(cds)) t.columns.push_back(c);
     std::vector<std::vector<VariantResult>> per(libero.size());
+    {
+      std::vector<Planned> plan;
+      for (Data* d : libero)
+        for (const Split& s : pl.Splits(*d, p.ablation_seeds, {}))
+          for (size_t i = 0; i < p.windows.size(); ++i)
+            plan.push_back({d, {labels[i], "hide-and-seek", HnsJson(*d, ae, aw), -1}, s, p.windows[i]});
+      pl.runner.Prefetch(plan);
+    }
     for (size_t k = 0; k < libero.size(); ++k) {
       Data& d = *libero[k];
       const auto splits = pl.Splits(d, p.ablation_seeds, {});
@@ -1414,6 +1678,14 @@ PaperSummary RunPaper(const PaperConfig& config) {
     }
     std::vector<std::vector<Cell>> rows(labels.size());
     for (size_t i = 0; i < labels.size(); ++i) rows[i].push_back(TextCell(labels[i]));
+    {
+      std::vector<Planned> plan;
+      for (Data* d : libero)
+        for (const Split& s : pl.Splits(*d, p.ablation_seeds, {}))
+          for (size_t i = 0; i < labels.size(); ++i)
+            plan.push_back({d, {labels[i], "hide-and-seek", HnsJson(*d, ae, aw, [&](auto& c) { c.onset_proxy = proxy[i]; }), -1}, s, d->ctx.window});
+      pl.runner.Prefetch(plan);
+    }
     for (Data* dp : libero) {
       Data& d = *dp;
       const auto splits = pl.Splits(d, p.ablation_seeds, {});
@@ -1535,6 +1807,12 @@ PaperSummary RunPaper(const PaperConfig& config) {
           std::count(p.layers.begin(), p.layers.end(), l - L))
         layers.push_back(l);
     layers.push_back(-1);  // the average
+    {
+      std::vector<Planned> plan;
+      for (int l : layers)
+        for (const Split& s : splits) plan.push_back({&d, {"layer", "hide-and-seek", HnsJson(d, ae, aw), l}, s, d.ctx.window});
+      pl.runner.Prefetch(plan);
+    }
     core::ProgressBar bar("layers " + d.name, layers.size() * splits.size(), config.quiet);
     for (int l : layers) {
       const bool average = l < 0;
@@ -1597,6 +1875,22 @@ PaperSummary RunPaper(const PaperConfig& config) {
 
   // 6. the closed loop: takeover on Hide-and-Seek's and the strongest baselines' alarms
   double closed_loop_seconds = 0;
+  if (cluster::Active()) {  // under MPI: the datasets' stages that are not stamped yet, over the ranks
+    std::vector<cluster::Item> items;
+    for (Data* d : all) {
+      try {
+        const StagePlan sp = PlanClosedLoop(pl, *d, main_all.at(d->name), config.seed);
+        double sec = 0;
+        bool fig = false;
+        if (StampedTables(sp.c, sp.key, sec, fig).size() != 2)
+          items.push_back({"closed-loop", ClosedLoopSpec(sp.c, sp.key), "closed loop " + d->name,
+                           double(sp.c.episodes_per_task)});
+      } catch (const std::exception&) {
+        // the stage below fails the same way and says so
+      }
+    }
+    cluster::RunItems(items, [&](const cluster::Item& it) { RunClosedLoopItem(it.spec, config.jobs); });
+  }
   for (Data* d : all) {
     try {
       closed_loop_seconds += ClosedLoopStage(pl, *d, main_all.at(d->name), config.seed);

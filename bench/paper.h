@@ -109,4 +109,12 @@ OutsideEvaluation EvaluateOutside(const core::Dataset& ds, const std::vector<con
                                   const std::vector<Split>& splits, std::vector<OutsideMethod> methods, const Preset& p,
                                   const std::string& hns_preset = "");
 
+// One "fit" work item of an MPI run (bench/cluster.h), on a rank other than 0: loads the dataset
+// the item names (once per rank), checks that it is the data rank 0 saw, and runs the RunMethod
+// call into the run's cache with `jobs` threads. Throws fdb::Error naming the item.
+void RunFitItem(const nlohmann::json& spec, int jobs);
+// One "closed-loop" work item: a dataset's closed-loop stage of `fdbench paper` (RunClosedLoop
+// and the stage's stamp), with `jobs` threads.
+void RunClosedLoopItem(const nlohmann::json& spec, int jobs);
+
 }  // namespace fdb::bench

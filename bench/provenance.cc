@@ -46,4 +46,6 @@ nlohmann::json MakeProvenance(const std::string& command, uint64_t seed, const s
   return p;
 }
 
+std::string BuildVersion() { return FDB_GIT_HASH; }
+
 }  // namespace fdb::bench

@@ -14,4 +14,7 @@ nlohmann::json MakeProvenance(const std::string& command, uint64_t seed,
 // Timings in tables say which CPU they came from.
 std::string CpuModel();
 
+// The git commit this binary was built from (with "-dirty" for uncommitted changes).
+std::string BuildVersion();
+
 }  // namespace fdb::bench

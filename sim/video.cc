@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+
+#include <sched.h>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -23,8 +25,37 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
   // keep the .mp4 ending so that FFmpeg picks the MP4 container
   tmp_path_ = (p.parent_path() / (".tmp_" + p.filename().string())).string();
-  const int fourcc = cv::VideoWriter::fourcc('a', 'v', 'c', '1');
-  if (!impl_->writer.open(tmp_path_, cv::CAP_FFMPEG, fourcc, fps, cv::Size(width, height))) {
+  // x264 picks its thread count when the writer opens, from the CPUs the opening thread may run
+  // on (1.5 per CPU), and frame threads change the bitstream: left alone, the same frames give
+  // other MP4 bytes on a machine with more cores, or under mpirun, which binds each rank to one
+  // core. OpenCV 4.6 offers no thread option for its FFmpeg writer, so the opening thread is
+  // held to one CPU while it opens: x264 runs single-threaded in the caller, the same bytes
+  // everywhere (encoding is a small part of a rendered step), and the thread's CPUs come back.
+  struct OneCpu {  // restores the thread's CPUs however the open ends
+    cpu_set_t saved;
+    bool pinned = false;
+    OneCpu() {
+      if (sched_getaffinity(0, sizeof(saved), &saved) != 0) return;
+      int cpu = sched_getcpu();
+      if (cpu < 0 || !CPU_ISSET(cpu, &saved))
+        for (cpu = 0; cpu < CPU_SETSIZE - 1 && !CPU_ISSET(cpu, &saved); ++cpu) {
+        }
+      cpu_set_t one;
+      CPU_ZERO(&one);
+      CPU_SET(cpu, &one);
+      pinned = sched_setaffinity(0, sizeof(one), &one) == 0;
+    }
+    ~OneCpu() {
+      if (pinned) sched_setaffinity(0, sizeof(saved), &saved);
+    }
+  };
+  bool opened = false;
+  {
+    const OneCpu hold;
+    const int fourcc = cv::VideoWriter::fourcc('a', 'v', 'c', '1');
+    opened = impl_->writer.open(tmp_path_, cv::CAP_FFMPEG, fourcc, fps, cv::Size(width, height));
+  }
+  if (!opened) {
     throw Error("cannot open an H.264 (avc1) video writer for " + path);
   }
 }

@@ -1,0 +1,121 @@
+#include "bench/work_items.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "bench/cluster.h"
+#include "bench/merge.h"
+#include "bench/paper.h"
+#include "core/error.h"
+#include "sim/registry.h"
+
+namespace fdb::bench {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+json CollectSpec(const CollectConfig& c) {
+  return {{"suite", c.suite},
+          {"tasks", c.tasks},
+          {"policy", c.policy},
+          {"episodes_per_task", c.episodes_per_task},
+          {"seed", c.seed},
+          {"video_per_task", c.video_per_task},
+          {"video_tasks", c.video_tasks},
+          {"video_size", c.video_size},
+          {"embed_dim", c.embed_dim},
+          {"layers", c.layers},
+          {"policy_file", c.policy_file},
+          {"images", c.images},
+          {"shard", {c.shard.index, c.shard.count}},
+          {"out", c.out}};
+}
+
+CollectConfig CollectFromSpec(const json& j, int jobs) {
+  CollectConfig c;
+  c.suite = j.at("suite").get<std::string>();
+  c.tasks = j.at("tasks").get<std::vector<int>>();
+  c.policy = j.at("policy").get<std::string>();
+  c.episodes_per_task = j.at("episodes_per_task").get<int>();
+  c.seed = j.at("seed").get<uint64_t>();
+  c.video_per_task = j.at("video_per_task").get<int>();
+  c.video_tasks = j.at("video_tasks").get<std::vector<int>>();
+  c.video_size = j.at("video_size").get<int>();
+  c.embed_dim = j.at("embed_dim").get<int>();
+  c.layers = j.at("layers").get<bool>();
+  c.policy_file = j.at("policy_file").get<std::string>();
+  c.images = j.at("images").get<bool>();
+  c.shard.index = j.at("shard").at(0).get<int>();
+  c.shard.count = j.at("shard").at(1).get<int>();
+  c.out = j.at("out").get<std::string>();
+  c.jobs = jobs;
+  c.quiet = true;
+  return c;
+}
+
+void Execute(const cluster::Item& item, int jobs) {
+  if (item.kind == "fit") return RunFitItem(item.spec, jobs);
+  if (item.kind == "closed-loop") return RunClosedLoopItem(item.spec, jobs);
+  if (item.kind == "collect") {
+    Collect(CollectFromSpec(item.spec, jobs));
+    return;
+  }
+  throw Error("unknown work item kind '" + item.kind + "'");
+}
+
+}  // namespace
+
+CollectSummary CollectOverRanks(const CollectConfig& config) {
+  if (!cluster::Active() || config.shard.count > 1 || fs::exists(fs::path(config.out) / "dataset.json"))
+    return Collect(config);
+  const auto start = std::chrono::steady_clock::now();
+  const int n = std::max(8, 2 * cluster::Size());
+  // the ids this collection holds (as Collect numbers them): shards without one are not run
+  std::set<int> held;
+  {
+    const auto all = sim::SuiteTasks(config.suite);
+    for (const sim::Task* t : SelectTasks(all, config.tasks, "collect", config.suite))
+      for (int k = 0; k < config.episodes_per_task; ++k) held.insert((t->Id() * config.episodes_per_task + k) % n);
+  }
+  const std::string root = config.out + ".shards";
+  std::vector<cluster::Item> items;
+  std::vector<std::string> dirs;
+  for (int i = 0; i < n; ++i) {
+    if (!held.count(i)) continue;
+    CollectConfig c = config;
+    c.shard = {i, n};
+    c.out = root + "/" + std::to_string(i) + "-of-" + std::to_string(n);
+    dirs.push_back(c.out);
+    // the shards hold the same number of episodes to within one: equal expected cost
+    items.push_back({"collect", CollectSpec(c), "collect " + config.suite + "/" + config.policy + " shard " +
+                                                    std::to_string(i) + "/" + std::to_string(n),
+                     1.0});
+  }
+  if (!config.quiet)
+    std::fprintf(stderr, "cluster: collecting %s as %d shards over %d ranks\n", config.out.c_str(), n, cluster::Size());
+  cluster::RunItems(items, [&](const cluster::Item& it) { Execute(it, config.jobs); });
+  MergeConfig m;
+  m.inputs = dirs;
+  m.out = config.out;
+  m.quiet = true;
+  const MergeSummary ms = Merge(m);
+  fs::remove_all(root);
+  CollectSummary s = Collect(config);  // every episode is there: checks the folder and counts
+  s.collected = ms.added;
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return s;
+}
+
+int ServeWorkItems(int jobs) {
+  return cluster::Serve([&](const cluster::Item& it) { Execute(it, jobs); });
+}
+
+}  // namespace fdb::bench

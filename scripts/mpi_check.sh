@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# The MPI pipeline against one process (issue 20; docs/cluster.md). Default (ctest mpi.small):
+#   1. a collection of 4 tasks x 5 episodes with videos and layers, in one process and by
+#      `mpirun -n 2`: the same files and bytes (manifest provenance apart);
+#   2. `fdbench eval` on it (tiny preset) in one process and on 2 ranks, the 2-rank run first
+#      failing on purpose (FDB_FAULT_ITEM): the error names the item and its rank, exits non-zero
+#      and publishes no table; its rerun resumes and gives the one-process run's bytes (timings,
+#      the latency table and provenance apart: scripts/chaos_check.py compare).
+# --paper: `fdbench paper --preset tiny`, one process with --jobs 2 against mpirun -n 2 with
+#   --jobs 1 each, timed; every dataset array, score export, table and figure compared.
+# Exits 77 (ctest: skipped) when there is no mpirun or fdbench was built without MPI.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+build="$here/../build"
+mode=small
+work=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --build) build="$2"; shift 2 ;;
+    --work) work="$2"; shift 2 ;;
+    --paper) mode=paper; shift ;;
+    *) echo "mpi_check.sh: unknown option $1" >&2; exit 2 ;;
+  esac
+done
+fdb="$build/fdbench"
+if ! command -v mpirun > /dev/null; then echo "mpi_check.sh: skipped: no mpirun (apt install openmpi-bin)"; exit 77; fi
+if ! "$fdb" --version | grep -q '^MPI: .*mpirun'; then echo "mpi_check.sh: skipped: $fdb was built without MPI"; exit 77; fi
+if [ "$(id -u)" -eq 0 ]; then export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1; fi
+mpi=(mpirun -n 2 --oversubscribe)
+if [ -z "$work" ]; then work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT; fi
+compare() { /usr/bin/python3 "$here/chaos_check.py" compare "$1" "$2"; }
+
+if [ "$mode" = paper ]; then
+  /usr/bin/time -f "%e" -o "$work/one.time" "$fdb" paper --preset tiny --out "$work/one" --jobs 2 --quiet > "$work/one.log" 2>&1
+  /usr/bin/time -f "%e" -o "$work/two.time" "${mpi[@]}" "$fdb" paper --preset tiny --out "$work/two" --jobs 1 --quiet > "$work/two.log" 2>&1
+  echo "paper --preset tiny: one process --jobs 2 $(cat "$work/one.time") s; mpirun -n 2, --jobs 1 each: $(cat "$work/two.time") s"
+  compare "$work/one" "$work/two"
+  exit
+fi
+
+collect=(collect --suite libero10 --policy openvla --task 0,1,2,3 --episodes 5 --seed 3 --video 1 --layers --quiet)
+"$fdb" "${collect[@]}" --out "$work/one" > /dev/null
+"${mpi[@]}" "$fdb" "${collect[@]}" --out "$work/two" > "$work/collect.log" 2>&1 || { cat "$work/collect.log"; exit 1; }
+compare "$work/one" "$work/two"
+test ! -e "$work/two.shards" || { echo "mpi_check.sh: the shard folders were left behind"; exit 1; }
+
+eval_args=(eval --data "$work/one" --preset tiny --epochs 10 --seen 3 --unseen 1 --quiet)
+"$fdb" "${eval_args[@]}" --out "$work/e1" > /dev/null
+if FDB_FAULT_ITEM="Hide-and-Seek" "${mpi[@]}" "$fdb" "${eval_args[@]}" --out "$work/e2" > "$work/fault.log" 2>&1; then
+  echo "mpi_check.sh: the run with a failing item exited 0"; exit 1
+fi
+grep -q "error: work item one Hide-and-Seek (ours) (hide-and-seek, split seed [0-9]*, window [0-9]*) failed on rank [01]: fault injected" \
+  "$work/fault.log" || { echo "mpi_check.sh: the failure does not name the item and its rank:"; cat "$work/fault.log"; exit 1; }
+test ! -e "$work/e2/results/tables" || { echo "mpi_check.sh: the failed run published tables"; exit 1; }
+"${mpi[@]}" "$fdb" "${eval_args[@]}" --out "$work/e2" > "$work/eval.log" 2>&1 || { cat "$work/eval.log"; exit 1; }
+compare "$work/e1" "$work/e2"
+echo "mpi_check.sh: collect and eval on 2 ranks give the one-process bytes; a failing item names itself and its rank"
