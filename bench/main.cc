@@ -171,9 +171,13 @@ int Plan(int argc, char** argv) {
   const auto items = fdb::bench::ReadPlanItems(run);
   if (items.empty()) throw fdb::Error("plan: " + run + "/cache holds no method fit");
   const fdb::bench::Plan p = fdb::bench::MakePlan(items, nodes);
-  std::printf("plan: %d work items (method fits with scoring), %.1f s in all; the longest: %s (%s, %s, split seed %llu) %.1f s\n",
-              p.items, p.total, p.longest.label.c_str(), p.longest.method.c_str(), p.longest.dataset.c_str(),
-              p.longest.split_seed, p.longest.seconds);
+  int loops = 0;
+  for (const auto& it : items) loops += it.method == "closed-loop";
+  const std::string what = p.longest.method == "closed-loop"
+                               ? p.longest.dataset
+                               : p.longest.method + ", " + p.longest.dataset + ", split seed " + std::to_string(p.longest.split_seed);
+  std::printf("plan: %d work items (%d method fits with scoring, %d closed-loop stages), %.1f s in all; the longest: %s (%s) %.1f s\n",
+              p.items, p.items - loops, loops, p.total, p.longest.label.c_str(), what.c_str(), p.longest.seconds);
   std::printf("%8s %16s %16s %10s\n", "nodes", "makespan (s)", "lower bound (s)", "speed-up");
   for (const auto& r : p.rows)
     std::printf("%8d %16.1f %16.1f %10.2f\n", r.nodes, r.makespan, r.lower_bound, p.total / r.makespan);

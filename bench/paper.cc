@@ -1807,17 +1807,19 @@ PaperSummary RunPaper(const PaperConfig& config) {
           std::count(p.layers.begin(), p.layers.end(), l - L))
         layers.push_back(l);
     layers.push_back(-1);  // the average
+    auto label_of = [&](int l) {
+      return l < 0 ? (learned ? "policy embedding (ours)" : "layer average (ours)") : "layer " + std::to_string(l);
+    };
     {
       std::vector<Planned> plan;
       for (int l : layers)
-        for (const Split& s : splits) plan.push_back({&d, {"layer", "hide-and-seek", HnsJson(d, ae, aw), l}, s, d.ctx.window});
+        for (const Split& s : splits) plan.push_back({&d, {label_of(l), "hide-and-seek", HnsJson(d, ae, aw), l}, s, d.ctx.window});
       pl.runner.Prefetch(plan);
     }
     core::ProgressBar bar("layers " + d.name, layers.size() * splits.size(), config.quiet);
     for (int l : layers) {
       const bool average = l < 0;
-      const std::string label =
-          average ? (learned ? "policy embedding (ours)" : "layer average (ours)") : "layer " + std::to_string(l);
+      const std::string label = label_of(l);
       VariantResult v = pl.runner.Run(d, {label, "hide-and-seek", HnsJson(d, ae, aw), l}, splits, &bar);
       std::vector<Cell> row = {TextCell(label)};
       for (auto& c : MetricCells(v, false)) row.push_back(c);

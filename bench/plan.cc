@@ -43,6 +43,28 @@ std::vector<PlanItem> ReadPlanItems(const std::string& run_dir) {
       }
     }
   }
+  // the paper's closed-loop stages, one work item per dataset (their stamps record the seconds)
+  const fs::path loops = fs::path(run_dir) / "closed_loop";
+  if (fs::is_directory(loops)) {
+    std::vector<fs::path> stamps;
+    for (const auto& d : fs::directory_iterator(loops))
+      if (fs::is_regular_file(d.path() / "paper_stage.json")) stamps.push_back(d.path() / "paper_stage.json");
+    std::sort(stamps.begin(), stamps.end());
+    for (const fs::path& f : stamps) {
+      try {
+        const nlohmann::json j = nlohmann::json::parse(core::ReadFile(f.string()));
+        PlanItem it;
+        it.dataset = f.parent_path().filename().string();
+        it.label = "closed loop";
+        it.method = "closed-loop";
+        it.seconds = j.at("seconds").get<double>();
+        if (!(it.seconds >= 0)) throw Error("negative or NaN seconds");
+        items.push_back(it);
+      } catch (const std::exception& e) {
+        throw Error("plan: " + f.string() + ": " + e.what());
+      }
+    }
+  }
   return items;
 }
 

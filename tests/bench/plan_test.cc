@@ -47,6 +47,17 @@ TEST(Plan, ReadsTheRunsCacheAndPredictsEachNodeCount) {
   EXPECT_DOUBLE_EQ(p.rows[1].lower_bound, 9.0);
   EXPECT_DOUBLE_EQ(p.rows[2].lower_bound, 5.0);
 
+  // a paper run's closed-loop stage is one item per dataset, with its stamp's seconds
+  core::WriteFileAtomic((run / "closed_loop" / "libero10-pi0" / "paper_stage.json").string(),
+                        nlohmann::json{{"key", {{"seed", 1}}}, {"seconds", 7.5}, {"figure", true}}.dump());
+  const auto with_loop = ReadPlanItems(run.string());
+  ASSERT_EQ(with_loop.size(), 6u);
+  EXPECT_EQ(with_loop.back().method, "closed-loop");
+  EXPECT_EQ(with_loop.back().dataset, "libero10-pi0");
+  EXPECT_EQ(MakePlan(with_loop, {1}).longest.label, "closed loop");
+  EXPECT_DOUBLE_EQ(MakePlan(with_loop, {1}).total, 25.5);
+  fs::remove_all(run / "closed_loop");
+
   core::WriteFileAtomic((run / "cache" / "vlabench-pi05" / "bad.json").string(), "{\"fit_seconds\": ");
   EXPECT_THAT([&] { ReadPlanItems(run.string()); }, ::testing::ThrowsMessage<Error>(HasSubstr("bad.json")));
   EXPECT_THAT([&] { ReadPlanItems((run / "nothing").string()); }, ::testing::ThrowsMessage<Error>(HasSubstr("is not a folder")));

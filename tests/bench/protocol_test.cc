@@ -178,8 +178,19 @@ TEST(Experiment, RunMethodCachesFitsAndRecordsErrors) {
   ctx.dataset_key = DatasetKey(p, "synthetic", "none");
   ctx.window = 4;
   const MethodRun maha{"Mahalanobis", "mahalanobis", nullptr, -1};
+  // the work items of an MPI run are the calls not finished yet (bench/cluster.h)
+  const std::string entry = CacheEntry(maha, s, p, ctx);
+  EXPECT_EQ(fs::path(entry).parent_path(), dir);
+  EXPECT_FALSE(Finished(maha, s, p, ctx));
   const ScoreSet a = RunMethod(maha, p, s, ctx);
   ASSERT_TRUE(a.ok()) << a.error << a.skipped;
+  EXPECT_TRUE(fs::exists(entry + ".json") && fs::exists(entry + ".npy"));
+  EXPECT_TRUE(Finished(maha, s, p, ctx));
+  RunContext other = ctx;
+  other.window = 8;  // another window is another entry
+  EXPECT_NE(CacheEntry(maha, s, p, other), entry);
+  EXPECT_FALSE(Finished(maha, s, p, other));
+  EXPECT_TRUE(Finished({"STAC", "stac", nullptr, -1}, s, p, ctx)) << "a method that does not apply has nothing to run";
   ASSERT_EQ(a.curves.size(), p.size());
   for (size_t i = 0; i < p.size(); ++i) EXPECT_EQ(a.curves[i].size(), size_t(detector::NumWindows(p[i]->length, 4)));
   size_t files = 0;
