@@ -297,12 +297,14 @@ json FitSpec(const Planned& p, const std::string& entry) {
           {"entry", entry}};
 }
 
-// Runs one planned fit here; its result lands in the cache. Throws on failure.
-void RunPlanned(Data& d, const MethodRun& run, const Split& split, int window, const std::string& name) {
+// Runs one planned fit here; its result lands in the cache. A method that fails inside its fit
+// is a result, as in one process: RunMethod records it, nothing is cached, and rank 0's own call
+// meets the same error and reports it in the tables. What throws (a dataset a rank cannot read,
+// data that differs from rank 0's) fails the item.
+void RunPlanned(Data& d, const MethodRun& run, const Split& split, int window) {
   RunContext ctx = d.ctx;
   ctx.window = window;
-  const ScoreSet s = RunMethod(run, d.eps, split, ctx);
-  if (!s.error.empty()) throw Error(name + ": " + s.error);
+  RunMethod(run, d.eps, split, ctx);
 }
 
 // The datasets a rank other than 0 has loaded for its items, by folder.
@@ -346,7 +348,7 @@ struct Runner {
       std::fprintf(stderr, "cluster: %zu work items over %d ranks\n", items.size(), cluster::Size());
     cluster::RunItems(items, [&](const cluster::Item& it) {
       const Planned& p = *local.at(it.spec.at("entry").get<std::string>());
-      RunPlanned(*p.d, p.run, p.split, p.window, it.name);
+      RunPlanned(*p.d, p.run, p.split, p.window);
     });
   }
   void Prefetch(Data& d, const std::vector<MethodRun>& runs, const std::vector<Split>& splits) {
@@ -1485,7 +1487,7 @@ void RunFitItem(const json& spec, int jobs) {
   ctx.window = spec.at("window").get<int>();
   if (CacheEntry(run, split, d.eps, ctx) != spec.at("entry").get<std::string>())
     throw Error(dir + ": this rank's cache entry for " + run.label + " differs from rank 0's");
-  RunPlanned(d, run, split, ctx.window, d.name + " " + run.label);
+  RunPlanned(d, run, split, ctx.window);
 }
 
 void RunClosedLoopItem(const json& spec, int jobs) {
@@ -1891,7 +1893,13 @@ PaperSummary RunPaper(const PaperConfig& config) {
         // the stage below fails the same way and says so
       }
     }
-    cluster::RunItems(items, [&](const cluster::Item& it) { RunClosedLoopItem(it.spec, config.jobs); });
+    // a stage that fails over the ranks is run again below, which fails or counts it as one
+    // process does (a failed stage is an error of the run, not its end)
+    try {
+      cluster::RunItems(items, [&](const cluster::Item& it) { RunClosedLoopItem(it.spec, config.jobs); });
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "fdbench: %s; running the closed loop on rank 0\n", e.what());
+    }
   }
   for (Data* d : all) {
     try {

@@ -111,7 +111,9 @@ OutsideEvaluation EvaluateOutside(const core::Dataset& ds, const std::vector<con
 
 // One "fit" work item of an MPI run (bench/cluster.h), on a rank other than 0: loads the dataset
 // the item names (once per rank), checks that it is the data rank 0 saw, and runs the RunMethod
-// call into the run's cache with `jobs` threads. Throws fdb::Error naming the item.
+// call into the run's cache with `jobs` threads. A method's own failure is recorded by RunMethod
+// as in one process (not cached, so rank 0 meets and reports it); fdb::Error is for a dataset
+// this rank cannot load or that is not rank 0's data.
 void RunFitItem(const nlohmann::json& spec, int jobs);
 // One "closed-loop" work item: a dataset's closed-loop stage of `fdbench paper` (RunClosedLoop
 // and the stage's stamp), with `jobs` threads.
