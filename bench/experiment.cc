@@ -158,11 +158,8 @@ ScoreSet RunMethod(const MethodRun& run, const std::vector<const core::Episode*>
       return s;
     }
   }
-  std::string stem;
-  if (!ctx.cache_dir.empty()) {
-    stem = (fs::path(ctx.cache_dir) / CacheKey(run, split, episodes, ctx)).string();
-    if (LoadCached(stem, episodes.size(), s)) return s;
-  }
+  const std::string stem = CacheEntry(run, split, episodes, ctx);
+  if (!stem.empty() && LoadCached(stem, episodes.size(), s)) return s;
   try {
     std::vector<core::Episode> view;
     std::vector<const core::Episode*> eps = episodes;

@@ -1270,10 +1270,6 @@ std::vector<std::pair<std::string, json>> StrongestPerFamily(const std::vector<V
   return out;
 }
 
-// Takeover on fresh episodes of the dataset's policy, driven by Hide-and-Seek's split-seed-0
-// detector of the main table and judged along the assistance curve beside the strongest baseline
-// of each family (refitted on the same training episodes at the configs the table used). Cached
-// in RUN/closed_loop/NAME/ under a key of everything that decides it; returns its seconds.
 // What the closed-loop stage of one dataset runs, and the key of its stamp.
 struct StagePlan {
   ClosedLoopConfig c;
@@ -1331,74 +1327,87 @@ StagePlan PlanClosedLoop(const Pipeline& pl, const Data& d, const std::vector<Va
   return sp;
 }
 
-const std::vector<std::string> StageTables(const std::string& name) { return {"closed_loop_" + name, "assistance_" + name}; }
+std::vector<std::string> StageTables(const std::string& name) { return {"closed_loop_" + name, "assistance_" + name}; }
 
-// The stage's tables when its stamp matches `key` (a finished stage); empty otherwise.
-std::vector<Table> StampedTables(const ClosedLoopConfig& c, const json& key, double& seconds, bool& figure) {
+struct StageResult {
+  std::vector<Table> tables;  // empty: no finished stage
+  double seconds = 0;
+  bool figure = false;
+};
+
+// The stage's tables when its stamp matches `key` (a finished stage); no tables otherwise.
+StageResult StampedStage(const ClosedLoopConfig& c, const json& key) {
   const fs::path out(c.out), stamp = out / "paper_stage.json";
-  std::vector<Table> tables;
-  if (!fs::exists(stamp)) return tables;
+  StageResult r;
+  if (!fs::exists(stamp)) return r;
   try {  // a stamp from another key, or tables gone: run again
     const json j = json::parse(core::ReadFile(stamp.string()));
-    if (j.at("key") != key) return tables;
+    if (j.at("key") != key) return r;
     for (const std::string& id : StageTables(c.name))
-      tables.push_back(TableFromJson(json::parse(core::ReadFile((out / "tables" / (id + ".json")).string()))));
-    seconds = j.at("seconds").get<double>();
-    figure = j.at("figure").get<bool>();
+      r.tables.push_back(TableFromJson(json::parse(core::ReadFile((out / "tables" / (id + ".json")).string()))));
+    r.seconds = j.at("seconds").get<double>();
+    r.figure = j.at("figure").get<bool>();
   } catch (const std::exception&) {
-    tables.clear();
+    r.tables.clear();
   }
-  return tables;
+  return r;
 }
 
 // Runs the stage's closed loop and stamps it (on whichever rank runs it).
-std::vector<Table> RunStage(const ClosedLoopConfig& c, const json& key, double& seconds, bool& figure) {
-  const ClosedLoopResult r = RunClosedLoop(c);
-  seconds = r.summary.seconds;
-  figure = !r.figure.empty();
+StageResult RunStage(const ClosedLoopConfig& c, const json& key) {
+  const ClosedLoopResult cl = RunClosedLoop(c);
+  const StageResult r{{cl.table, *cl.sweep_table}, cl.summary.seconds, !cl.figure.empty()};
   core::WriteFileAtomic((fs::path(c.out) / "paper_stage.json").string(),
-                        json{{"key", key}, {"seconds", seconds}, {"figure", figure}}.dump(1) + "\n");
-  return {r.table, *r.sweep_table};
+                        json{{"key", key}, {"seconds", r.seconds}, {"figure", r.figure}}.dump(1) + "\n");
+  return r;
 }
 
-json ClosedLoopSpec(const ClosedLoopConfig& c, const json& key) {
-  return {{"suite", c.suite},
-          {"tasks", c.tasks},
-          {"policy", c.policy},
-          {"policy_file", c.policy_file},
-          {"episodes_per_task", c.episodes_per_task},
-          {"seed", c.seed},
-          {"detector", c.detector},
-          {"train_data", c.train_data},
-          {"alpha", c.alpha ? json(*c.alpha) : json(nullptr)},
-          {"train_epochs", c.train_epochs},
-          {"on_alarm", OnAlarmName(c.on_alarm)},
-          {"sweep_alphas", c.sweep_alphas},
-          {"sweep_methods", c.sweep_methods},
-          {"sweep_configs", c.sweep_configs},
-          {"takeover_steps", c.takeover_steps},
-          {"max_replans", c.max_replans},
-          {"video_per_task", c.video_per_task},
-          {"video_size", c.video_size},
-          {"out", c.out},
-          {"name", c.name},
-          {"key", key}};
+// what a closed-loop item carries of its config (jobs and quiet are the rank's own; alpha, an
+// optional, travels beside them)
+constexpr auto kClosedLoopFields = [](auto& c, auto&& v) {
+  v("suite", c.suite);
+  v("tasks", c.tasks);
+  v("policy", c.policy);
+  v("policy_file", c.policy_file);
+  v("episodes_per_task", c.episodes_per_task);
+  v("seed", c.seed);
+  v("detector", c.detector);
+  v("train_data", c.train_data);
+  v("train_epochs", c.train_epochs);
+  v("on_alarm", c.on_alarm);
+  v("sweep_alphas", c.sweep_alphas);
+  v("sweep_methods", c.sweep_methods);
+  v("sweep_configs", c.sweep_configs);
+  v("takeover_steps", c.takeover_steps);
+  v("max_replans", c.max_replans);
+  v("video_per_task", c.video_per_task);
+  v("video_size", c.video_size);
+  v("out", c.out);
+  v("name", c.name);
+};
+
+json ClosedLoopSpec(const StagePlan& sp) {
+  json j = ToSpec(sp.c, kClosedLoopFields);
+  j["alpha"] = sp.c.alpha ? json(*sp.c.alpha) : json(nullptr);
+  j["key"] = sp.key;
+  return j;
 }
 
-double ClosedLoopStage(Pipeline& pl, const Data& d, const std::vector<VariantResult>& rows, uint64_t seed) {
-  const StagePlan sp = PlanClosedLoop(pl, d, rows, seed);
+// Takeover on fresh episodes of the dataset's policy, driven by Hide-and-Seek's split-seed-0
+// detector of the main table and judged along the assistance curve beside the strongest baseline
+// of each family (refitted on the same training episodes at the configs the table used). Cached
+// in RUN/closed_loop/NAME/ under a key of everything that decides it; returns its seconds.
+double ClosedLoopStage(Pipeline& pl, const Data& d, const StagePlan& sp) {
   const ClosedLoopConfig& c = sp.c;
-  const json& key = sp.key;
-  const std::vector<std::string>& chosen = sp.chosen;
   const fs::path out(c.out);
-  double seconds = 0;
-  bool figure = false;
-  std::vector<Table> tables = StampedTables(c, key, seconds, figure);
-  if (tables.size() != 2) tables = RunStage(c, key, seconds, figure);
+  StageResult r = StampedStage(c, sp.key);
+  if (r.tables.size() != StageTables(c.name).size()) r = RunStage(c, sp.key);
+  std::vector<Table>& tables = r.tables;
+  const std::vector<std::string>& chosen = sp.chosen;
   tables[1].notes.push_back("baselines on the curve: the strongest of each family in the main table (mean of seen and "
                             "unseen bACC): " + (chosen.empty() ? std::string("none ran") : Joined(chosen)));
   for (const Table& t : tables) pl.Publish(t);
-  if (figure)
+  if (r.figure)
     pl.figures.Try("assistance_" + d.name + ".png",
                    "Assistance curve of " + d.name + ": success with takeover by the scripted expert against "
                    "interventions per episode as alpha sweeps, Hide-and-Seek and the strongest baseline of each family; "
@@ -1409,7 +1418,7 @@ double ClosedLoopStage(Pipeline& pl, const Data& d, const std::vector<VariantRes
                      fs::copy_file(out / "figures" / ("assistance_" + d.name + ".png"), path,
                                    fs::copy_options::overwrite_existing);
                    });
-  return seconds;
+  return r.seconds;
 }
 
 void WriteReport(Pipeline& pl, const json& provenance, const std::string& title, const std::string& policies) {
@@ -1492,31 +1501,11 @@ void RunFitItem(const json& spec, int jobs) {
 
 void RunClosedLoopItem(const json& spec, int jobs) {
   ClosedLoopConfig c;
-  c.suite = spec.at("suite").get<std::string>();
-  c.tasks = spec.at("tasks").get<std::vector<int>>();
-  c.policy = spec.at("policy").get<std::string>();
-  c.policy_file = spec.at("policy_file").get<std::string>();
-  c.episodes_per_task = spec.at("episodes_per_task").get<int>();
-  c.seed = spec.at("seed").get<uint64_t>();
-  c.detector = spec.at("detector").get<std::string>();
-  c.train_data = spec.at("train_data").get<std::string>();
+  FromSpec(spec, c, kClosedLoopFields);
   if (!spec.at("alpha").is_null()) c.alpha = spec.at("alpha").get<double>();
-  c.train_epochs = spec.at("train_epochs").get<int>();
-  c.on_alarm = ParseOnAlarm(spec.at("on_alarm").get<std::string>());
-  c.sweep_alphas = spec.at("sweep_alphas").get<std::vector<double>>();
-  c.sweep_methods = spec.at("sweep_methods").get<std::vector<std::string>>();
-  for (const auto& [name, config] : spec.at("sweep_configs").items()) c.sweep_configs[name] = config;
-  c.takeover_steps = spec.at("takeover_steps").get<int>();
-  c.max_replans = spec.at("max_replans").get<int>();
-  c.video_per_task = spec.at("video_per_task").get<int>();
-  c.video_size = spec.at("video_size").get<int>();
-  c.out = spec.at("out").get<std::string>();
-  c.name = spec.at("name").get<std::string>();
   c.jobs = jobs;
   c.quiet = true;
-  double seconds = 0;
-  bool figure = false;
-  RunStage(c, spec.at("key"), seconds, figure);
+  RunStage(c, spec.at("key"));
 }
 
 std::vector<std::pair<std::string, std::string>> PaperPolicies(const std::string& policies) {
@@ -1879,20 +1868,20 @@ PaperSummary RunPaper(const PaperConfig& config) {
 
   // 6. the closed loop: takeover on Hide-and-Seek's and the strongest baselines' alarms
   double closed_loop_seconds = 0;
+  std::map<std::string, StagePlan> plans;  // a dataset whose stage cannot be planned fails below
+  std::map<std::string, std::string> unplanned;
+  for (Data* d : all) {
+    try {
+      plans.emplace(d->name, PlanClosedLoop(pl, *d, main_all.at(d->name), config.seed));
+    } catch (const std::exception& e) {
+      unplanned[d->name] = e.what();
+    }
+  }
   if (cluster::Active()) {  // under MPI: the datasets' stages that are not stamped yet, over the ranks
     std::vector<cluster::Item> items;
-    for (Data* d : all) {
-      try {
-        const StagePlan sp = PlanClosedLoop(pl, *d, main_all.at(d->name), config.seed);
-        double sec = 0;
-        bool fig = false;
-        if (StampedTables(sp.c, sp.key, sec, fig).size() != 2)
-          items.push_back({"closed-loop", ClosedLoopSpec(sp.c, sp.key), "closed loop " + d->name,
-                           double(sp.c.episodes_per_task)});
-      } catch (const std::exception&) {
-        // the stage below fails the same way and says so
-      }
-    }
+    for (const auto& [name, sp] : plans)
+      if (StampedStage(sp.c, sp.key).tables.empty())
+        items.push_back({"closed-loop", ClosedLoopSpec(sp), "closed loop " + name, double(sp.c.episodes_per_task)});
     // a stage that fails over the ranks is run again below, which fails or counts it as one
     // process does (a failed stage is an error of the run, not its end)
     try {
@@ -1903,7 +1892,8 @@ PaperSummary RunPaper(const PaperConfig& config) {
   }
   for (Data* d : all) {
     try {
-      closed_loop_seconds += ClosedLoopStage(pl, *d, main_all.at(d->name), config.seed);
+      if (unplanned.count(d->name)) throw Error(unplanned.at(d->name));
+      closed_loop_seconds += ClosedLoopStage(pl, *d, plans.at(d->name));
     } catch (const std::exception& e) {
       ++pl.runner.errors;
       std::fprintf(stderr, "fdbench: the closed loop on %s failed: %s\n", d->name.c_str(), e.what());

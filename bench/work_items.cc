@@ -22,50 +22,34 @@ using nlohmann::json;
 
 namespace {
 
-json CollectSpec(const CollectConfig& c) {
-  return {{"suite", c.suite},
-          {"tasks", c.tasks},
-          {"policy", c.policy},
-          {"episodes_per_task", c.episodes_per_task},
-          {"seed", c.seed},
-          {"video_per_task", c.video_per_task},
-          {"video_tasks", c.video_tasks},
-          {"video_size", c.video_size},
-          {"embed_dim", c.embed_dim},
-          {"layers", c.layers},
-          {"policy_file", c.policy_file},
-          {"images", c.images},
-          {"shard", {c.shard.index, c.shard.count}},
-          {"out", c.out}};
-}
-
-CollectConfig CollectFromSpec(const json& j, int jobs) {
-  CollectConfig c;
-  c.suite = j.at("suite").get<std::string>();
-  c.tasks = j.at("tasks").get<std::vector<int>>();
-  c.policy = j.at("policy").get<std::string>();
-  c.episodes_per_task = j.at("episodes_per_task").get<int>();
-  c.seed = j.at("seed").get<uint64_t>();
-  c.video_per_task = j.at("video_per_task").get<int>();
-  c.video_tasks = j.at("video_tasks").get<std::vector<int>>();
-  c.video_size = j.at("video_size").get<int>();
-  c.embed_dim = j.at("embed_dim").get<int>();
-  c.layers = j.at("layers").get<bool>();
-  c.policy_file = j.at("policy_file").get<std::string>();
-  c.images = j.at("images").get<bool>();
-  c.shard.index = j.at("shard").at(0).get<int>();
-  c.shard.count = j.at("shard").at(1).get<int>();
-  c.out = j.at("out").get<std::string>();
-  c.jobs = jobs;
-  c.quiet = true;
-  return c;
-}
+// what a shard item carries of a collection (jobs and quiet are the rank's own)
+constexpr auto kCollectFields = [](auto& c, auto&& v) {
+  v("suite", c.suite);
+  v("tasks", c.tasks);
+  v("policy", c.policy);
+  v("episodes_per_task", c.episodes_per_task);
+  v("seed", c.seed);
+  v("video_per_task", c.video_per_task);
+  v("video_tasks", c.video_tasks);
+  v("video_size", c.video_size);
+  v("embed_dim", c.embed_dim);
+  v("layers", c.layers);
+  v("policy_file", c.policy_file);
+  v("images", c.images);
+  v("shard_index", c.shard.index);
+  v("shard_count", c.shard.count);
+  v("out", c.out);
+};
 
 void Execute(const cluster::Item& item, int jobs) {
   if (item.kind == "fit") return RunFitItem(item.spec, jobs);
   if (item.kind == "closed-loop") return RunClosedLoopItem(item.spec, jobs);
   if (item.kind == "collect") {
-    Collect(CollectFromSpec(item.spec, jobs));
+    CollectConfig c;
+    FromSpec(item.spec, c, kCollectFields);
+    c.jobs = jobs;
+    c.quiet = true;
+    Collect(c);
     return;
   }
   throw Error("unknown work item kind '" + item.kind + "'");
@@ -95,7 +79,7 @@ CollectSummary CollectOverRanks(const CollectConfig& config) {
     c.out = root + "/" + std::to_string(i) + "-of-" + std::to_string(n);
     dirs.push_back(c.out);
     // the shards hold the same number of episodes to within one: equal expected cost
-    items.push_back({"collect", CollectSpec(c), "collect " + config.suite + "/" + config.policy + " shard " +
+    items.push_back({"collect", ToSpec(c, kCollectFields), "collect " + config.suite + "/" + config.policy + " shard " +
                                                     std::to_string(i) + "/" + std::to_string(n),
                      1.0});
   }
@@ -110,6 +94,9 @@ CollectSummary CollectOverRanks(const CollectConfig& config) {
   fs::remove_all(root);
   CollectSummary s = Collect(config);  // every episode is there: checks the folder and counts
   s.collected = ms.added;
+  std::error_code ec;  // the shards wrote the videos
+  for (const auto& f : fs::directory_iterator(fs::path(config.out) / "videos", ec))
+    s.videos += f.path().extension() == ".mp4";
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return s;
 }

@@ -2,9 +2,25 @@
 // and the loop of the ranks other than 0. docs/cluster.md says what runs where.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include "bench/collect.h"
 
 namespace fdb::bench {
+
+// A config that travels to another rank, written and read through its one list of fields
+// (STYLE.md 9): `fields(c, v)` calls v(key, member) for each member; ToSpec writes them, FromSpec
+// reads every one back (a missing key is a json error naming it).
+template <class C, class F>
+nlohmann::json ToSpec(const C& c, F&& fields) {
+  nlohmann::json j = nlohmann::json::object();
+  fields(c, [&](const char* key, const auto& value) { j[key] = value; });
+  return j;
+}
+template <class C, class F>
+void FromSpec(const nlohmann::json& j, C& c, F&& fields) {
+  fields(c, [&](const char* key, auto& value) { j.at(key).get_to(value); });
+}
 
 // `fdbench collect` and the paper's rollouts under MPI: the collection as N = max(8, 2 x ranks)
 // shards (bench/merge.h's assignment, id % N), handed out over the ranks; each is collected into

@@ -27,7 +27,7 @@ if ! command -v mpirun > /dev/null; then echo "mpi_check.sh: skipped: no mpirun 
 if ! "$fdb" --version | grep -q '^MPI: .*mpirun'; then echo "mpi_check.sh: skipped: $fdb was built without MPI"; exit 77; fi
 if [ "$(id -u)" -eq 0 ]; then export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1; fi
 mpi=(mpirun -n 2 --oversubscribe)
-if [ -z "$work" ]; then work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT; fi
+if [ -z "$work" ]; then work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT; else mkdir -p "$work"; fi
 compare() { /usr/bin/python3 "$here/chaos_check.py" compare "$1" "$2"; }
 
 if [ "$mode" = paper ]; then

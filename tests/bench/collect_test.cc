@@ -200,12 +200,6 @@ TEST(CollectTest, ScriptedPolicyWalksThroughEveryPhaseOfThePlan) {
   }
 }
 
-}  // namespace
-}  // namespace fdb::bench
-
-namespace fdb::bench {
-namespace {
-
 // Builds agree (issue 21, README "Same bytes on other machines"): 8 episodes of the openvla
 // stand-in, recorded from the native (-march=native, AVX-512) build on AMD EPYC Zen 5. A generic
 // x86-64 build (SSE2, no FMA) and the sanitizer build sum the embedding projection with other
