@@ -21,6 +21,7 @@ const std::vector<OptionSpec> kTrainPolicyOptions = {
     {"trunk-layers", true, "residual FiLM blocks of the trunk (default 4)"},
     {"horizon", true, "flow: actions per chunk (default 50)"},
     {"execute-steps", true, "flow: actions executed per chunk before replanning (default 5)"},
+    {"flow-net", true, "flow: velocity network, mlp (one MLP over the chunk) or tokens (one token per action step; default mlp)"},
     {"lr", true, "peak learning rate of the cosine schedule (default 3e-4)"},
     {"weight-decay", true, "AdamW decoupled weight decay (default 1e-4)"},
     {"warmup", true, "linear warm-up steps (default 100)"},
@@ -66,6 +67,7 @@ int TrainPolicyCommand(int argc, char** argv) {
   c.trunk_layers = args.Int("trunk-layers", c.trunk_layers);
   c.horizon = args.Int("horizon", c.horizon);
   c.execute_steps = args.Int("execute-steps", c.execute_steps);
+  c.flow_net = args.Str("flow-net", c.flow_net);
   c.lr = Float(args, "lr", c.lr);
   c.weight_decay = Float(args, "weight-decay", c.weight_decay);
   c.warmup_steps = args.Int("warmup", c.warmup_steps);

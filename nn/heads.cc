@@ -290,6 +290,12 @@ constexpr size_t kFStride = 3;  // w, b, u per hidden layer l >= 2
 enum FlowMat : size_t {
   kXt, kTemb, kV, kDCur, kDNext, kHTerm, kTTerm, kZc, kCv, kDc, kCh, kUc, kFLayers
 };
+// tokens: in.wx, in.pos, in.wc, in.b, cond.wh, cond.wt, cond.b, then (mix, w, b, u) for each
+// further layer, then out.w, out.b
+enum TokenSlot : size_t { kTx, kTPos, kTWc, kTB, kTCh, kTCt, kTCb, kTFirstHidden };
+constexpr size_t kTStride = 4;
+// tokens' cache.m: the matrices of FlowMat up to kFLayers, then (z, a, u) per layer
+constexpr size_t kTPer = 3;
 }  // namespace
 
 FlowHead::FlowHead(const FlowHeadConfig& config) : c_(config) {
@@ -298,6 +304,7 @@ FlowHead::FlowHead(const FlowHeadConfig& config) : c_(config) {
 }
 
 void FlowHead::Register(ParamLayout& layout, const std::string& name) {
+  if (c_.tokens) return RegisterTokens(layout, name);
   const int W = c_.width;
   slots_.clear();
   slots_.push_back(layout.Add(name + ".in.wx", W, chunk_size()));
@@ -318,6 +325,21 @@ void FlowHead::Register(ParamLayout& layout, const std::string& name) {
 
 void FlowHead::Init(float* p, core::Rng& rng) const {
   FDB_CHECK(!slots_.empty());
+  if (c_.tokens) {
+    // the first layer is one Linear over [x_t[k]; one-hot k; c], the conditioning one over
+    // [h; temb], each further layer one over [u_l; c]; the token mixing starts at none
+    const float b0 = 1.f / std::sqrt(float(c_.action_dim + c_.horizon + c_.width));
+    const float bc = 1.f / std::sqrt(float(c_.in_dim + c_.time_dim));
+    const float bl = 1.f / std::sqrt(float(2 * c_.width));
+    const float bw = 1.f / std::sqrt(float(c_.width));
+    const size_t so = kTFirstHidden + kTStride * size_t(c_.layers - 1);
+    for (size_t s = 0; s < slots_.size(); ++s) {
+      const float bound = s < kTCh ? b0 : s < kTFirstHidden ? bc : s < so ? bl : bw;
+      FillUniform(p, slots_[s], bound, rng);
+    }
+    for (int l = 1; l < c_.layers; ++l) View(p, slots_[kTFirstHidden + kTStride * size_t(l - 1)]).setZero();
+    return;
+  }
   // the first layer is one Linear over [x_t; temb; h], the conditioning one over [h; temb],
   // each further hidden layer one over [a_{l-1}; c]
   const float b0 = 1.f / std::sqrt(float(chunk_size() + c_.time_dim + c_.in_dim));
@@ -353,6 +375,7 @@ void TimeEmbedding(float t, int dim, float* out) {
 double FlowHead::LossGiven(const float* p, const Mat& h, const Mat& actions, const Mat& eps,
                            const Vec& t, Cache& cache, float* grad, Mat* dh) const {
   FDB_CHECK(!slots_.empty());
+  if (c_.tokens) return TokensLossGiven(p, h, actions, eps, t, cache, grad, dh);
   const int64_t B = h.cols(), C = chunk_size(), L = c_.layers;
   FDB_CHECK(h.rows() == c_.in_dim && actions.rows() == C && actions.cols() == B);
   FDB_CHECK(eps.rows() == C && eps.cols() == B && t.size() == B);
@@ -447,7 +470,8 @@ double FlowHead::Loss(const float* p, const Mat& h, const Mat& actions, core::Rn
   const int64_t B = h.cols(), C = chunk_size();
   FDB_CHECK(actions.rows() == C && actions.cols() == B);
   if (cache.v.size() < 1) cache.v.resize(1);
-  Mat& eps = At(cache.m, kFLayers + 2 * size_t(c_.layers) + 1);
+  // past every matrix LossGiven uses: (z, a) per layer, or (z, a, u) with tokens
+  Mat& eps = At(cache.m, kFLayers + (c_.tokens ? kTPer : 2) * size_t(c_.layers) + 1);
   Vec& t = cache.v[0];
   eps.resize(C, B);
   t.resize(B);
@@ -461,6 +485,7 @@ double FlowHead::Loss(const float* p, const Mat& h, const Mat& actions, core::Rn
 void FlowHead::Sample(const float* p, const Mat& h, const Mat& noise, Cache& cache, Mat& chunks,
                       Mat* hidden) const {
   FDB_CHECK(!slots_.empty());
+  if (c_.tokens) return TokensSample(p, h, noise, cache, chunks, hidden);
   const int64_t N = noise.cols(), C = chunk_size(), L = c_.layers;
   FDB_CHECK(noise.rows() == C && h.rows() == c_.in_dim && (h.cols() == N || h.cols() == 1));
   auto& m = cache.m;
@@ -521,6 +546,196 @@ void FlowHead::Sample(const float* p, const Mat& h, const Mat& noise, Cache& cac
     v.colwise() += bo;
     chunks += dt * v;
     if (hidden && k + 1 == S) *hidden = alast;
+  }
+}
+
+// ---- the tokens velocity network ----------------------------------------------------------
+
+void FlowHead::RegisterTokens(ParamLayout& layout, const std::string& name) {
+  const int W = c_.width, H = c_.horizon, A = c_.action_dim;
+  slots_.clear();
+  slots_.push_back(layout.Add(name + ".in.wx", W, A));
+  slots_.push_back(layout.Add(name + ".in.pos", W, H));
+  slots_.push_back(layout.Add(name + ".in.wc", W, W));
+  slots_.push_back(layout.Add(name + ".in.b", W, 1));
+  slots_.push_back(layout.Add(name + ".cond.wh", W, c_.in_dim));
+  slots_.push_back(layout.Add(name + ".cond.wt", W, c_.time_dim));
+  slots_.push_back(layout.Add(name + ".cond.b", W, 1));
+  for (int l = 1; l < c_.layers; ++l) {
+    const std::string n = name + ".hidden" + std::to_string(l);
+    slots_.push_back(layout.Add(n + ".mix", H, H));
+    slots_.push_back(layout.Add(n + ".w", W, W));
+    slots_.push_back(layout.Add(n + ".b", W, 1));
+    slots_.push_back(layout.Add(n + ".u", W, W));
+  }
+  slots_.push_back(layout.Add(name + ".out.w", A, W));
+  slots_.push_back(layout.Add(name + ".out.b", A, 1));
+}
+
+namespace {
+// adds term's column b (or its only column) to every one of block b's H columns of z
+void AddPerBlock(Mat& z, const Mat& term, int64_t H) {
+  const int64_t n = z.cols() / H;
+  for (int64_t b = 0; b < n; ++b) z.middleCols(b * H, H).colwise() += term.col(term.cols() == 1 ? 0 : b);
+}
+// out[:, b] = the sum of block b's H columns of d
+void SumPerBlock(const Mat& d, int64_t H, Mat& out) {
+  const int64_t n = d.cols() / H;
+  out.resize(d.rows(), n);
+  for (int64_t b = 0; b < n; ++b) out.col(b) = d.middleCols(b * H, H).rowwise().sum();
+}
+}  // namespace
+
+void FlowHead::TokensForward(const float* p, const float* x, int64_t n, const Mat& cv,
+                             Cache& cache) const {
+  const int64_t H = c_.horizon, A = c_.action_dim, L = c_.layers;
+  auto& m = cache.m;
+  At(m, kFLayers + kTPer * size_t(L));
+  Mat& term = m[kUc];
+  // layer 0: z_0 = Wx x_k + pos_k + (Wc c + b)
+  Mat& z0 = m[kFLayers];
+  z0.noalias() = View(p, slots_[kTx]) * CMapMat(x, A, n * H);
+  const auto pos = View(p, slots_[kTPos]);
+  for (int64_t b = 0; b < n; ++b) z0.middleCols(b * H, H) += pos;
+  term.noalias() = View(p, slots_[kTWc]) * cv;
+  term.colwise() += ViewVec(p, slots_[kTB]);
+  AddPerBlock(z0, term, H);
+  for (int64_t l = 0; l < L; ++l) {
+    Mat& z = m[kFLayers + kTPer * l];
+    Mat& a = m[kFLayers + kTPer * l + 1];
+    a.resize(z.rows(), z.cols());
+    GeluForward(z, a);
+    if (l > 0) a += m[kFLayers + kTPer * (l - 1) + 1];
+    if (l + 1 == L) break;
+    // u = a + a_b T per chunk, then z_{l+1} = W u + (U c + b)
+    const size_t sw = kTFirstHidden + kTStride * size_t(l);
+    Mat& u = m[kFLayers + kTPer * (l + 1) + 2];
+    u = a;
+    const auto mix = View(p, slots_[sw]);
+    for (int64_t b = 0; b < n; ++b) u.middleCols(b * H, H).noalias() += a.middleCols(b * H, H) * mix;
+    Mat& zn = m[kFLayers + kTPer * (l + 1)];
+    zn.noalias() = View(p, slots_[sw + 1]) * u;
+    term.noalias() = View(p, slots_[sw + 3]) * cv;
+    term.colwise() += ViewVec(p, slots_[sw + 2]);
+    AddPerBlock(zn, term, H);
+  }
+  const size_t so = kTFirstHidden + kTStride * size_t(L - 1);
+  Mat& v = m[kV];
+  v.noalias() = View(p, slots_[so]) * m[kFLayers + kTPer * (L - 1) + 1];
+  v.colwise() += ViewVec(p, slots_[so + 1]);
+}
+
+double FlowHead::TokensLossGiven(const float* p, const Mat& h, const Mat& actions, const Mat& eps,
+                                 const Vec& t, Cache& cache, float* grad, Mat* dh) const {
+  const int64_t B = h.cols(), C = chunk_size(), L = c_.layers, H = c_.horizon, A = c_.action_dim;
+  FDB_CHECK(h.rows() == c_.in_dim && actions.rows() == C && actions.cols() == B);
+  FDB_CHECK(eps.rows() == C && eps.cols() == B && t.size() == B);
+  auto& m = cache.m;
+  At(m, kFLayers + kTPer * size_t(L));
+  Mat& xt = m[kXt];
+  Mat& temb = m[kTemb];
+  xt.resize(C, B);
+  temb.resize(c_.time_dim, B);
+  for (int64_t b = 0; b < B; ++b) {
+    xt.col(b) = t(b) * eps.col(b) + (1.f - t(b)) * actions.col(b);
+    TimeEmbedding(t(b), c_.time_dim, temb.col(b).data());
+  }
+  Mat& zc = m[kZc];
+  Mat& cv = m[kCv];
+  zc.noalias() = View(p, slots_[kTCh]) * h;
+  zc.noalias() += View(p, slots_[kTCt]) * temb;
+  zc.colwise() += ViewVec(p, slots_[kTCb]);
+  cv.resize(zc.rows(), zc.cols());
+  GeluForward(zc, cv);
+  TokensForward(p, xt.data(), B, cv, cache);
+  // r = v - (eps - a), token-major: [A, B * H] is [C, B] read column by column
+  Mat& v = m[kV];
+  v -= CMapMat(eps.data(), A, B * H);
+  v += CMapMat(actions.data(), A, B * H);
+  const double loss = double(v.squaredNorm()) / double(B * C);
+  if (!grad) return loss;
+  const size_t so = kTFirstHidden + kTStride * size_t(L - 1);
+  Mat& d = m[kDCur];
+  d = v * (2.f / float(B * C));
+  const Mat& alast = m[kFLayers + kTPer * (L - 1) + 1];
+  View(grad, slots_[so]).noalias() += d * alast.transpose();
+  ViewVec(grad, slots_[so + 1]) += d.rowwise().sum();
+  Mat& da = m[kDNext];  // dL/da_l
+  da.noalias() = View(p, slots_[so]).transpose() * d;
+  Mat& dc = m[kDc];
+  dc.setZero(c_.width, B);
+  Mat& sums = m[kTTerm];
+  Mat& du = m[kHTerm];
+  for (int64_t l = L; l-- > 1;) {
+    Mat& dz = m[kDCur];
+    dz = da;
+    GeluBackwardInPlace(m[kFLayers + kTPer * l], dz);
+    const Mat& u = m[kFLayers + kTPer * l + 2];
+    const size_t sw = kTFirstHidden + kTStride * size_t(l - 1);
+    View(grad, slots_[sw + 1]).noalias() += dz * u.transpose();
+    SumPerBlock(dz, H, sums);
+    ViewVec(grad, slots_[sw + 2]) += sums.rowwise().sum();
+    View(grad, slots_[sw + 3]).noalias() += sums * cv.transpose();
+    dc.noalias() += View(p, slots_[sw + 3]).transpose() * sums;
+    du.noalias() = View(p, slots_[sw + 1]).transpose() * dz;
+    // u = a_{l-1} + a_{l-1,b} T: dT += a_b^T du_b; da_{l-1} = da_l (residual) + du + du_b T^T
+    const Mat& aprev = m[kFLayers + kTPer * (l - 1) + 1];
+    auto gmix = View(grad, slots_[sw]);
+    const auto mix = View(p, slots_[sw]);
+    for (int64_t b = 0; b < B; ++b) {
+      gmix.noalias() += aprev.middleCols(b * H, H).transpose() * du.middleCols(b * H, H);
+      da.middleCols(b * H, H).noalias() += du.middleCols(b * H, H) * mix.transpose();
+    }
+    da += du;
+  }
+  Mat& dz = m[kDCur];
+  dz = da;
+  GeluBackwardInPlace(m[kFLayers], dz);
+  View(grad, slots_[kTx]).noalias() += dz * CMapMat(xt.data(), A, B * H).transpose();
+  auto gpos = View(grad, slots_[kTPos]);
+  for (int64_t b = 0; b < B; ++b) gpos += dz.middleCols(b * H, H);
+  SumPerBlock(dz, H, sums);
+  ViewVec(grad, slots_[kTB]) += sums.rowwise().sum();
+  View(grad, slots_[kTWc]).noalias() += sums * cv.transpose();
+  dc.noalias() += View(p, slots_[kTWc]).transpose() * sums;
+  GeluBackwardInPlace(zc, dc);  // dL/dzc
+  View(grad, slots_[kTCh]).noalias() += dc * h.transpose();
+  View(grad, slots_[kTCt]).noalias() += dc * temb.transpose();
+  ViewVec(grad, slots_[kTCb]) += dc.rowwise().sum();
+  if (dh) dh->noalias() = View(p, slots_[kTCh]).transpose() * dc;
+  return loss;
+}
+
+void FlowHead::TokensSample(const float* p, const Mat& h, const Mat& noise, Cache& cache,
+                            Mat& chunks, Mat* hidden) const {
+  const int64_t N = noise.cols(), C = chunk_size(), L = c_.layers, H = c_.horizon;
+  FDB_CHECK(noise.rows() == C && h.rows() == c_.in_dim && (h.cols() == N || h.cols() == 1));
+  auto& m = cache.m;
+  At(m, kFLayers + kTPer * size_t(L));
+  Mat& chterm = m[kCh];  // Wch h + bc, once
+  chterm.noalias() = View(p, slots_[kTCh]) * h;
+  chterm.colwise() += ViewVec(p, slots_[kTCb]);
+  Vec temb(c_.time_dim), ctemb(c_.width);
+  Mat& zc = m[kZc];
+  Mat& cv = m[kCv];
+  chunks = noise;
+  const int S = c_.euler_steps;
+  const float dt = -1.f / float(S);
+  const auto wct = View(p, slots_[kTCt]);
+  for (int k = 0; k < S; ++k) {
+    const float t = 1.f - float(k) / float(S);
+    TimeEmbedding(t, c_.time_dim, temb.data());
+    ctemb.noalias() = wct * temb;
+    zc = chterm;
+    zc.colwise() += ctemb;
+    cv.resize(zc.rows(), zc.cols());
+    GeluForward(zc, cv);
+    TokensForward(p, chunks.data(), N, cv, cache);
+    chunks += dt * CMapMat(m[kV].data(), C, N);
+  }
+  if (hidden) {
+    SumPerBlock(m[kFLayers + kTPer * (L - 1) + 1], H, *hidden);
+    *hidden *= 1.f / float(H);
   }
 }
 

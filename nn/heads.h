@@ -107,6 +107,17 @@ struct FlowHeadConfig {
   int layers = 3;        // hidden layers of the velocity network (>= 2)
   int time_dim = 32;     // sinusoidal embedding of t
   int euler_steps = 10;  // inference
+  // The velocity network's shape:
+  // - false ("mlp"): one MLP over the flattened chunk, [x_t; temb; h] -> W -> ... -> H * A.
+  //   Its first layer projects the H * A noisy actions onto W units, so from H * A > W on it
+  //   cannot pass x_t through, and the flow's target (x_t - a) / t is out of its reach.
+  // - true ("tokens"): every action step is a token (pi0's action expert): token k is
+  //   x_t[k] (A values) plus a learned position embedding plus the conditioning c(h, t); each
+  //   further layer mixes the H tokens of a chunk (a learned H x H map per layer, MLP-Mixer
+  //   style, starting at none) and then the channels, residually; the output projection
+  //   gives each token's A velocities. The hidden state before that projection, averaged
+  //   over the chunk's tokens, is the head's hidden state (SAFE's pi0 feature).
+  bool tokens = false;
 };
 
 class FlowHead {
@@ -135,12 +146,21 @@ class FlowHead {
               Cache& cache, float* grad, Mat* dh) const;
   // N chunks from the N columns of noise [chunk, N]; h is [in_dim, N] or [in_dim, 1] (shared
   // by every sample). chunks [chunk, N]. hidden (when not null) [width, N]: the last hidden
-  // layer (before the output projection) at the final Euler step. Step k = 0..steps-1 is
+  // layer (before the output projection) at the final Euler step (tokens: averaged over the
+  // chunk's H tokens). Step k = 0..steps-1 is
   // x <- x - v(x, 1 - k / steps, h) / steps.
   void Sample(const float* p, const Mat& h, const Mat& noise, Cache& cache, Mat& chunks,
               Mat* hidden) const;
 
  private:
+  void RegisterTokens(ParamLayout& layout, const std::string& name);
+  double TokensLossGiven(const float* p, const Mat& h, const Mat& actions, const Mat& eps,
+                         const Vec& t, Cache& cache, float* grad, Mat* dh) const;
+  void TokensSample(const float* p, const Mat& h, const Mat& noise, Cache& cache, Mat& chunks,
+                    Mat* hidden) const;
+  // the tokens network's velocities v [A, N * H] at x [chunk, N] (read as [A, N * H]) given
+  // the conditioning cv [W, N]; with keep, every layer's z, a and mixed input stay in cache
+  void TokensForward(const float* p, const float* x, int64_t n, const Mat& cv, Cache& cache) const;
   FlowHeadConfig c_;
   std::vector<Slot> slots_;
 };

@@ -43,6 +43,8 @@ void Validate(const ModelConfig& c) {
   for (size_t i = 0; i < c.channels.size(); ++i)
     if (c.channels[i] < 1 || c.kernels[i] < 1 || c.kernels[i] % 2 == 0 || c.strides[i] < 1)
       bad("every channel count and stride must be positive and every kernel odd");
+  if (c.flow_net != "mlp" && c.flow_net != "tokens")
+    bad("flow_net must be mlp or tokens, not '" + c.flow_net + "'");
   if (c.width < 8 || c.trunk_layers < 1 || c.word_dim < 1 || c.vocab < 1 || c.proprio_dim < 1 ||
       c.action_dim < 1 || c.bins < 2 || c.horizon < 1 || c.flow_layers < 2 || c.euler_steps < 1)
     bad("sizes must be positive (width >= 8, bins >= 2, flow_layers >= 2)");
@@ -53,6 +55,7 @@ json ToJson(const ModelConfig& config) {
   json j = json::object();
   ModelConfig c = config;
   VisitFields(c, [&](const char* name, auto& v) { j[name] = v; });
+  if (c.flow_net != "mlp") j["flow_net"] = c.flow_net;
   return j;
 }
 
@@ -69,12 +72,18 @@ ModelConfig ModelConfigFromJson(const json& j) {
     }
     ++seen;
   });
+  if (j.contains("flow_net")) {  // optional (see ModelConfig::flow_net)
+    if (!j.at("flow_net").is_string()) throw Error("policy model config: bad value of 'flow_net'");
+    c.flow_net = j.at("flow_net").get<std::string>();
+    ++seen;
+  }
   if (seen != j.size()) {
     ModelConfig known;
     for (const auto& item : j.items()) {
       const std::string& key = item.key();  // not a structured binding: lambdas capture it (clang 14)
       bool found = false;
       VisitFields(known, [&](const char* name, auto&) { found = found || key == name; });
+      found = found || key == "flow_net";
       if (!found) throw Error("policy model config: unknown field '" + key + "'");
     }
   }
@@ -139,6 +148,7 @@ VlaNet::VlaNet(const ModelConfig& config)
     f.width = c_.width;
     f.layers = c_.flow_layers;
     f.euler_steps = c_.euler_steps;
+    f.tokens = c_.flow_net == "tokens";
     flow_ = std::make_unique<nn::FlowHead>(f);
     flow_->Register(layout_, "head");
   }

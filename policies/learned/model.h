@@ -43,6 +43,10 @@ struct ModelConfig {
   int horizon = 50;              // flow: actions per chunk
   int flow_layers = 3;
   int euler_steps = 10;
+  // flow: the velocity network, "mlp" over the flattened chunk or "tokens", one token per
+  // action step (nn::FlowHeadConfig::tokens). Written to a policy file only when "tokens",
+  // so the files trained before it existed keep their bytes; absent means "mlp".
+  std::string flow_net = "mlp";
 };
 nlohmann::json ToJson(const ModelConfig& c);
 // throws fdb::Error naming a missing, unknown or bad field

@@ -26,7 +26,7 @@ using json = nlohmann::json;
 using nn::Mat;
 
 json ToJson(const TrainConfig& c) {
-  return {{"arch", c.arch},
+  json j = {{"arch", c.arch},
           {"demos", c.demos},
           {"suite", c.suite},
           {"demos_per_task", c.demos_per_task},
@@ -44,6 +44,8 @@ json ToJson(const TrainConfig& c) {
           {"shift_pad", c.shift_pad},
           {"color_jitter", c.color_jitter},
           {"seed", c.seed}};
+  if (c.flow_net != "mlp") j["flow_net"] = c.flow_net;  // as ModelConfig: older files keep their bytes
+  return j;
 }
 
 namespace {
@@ -201,6 +203,7 @@ std::string TrainCommand(const TrainConfig& c) {
        std::to_string(c.width) + " --trunk-layers " + std::to_string(c.trunk_layers);
   if (c.arch == "flow")
     s += " --horizon " + std::to_string(c.horizon) + " --execute-steps " + std::to_string(c.execute_steps);
+  if (c.arch == "flow" && c.flow_net != "mlp") s += " --flow-net " + c.flow_net;
   s += " --lr " + FloatText(c.lr) + " --weight-decay " + FloatText(c.weight_decay) + " --warmup " +
        std::to_string(c.warmup_steps) + " --shift " + std::to_string(c.shift_pad);
   if (c.color_jitter) s += " --color-jitter";
@@ -215,6 +218,9 @@ TrainResult TrainPolicy(const TrainConfig& cfg) {
       cfg.warmup_steps < 0 || !(cfg.lr > 0) || cfg.shift_pad < 0 || cfg.demos_per_task < 0)
     throw Error("train-policy: epochs, batch, threads and horizon must be positive, lr > 0");
   if (cfg.width < 8 || cfg.width > 4096) throw Error("train-policy: --width must be in [8, 4096]");
+  if (cfg.flow_net != "mlp" && cfg.flow_net != "tokens")
+    throw Error("train-policy: --flow-net must be mlp or tokens, not '" + cfg.flow_net + "'");
+  if (cfg.arch != "flow" && cfg.flow_net != "mlp") throw Error("train-policy: --flow-net is for --arch flow");
   Demos demos = LoadDemos(cfg);
   const auto t0 = std::chrono::steady_clock::now();
   const nn::ScopedThreads threads(cfg.threads);
@@ -230,6 +236,7 @@ TrainResult TrainPolicy(const TrainConfig& cfg) {
   mc.proprio_dim = demos.proprio_dim;
   mc.action_dim = demos.action_dim;
   mc.horizon = cfg.arch == "flow" ? cfg.horizon : 1;
+  mc.flow_net = cfg.flow_net;
   const VlaNet net(mc);
   const int A = mc.action_dim, P = mc.proprio_dim, S = mc.image_size, V = mc.cameras;
   const int64_t pixels = int64_t(S) * S * 3;

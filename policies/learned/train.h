@@ -26,6 +26,7 @@ struct TrainConfig {
   int trunk_layers = 4;
   int horizon = 50;               // flow: actions per chunk
   int execute_steps = 0;          // flow: actions executed per chunk (0: 5, as openpi's LIBERO client)
+  std::string flow_net = "mlp";   // flow: the velocity network, mlp or tokens (ModelConfig::flow_net)
   float lr = 3e-4f;
   float weight_decay = 1e-4f;
   int warmup_steps = 100;

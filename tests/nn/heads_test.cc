@@ -241,19 +241,27 @@ struct FlowFixture {
   }
 };
 
-FlowHeadConfig TinyFlow() {
+FlowHeadConfig TinyFlow(bool tokens = false) {
   FlowHeadConfig c;
   c.in_dim = 3;
-  c.horizon = 2;
+  c.horizon = tokens ? 3 : 2;
   c.action_dim = 2;
   c.width = 8;
   c.layers = 3;
   c.time_dim = 4;
+  c.tokens = tokens;
   return c;
 }
 
-TEST(FlowHeadTest, LossGradientMatchesFiniteDifferences) {
-  FlowFixture f(TinyFlow());
+// the tokens network starts with no mixing between steps; a gradient check needs some
+struct TokensFixture : FlowFixture {
+  TokensFixture() : FlowFixture(TinyFlow(true)) {
+    const Mat jitter = RandomMat(int(p.size()), 1, 31, 0.2f);
+    for (size_t i = 0; i < p.size(); ++i) p[i] += jitter(int64_t(i), 0);
+  }
+};
+
+void CheckFlowGradients(FlowFixture& f) {
   const int B = 3, C = f.head.chunk_size();
   const Mat h = RandomMat(f.cfg.in_dim, B, 21);
   const Mat a = RandomMat(C, B, 22);
@@ -287,6 +295,16 @@ TEST(FlowHeadTest, LossGradientMatchesFiniteDifferences) {
   ASSERT_EQ(dh.cols(), h.cols());
   const auto rh = CheckGradient(loss_h, ToVector(h), ToVector(dh), int(h.size()));
   EXPECT_LT(rh.rel_error, kTol) << "max abs " << rh.max_abs_error;
+}
+
+TEST(FlowHeadTest, LossGradientMatchesFiniteDifferences) {
+  FlowFixture f(TinyFlow());
+  CheckFlowGradients(f);
+}
+
+TEST(FlowHeadTest, TokensLossGradientMatchesFiniteDifferences) {
+  TokensFixture f;
+  CheckFlowGradients(f);
 }
 
 TEST(FlowHeadTest, LossDrawsTimeThenNoiseColumnByColumn) {
@@ -325,8 +343,7 @@ TEST(FlowHeadTest, SampleTimeFollowsTheScaledBeta) {
   EXPECT_LE(hi, 1.f);
 }
 
-TEST(FlowHeadTest, SharedConditioningBroadcastsAndHiddenIsTheLastLayer) {
-  FlowFixture f(TinyFlow());
+void CheckBroadcastAndHidden(FlowFixture& f) {
   const int N = 5, C = f.head.chunk_size();
   const Mat h1 = RandomMat(f.cfg.in_dim, 1, 26);
   const Mat noise = RandomMat(C, N, 27);
@@ -345,6 +362,40 @@ TEST(FlowHeadTest, SharedConditioningBroadcastsAndHiddenIsTheLastLayer) {
   f.head.Sample(f.p.data(), h1, noise.col(3), cache, one, nullptr);
   EXPECT_LT((one.col(0) - a.col(3)).cwiseAbs().maxCoeff(), 1e-6f);
   EXPECT_GT((a - noise).cwiseAbs().maxCoeff(), 1e-3f);
+}
+
+TEST(FlowHeadTest, SharedConditioningBroadcastsAndHiddenIsTheLastLayer) {
+  FlowFixture f(TinyFlow());
+  CheckBroadcastAndHidden(f);
+}
+
+TEST(FlowHeadTest, TokensSharedConditioningBroadcastsAndHiddenIsTheTokenMean) {
+  TokensFixture f;
+  CheckBroadcastAndHidden(f);
+  // hidden = the last layer averaged over the chunk's tokens: the velocity's output map of
+  // it is the mean over tokens of the last Euler step's velocities, so compare through one
+  // Euler step (chunks = noise - v)
+  FlowHeadConfig c1 = f.cfg;
+  c1.euler_steps = 1;
+  FlowHead one_step(c1);
+  ParamLayout layout;
+  one_step.Register(layout, "flow");
+  const Mat h1 = RandomMat(f.cfg.in_dim, 1, 32);
+  const Mat noise = RandomMat(one_step.chunk_size(), 2, 33);
+  FlowHead::Cache cache;
+  Mat x, hid;
+  one_step.Sample(f.p.data(), h1, noise, cache, x, &hid);
+  const int A = f.cfg.action_dim, H = f.cfg.horizon;
+  const auto& sl = layout.slots();
+  const Slot& wo = sl[sl.size() - 2];
+  const Slot& bo = sl[sl.size() - 1];
+  ASSERT_EQ(wo.rows, A);
+  for (int n = 0; n < 2; ++n) {
+    Vec mean_v = Vec::Zero(A);
+    for (int k = 0; k < H; ++k) mean_v += (noise.col(n).segment(k * A, A) - x.col(n).segment(k * A, A)) / float(H);
+    const Vec from_hidden = View(f.p.data(), wo) * hid.col(n) + ViewVec(f.p.data(), bo);
+    EXPECT_LT((mean_v - from_hidden).cwiseAbs().maxCoeff(), 1e-5f) << n;
+  }
 }
 
 struct MixtureStats {
@@ -428,6 +479,67 @@ TEST(FlowHeadTest, TrainedFlowReproducesATwoComponentMixture) {
     EXPECT_NEAR(s.sd[0], 0.1, sd_tol) << euler;
     EXPECT_NEAR(s.sd[1], 0.1, sd_tol) << euler;
   }
+  SetThreads(old_threads);
+}
+
+// Why the tokens network exists: a deterministic chunk per context, H * A = 24 values through
+// a width of 16. The MLP's first layer keeps 16 directions of the 24-D x_t, so its velocity
+// cannot be the target (x_t - a) / t and its samples stay noisy in the lost directions; the
+// tokens network sees each step's A values whole. Both train 1,500 AdamW steps of 64 draws.
+TEST(FlowHeadTest, TokensFitAChunkWiderThanTheNetworkWhereTheMlpCannot) {
+  const int old_threads = SetThreads(1);
+  const int H = 12, A = 2, B = 64, contexts = 4, steps = 1500;
+  auto target = [&](int ctx, int k, int j) {
+    const double phase = 0.5 * k + 1.3 * ctx;
+    return float(0.8 * (j == 0 ? std::sin(phase) : std::cos(phase)));
+  };
+  double err[2] = {0, 0};
+  for (int tokens = 0; tokens < 2; ++tokens) {
+    FlowHeadConfig cfg;
+    cfg.in_dim = contexts;
+    cfg.horizon = H;
+    cfg.action_dim = A;
+    cfg.width = 16;
+    cfg.layers = 3;
+    cfg.time_dim = 8;
+    cfg.tokens = tokens == 1;
+    FlowFixture f(cfg, 11);
+    AdamWOptions opt;
+    opt.lr = 3e-3f;
+    opt.weight_decay = 0.f;
+    AdamW adam(int64_t(f.p.size()), opt);
+    core::Rng data(4, "chunk-contexts"), noise(5, "flow-noise");
+    Mat h = Mat::Zero(contexts, B), a(H * A, B);
+    FlowHead::Cache cache;
+    std::vector<float> grad(f.p.size());
+    for (int s = 0; s < steps; ++s) {
+      h.setZero();
+      for (int b = 0; b < B; ++b) {
+        const int ctx = int(data.Uniform() * contexts) % contexts;
+        h(ctx, b) = 1.f;
+        for (int k = 0; k < H; ++k)
+          for (int j = 0; j < A; ++j) a(k * A + j, b) = target(ctx, k, j);
+      }
+      std::fill(grad.begin(), grad.end(), 0.f);
+      f.head.Loss(f.p.data(), h, a, noise, cache, grad.data(), nullptr);
+      adam.Step(f.p.data(), grad.data());
+    }
+    double sum = 0;
+    int count = 0;
+    for (int ctx = 0; ctx < contexts; ++ctx) {
+      Mat hc = Mat::Zero(contexts, 1);
+      hc(ctx, 0) = 1.f;
+      Mat x;
+      f.head.Sample(f.p.data(), hc, RandomMat(H * A, 50, 40 + uint64_t(ctx)), cache, x, nullptr);
+      for (int n = 0; n < x.cols(); ++n)
+        for (int k = 0; k < H; ++k)
+          for (int j = 0; j < A; ++j, ++count) sum += std::abs(x(k * A + j, n) - target(ctx, k, j));
+    }
+    err[tokens] = sum / count;
+  }
+  std::printf("chunk of 24 through width 16: mean |sample - target| mlp %.4f, tokens %.4f\n", err[0], err[1]);
+  EXPECT_LT(err[1], 0.05);
+  EXPECT_GT(err[0], 2 * err[1]);
   SetThreads(old_threads);
 }
 

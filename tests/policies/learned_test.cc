@@ -28,9 +28,14 @@ namespace {
 namespace fs = std::filesystem;
 using nn::Mat;
 
-ModelConfig Tiny(const std::string& arch) {
+// a test parameter: "openvla", "flow" (the MLP velocity network) or "flow-tokens"
+std::string ArchOf(const std::string& param) { return param == "flow-tokens" ? "flow" : param; }
+std::string FlowNetOf(const std::string& param) { return param == "flow-tokens" ? "tokens" : "mlp"; }
+
+ModelConfig Tiny(const std::string& param) {
   ModelConfig c;
-  c.arch = arch;
+  c.arch = ArchOf(param);
+  c.flow_net = FlowNetOf(param);
   c.image_size = 16;
   c.channels = {3, 4};
   c.kernels = {3, 3};
@@ -79,6 +84,17 @@ TEST(LearnedModel, ConfigJsonRoundTripsAndRejectsUnknownOrBadFields) {
   }
   j = ToJson(c);
   j.erase("width");
+  EXPECT_THROW(ModelConfigFromJson(j), Error);
+  // flow_net: absent for the MLP (the files from before it keep their bytes), written for
+  // tokens, and checked
+  EXPECT_FALSE(ToJson(c).contains("flow_net"));
+  const ModelConfig tokens = Tiny("flow-tokens");
+  j = ToJson(tokens);
+  EXPECT_EQ(j.at("flow_net"), "tokens");
+  EXPECT_EQ(ModelConfigFromJson(j).flow_net, "tokens");
+  j["flow_net"] = "transformer";
+  EXPECT_THROW(ModelConfigFromJson(j), Error);
+  j["flow_net"] = 3;
   EXPECT_THROW(ModelConfigFromJson(j), Error);
 }
 
@@ -131,7 +147,8 @@ TEST_P(LearnedGradTest, TrunkAndHeadGradientsMatchFiniteDifferences) {
   EXPECT_GT(nn::CheckGradient(loss, p, bad, 600, 1e-2f).rel_error, 2e-2);
 }
 
-INSTANTIATE_TEST_SUITE_P(Archs, LearnedGradTest, testing::Values("openvla", "flow"));
+INSTANTIATE_TEST_SUITE_P(Archs, LearnedGradTest, testing::Values("openvla", "flow", "flow-tokens"),
+                         [](const auto& info) { return FlowNetOf(info.param) == "tokens" ? std::string("flow_tokens") : info.param; });
 
 TEST(LearnedInputs, WordsVocabularyAndShiftAugmentation) {
   const auto vocab = BuildVocab({"Put the bowl on the plate.", "open the drawer"});
@@ -200,9 +217,10 @@ std::string WriteDemos(const std::string& name, int episodes, int length, int si
   return dir;
 }
 
-TrainConfig TinyTrain(const std::string& arch, const std::string& demos, const std::string& out) {
+TrainConfig TinyTrain(const std::string& param, const std::string& demos, const std::string& out) {
   TrainConfig c;
-  c.arch = arch;
+  c.arch = ArchOf(param);
+  c.flow_net = FlowNetOf(param);
   c.demos = demos;
   c.epochs = 3;
   c.batch = 8;
@@ -244,9 +262,11 @@ TEST_P(LearnedTrainTest, SameBitsOnOneAndTwoThreadsAndAcrossAKillAndResume) {
   EXPECT_TRUE(rest.finished);
   EXPECT_EQ(rest.resumed_from_step, 4);
   EXPECT_FALSE(fs::exists(c.out + ".ckpt"));
-  const PolicyFile one = LoadPolicy(dir + "/one.policy", GetParam());
-  const PolicyFile two = LoadPolicy(dir + "/two.policy", GetParam());
-  const PolicyFile resumed = LoadPolicy(dir + "/resumed.policy", GetParam());
+  const std::string arch = ArchOf(GetParam());
+  const PolicyFile one = LoadPolicy(dir + "/one.policy", arch);
+  const PolicyFile two = LoadPolicy(dir + "/two.policy", arch);
+  const PolicyFile resumed = LoadPolicy(dir + "/resumed.policy", arch);
+  EXPECT_EQ(one.model.flow_net, FlowNetOf(GetParam()));
   EXPECT_TRUE(one.params == two.params);
   EXPECT_TRUE(one.params == resumed.params);
   // nothing machine- or run-dependent is recorded: the files are the same bytes
@@ -264,7 +284,8 @@ TEST_P(LearnedTrainTest, SameBitsOnOneAndTwoThreadsAndAcrossAKillAndResume) {
   EXPECT_NE(command.find("--out OUT"), std::string::npos) << command;
   EXPECT_NE(command.find("--lr 0.0003 "), std::string::npos) << command;
   EXPECT_EQ(command.find("--jobs"), std::string::npos) << command;
-  EXPECT_EQ(GetParam() == "flow", command.find("--horizon 4 --execute-steps 0") != std::string::npos) << command;
+  EXPECT_EQ(arch == "flow", command.find("--horizon 4 --execute-steps 0") != std::string::npos) << command;
+  EXPECT_EQ(GetParam() == "flow-tokens", command.find("--flow-net tokens") != std::string::npos) << command;
   EXPECT_EQ(one.training.at("epoch_loss"), resumed.training.at("epoch_loss"));
   EXPECT_EQ(one.demos_hash, two.demos_hash);
   EXPECT_EQ(one.vocab, two.vocab);
@@ -272,7 +293,8 @@ TEST_P(LearnedTrainTest, SameBitsOnOneAndTwoThreadsAndAcrossAKillAndResume) {
   EXPECT_LT(r1.epoch_loss.back(), r1.epoch_loss.front());
 }
 
-INSTANTIATE_TEST_SUITE_P(Archs, LearnedTrainTest, testing::Values("openvla", "flow"));
+INSTANTIATE_TEST_SUITE_P(Archs, LearnedTrainTest, testing::Values("openvla", "flow", "flow-tokens"),
+                         [](const auto& info) { return FlowNetOf(info.param) == "tokens" ? std::string("flow_tokens") : info.param; });
 
 TEST(LearnedTrain, BadDemonstrationsAndOptionsFailNamingTheInput) {
   const std::string dir = testing::TempDir() + "/learned_bad";
@@ -293,6 +315,13 @@ TEST(LearnedTrain, BadDemonstrationsAndOptionsFailNamingTheInput) {
   c.arch = "diffusion";
   expect_error(c, "--arch");
   c.arch = "openvla";
+  c.flow_net = "tokens";
+  expect_error(c, "--flow-net is for --arch flow");
+  c.arch = "flow";
+  c.flow_net = "transformer";
+  expect_error(c, "--flow-net must be mlp or tokens");
+  c.arch = "openvla";
+  c.flow_net = "mlp";
   c.suite = "libero10";
   expect_error(c, "suite");
   c.suite = "";
@@ -396,11 +425,12 @@ TEST_P(LearnedPolicyTest, ActsFromImagesWithTheDatasetContractsOutputs) {
   const int width = GetParam();
   const auto tasks = sim::SuiteTasks("libero10");
   const sim::Task* task = tasks.front().get();
-  for (const std::string arch : {"openvla", "flow"}) {
+  for (const std::string param : {"openvla", "flow", "flow-tokens"}) {
+    const std::string arch = ArchOf(param);
     const std::string demos = WriteDemos("learned_act_demos", 2, 6, 16, "libero10");
-    const std::string out = testing::TempDir() + "/learned_act_" + arch + ".policy";
+    const std::string out = testing::TempDir() + "/learned_act_" + param + ".policy";
     fs::remove(out);
-    TrainConfig c = TinyTrain(arch, demos, out);
+    TrainConfig c = TinyTrain(param, demos, out);
     c.epochs = 1;
     c.width = width;
     TrainPolicy(c);
