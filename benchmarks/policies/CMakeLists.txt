@@ -1,2 +1,5 @@
 add_executable(bench_policies bench_policies.cc)
 target_link_libraries(bench_policies PRIVATE fdb::learned benchmark::benchmark)
+# offline fit of a policy file to its demonstrations (a diagnostic, not a benchmark)
+add_executable(policy_fit policy_fit.cc)
+target_link_libraries(policy_fit PRIVATE fdb::learned)

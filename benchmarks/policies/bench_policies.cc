@@ -1,7 +1,8 @@
 // The learned policies' speed: one inference step (two camera images through the encoder, the
 // trunk, the head and N = 10 samples) on one thread, and one behaviour-cloning training step
 // (forward + backward + AdamW on a batch of 64), for both architectures at the default sizes
-// (64 x 64 images, width 256). Target (issue 15): an inference step within 10 ms on one core.
+// (64 x 64 images, width 256), the flow head with either velocity network (mlp, tokens).
+// Target (issue 15): an inference step within 10 ms on one core.
 //   build/benchmarks/policies/bench_policies --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 
@@ -14,9 +15,11 @@
 namespace fdb::policies::learned {
 namespace {
 
+// arch: openvla, flow (the MLP velocity network) or flow-tokens
 PolicyFile DefaultPolicy(const std::string& arch, int width) {
   PolicyFile f;
-  f.model.arch = arch;
+  f.model.arch = arch == "flow-tokens" ? "flow" : arch;
+  f.model.flow_net = arch == "flow-tokens" ? "tokens" : "mlp";
   f.model.width = width;
   f.vocab = {"<unk>", "bowl", "in", "put", "the"};
   f.model.vocab = static_cast<int>(f.vocab.size());
@@ -26,7 +29,7 @@ PolicyFile DefaultPolicy(const std::string& arch, int width) {
   f.actions = nn::ActionNormalizer::Fit(actions.data(), 100, 7, {false, false, false, false, false, false, true});
   f.proprio_mean.assign(f.model.proprio_dim, 0.f);
   f.proprio_std.assign(f.model.proprio_dim, 1.f);
-  f.execute_steps = arch == "flow" ? 5 : 1;
+  f.execute_steps = f.model.arch == "flow" ? 5 : 1;
   VlaNet net(f.model);
   f.params.resize(size_t(net.param_count()));
   net.Init(f.params.data(), 0);
@@ -63,6 +66,7 @@ void BM_InferenceStep(benchmark::State& state, const std::string& arch) {
 }
 BENCHMARK_CAPTURE(BM_InferenceStep, openvla, std::string("openvla"))->Arg(256)->Arg(1024)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_InferenceStep, flow, std::string("flow"))->Arg(256)->Arg(1024)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_InferenceStep, flow_tokens, std::string("flow-tokens"))->Arg(256)->Arg(1024)->Unit(benchmark::kMillisecond);
 
 // one training step on a batch of 64 (the trainer's inner loop without data loading)
 void BM_TrainStep(benchmark::State& state, const std::string& arch) {
@@ -105,6 +109,7 @@ void BM_TrainStep(benchmark::State& state, const std::string& arch) {
 }
 BENCHMARK_CAPTURE(BM_TrainStep, openvla, std::string("openvla"))->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_TrainStep, flow, std::string("flow"))->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_TrainStep, flow_tokens, std::string("flow-tokens"))->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace fdb::policies::learned
