@@ -13,12 +13,14 @@
 #include <set>
 
 #include "baselines/registry.h"
+#include "bench/cluster.h"
 #include "bench/collect.h"
 #include "bench/experiment.h"
 #include "bench/paper.h"
 #include "bench/plot.h"
 #include "bench/provenance.h"
 #include "bench/rollout.h"
+#include "bench/work_items.h"
 #include "core/dataset.h"
 #include "core/dir_lock.h"
 #include "core/error.h"
@@ -164,7 +166,13 @@ DetectorChoice PrepareDetector(const ClosedLoopConfig& c, int embed_dim) {
     throw Error(where + ": embed_dim " + std::to_string(info.embed_dim) + ", policy " + c.policy + " emits " +
                 std::to_string(embed_dim));
   const auto eps = rd.Pointers();
-  const Split split = EvalSplits(rd.dataset, eps, 1).front();
+  std::optional<ProtocolConfig> protocol;
+  if (c.seen_tasks > 0 || c.unseen_tasks > 0) {
+    protocol.emplace();
+    protocol->seen_tasks = c.seen_tasks;
+    protocol->unseen_tasks = c.unseen_tasks;
+  }
+  const Split split = EvalSplits(rd.dataset, eps, 1, protocol).front();
   std::vector<const core::Episode*> train;
   for (int i : split.train) train.push_back(eps[size_t(i)]);
   std::unique_ptr<detector::HideAndSeek> fitted;
@@ -314,6 +322,362 @@ void NoAlarm(ClosedLoopEpisode& e) {
   e.verdict = e.success_continue ? "clean" : "missed";
 }
 
+// closed_loop.json's "config": what the run was asked for, with the detector it resolved to
+json ConfigJson(const ClosedLoopConfig& c, const DetectorChoice& det) {
+  return {{"suite", c.suite},
+          {"policy", c.policy},
+          {"policy_file", c.policy_file},
+          {"episodes_per_task", c.episodes_per_task},
+          {"seed", c.seed},
+          {"detector", det.path},
+          {"train_data", c.train_data},
+          {"seen_tasks", c.seen_tasks},
+          {"unseen_tasks", c.unseen_tasks},
+          {"alpha", det.alpha},
+          {"on_alarm", OnAlarmName(c.on_alarm)},
+          {"takeover_steps", c.takeover_steps},
+          {"max_replans", c.max_replans},
+          {"sweep_alphas", c.sweep_alphas},
+          {"sweep_methods", c.sweep_methods},
+          {"sweep_configs", c.sweep_configs}};
+}
+
+}  // namespace
+
+// What every episode of a run shares: the checked config, the tasks and their scenes, the
+// detector with its bands and the sweep's baselines, and the key of the episode records.
+struct ClosedLoopEpisodes::State {
+  ClosedLoopConfig c;
+  policies::PolicyConfig pc;
+  std::vector<std::unique_ptr<sim::Task>> all;
+  std::vector<const sim::Task*> tasks;
+  std::unique_ptr<core::DirLock> lock;
+  DetectorChoice det;
+  std::map<int, std::unique_ptr<sim::Scene>> scenes;
+  struct Job {
+    const sim::Task* task;
+    int k, id;
+  };
+  std::vector<Job> jobs;
+  std::vector<detector::Band> sweep_bands;
+  std::string key;
+};
+
+namespace {
+
+// One episode's outcome as kept in OUT/episodes/ep_<id>.json: both branches, its point on each
+// method's curve at each sweep alpha ([method: Hide-and-Seek, then the baselines][alpha]; a
+// skipped baseline's are default), the oracle's, and its timings.
+struct EpisodeRecord {
+  ClosedLoopEpisode e;
+  std::vector<std::vector<ClosedLoopEpisode>> sweep;
+  std::optional<ClosedLoopEpisode> oracle;
+  double monitor_seconds = 0, policy_seconds = 0;
+  int64_t monitor_steps = 0, steps = 0;
+};
+
+fs::path RecordPath(const ClosedLoopConfig& c, int id) {
+  return fs::path(c.out) / "episodes" / ("ep_" + std::to_string(id) + ".json");
+}
+
+json RecordJson(const EpisodeRecord& r, const std::string& key) {
+  json sweep = json::array();
+  for (const auto& per_alpha : r.sweep) {
+    json row = json::array();
+    for (const ClosedLoopEpisode& x : per_alpha) row.push_back(ToJson(x));
+    sweep.push_back(row);
+  }
+  return {{"key", key},
+          {"episode", ToJson(r.e)},
+          {"sweep", sweep},
+          {"oracle", r.oracle ? ToJson(*r.oracle) : json(nullptr)},
+          {"monitor_seconds", r.monitor_seconds},
+          {"monitor_steps", r.monitor_steps},
+          {"policy_seconds", r.policy_seconds},
+          {"steps", r.steps}};
+}
+
+// The record of job i when one is kept under this run's key; nullopt when none is (missing,
+// another key, or unreadable: the episode runs again).
+std::optional<EpisodeRecord> LoadRecord(const ClosedLoopEpisodes::State& st, size_t i) {
+  const fs::path path = RecordPath(st.c, st.jobs[i].id);
+  if (!fs::exists(path)) return std::nullopt;
+  try {
+    const json j = json::parse(core::ReadFile(path.string()));
+    if (j.at("key") != st.key) return std::nullopt;
+    EpisodeRecord r;
+    r.e = ClosedLoopEpisodeFromJson(j.at("episode"));
+    for (const json& row : j.at("sweep")) {
+      r.sweep.emplace_back();
+      for (const json& x : row) r.sweep.back().push_back(ClosedLoopEpisodeFromJson(x));
+    }
+    if (!j.at("oracle").is_null()) r.oracle = ClosedLoopEpisodeFromJson(j.at("oracle"));
+    r.monitor_seconds = j.at("monitor_seconds").get<double>();
+    r.monitor_steps = j.at("monitor_steps").get<int64_t>();
+    r.policy_seconds = j.at("policy_seconds").get<double>();
+    r.steps = j.at("steps").get<int64_t>();
+    if (r.e.id != st.jobs[i].id || r.sweep.size() != 1 + st.det.baselines.size()) return std::nullopt;
+    for (const auto& row : r.sweep)
+      if (row.size() != st.sweep_bands.size()) return std::nullopt;
+    if (r.oracle.has_value() != !st.sweep_bands.empty()) return std::nullopt;
+    return r;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worker& ws);
+
+// The records of jobs `which`: the kept ones read, the others run (deterministic whatever
+// c.jobs is) and kept, each written whole once its episode and video are done.
+std::vector<EpisodeRecord> Records(const ClosedLoopEpisodes::State& st, const std::vector<size_t>& which) {
+  const ClosedLoopConfig& c = st.c;
+  std::vector<EpisodeRecord> out(which.size());
+  std::vector<size_t> run;  // positions in `which`
+  for (size_t n = 0; n < which.size(); ++n) {
+    if (auto r = LoadRecord(st, which[n])) {
+      out[n] = std::move(*r);
+    } else {
+      run.push_back(n);
+    }
+  }
+  if (run.empty()) return out;
+  fs::create_directories(fs::path(c.out) / "episodes");
+  if (c.video_per_task > 0) fs::create_directories(fs::path(c.out) / "videos");
+  core::ThreadPool pool(std::min<int>(c.jobs, int(run.size())));
+  std::vector<Worker> workers(pool.size());
+  const nn::ScopedThreads one_thread(1);
+  core::ProgressBar bar("closed-loop " + c.policy + " " + OnAlarmName(c.on_alarm), run.size(), c.quiet);
+  pool.ParallelFor(run.size(), [&](size_t r, int w) {
+    const size_t n = run[r];
+    out[n] = RunOneEpisode(st, which[n], workers[w]);
+    core::WriteFileAtomic(RecordPath(c, st.jobs[which[n]].id).string(), RecordJson(out[n], st.key).dump(1) + "\n");
+    bar.Tick();
+  });
+  return out;
+}
+
+// One episode, both branches, its point on each method's curve at each sweep alpha, and the
+// oracle's (ClosedLoopEpisodes::Run's unit of work).
+EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worker& ws) {
+  const ClosedLoopConfig& c = st.c;
+  const policies::PolicyConfig& pc = st.pc;
+  const DetectorChoice& det = st.det;
+  const std::vector<detector::Band>& sweep_bands = st.sweep_bands;
+  const ClosedLoopEpisodes::State::Job& job = st.jobs[i];
+  const auto& scenes = st.scenes;
+  EpisodeRecord rec;
+  rec.sweep.assign(1 + det.baselines.size(), std::vector<ClosedLoopEpisode>(sweep_bands.size()));
+  const double mon0 = ws.monitor_seconds, pol0 = ws.times.policy;
+  const int64_t mon_steps0 = ws.monitor_steps, steps0 = ws.times.steps;
+  const sim::Scene& scene = *scenes.at(job.task->Id());
+  auto& env = ws.envs[job.task->Id()];
+  if (!env) env = std::make_unique<sim::Env>(scene);
+  auto& fork = ws.forks[job.task->Id()];
+  if (!fork) fork = std::make_unique<sim::Env>(scene);
+  if (!ws.policy) ws.policy = policies::MakePolicy(c.policy, pc);
+  if (!ws.monitor) ws.monitor = std::make_unique<detector::Monitor>(detector::Monitor::Load(det.path));
+  const uint64_t seed = EpisodeSeed(c.seed, c.suite, job.task->Name(), job.k);
+  ClosedLoopEpisode& e = rec.e;
+  e.id = job.id;
+  e.task = job.task->Id();
+  e.seed = seed;
+
+  // the episode's video: the monitored branch, with the Monitor's score and band
+  std::unique_ptr<sim::VideoWriter> video;
+  sim::Image image;
+  FrameSink frame;
+  if (job.k < c.video_per_task) {
+    auto& r = ws.renderers[job.task->Id()];
+    if (!r) r = sim::MakeOsMesaRenderer(scene.model(), c.video_size, c.video_size);
+    e.video = "videos/ep_" + std::to_string(job.id) + ".mp4";
+    video = std::make_unique<sim::VideoWriter>((fs::path(c.out) / e.video).string(), c.video_size, c.video_size,
+                                               job.task->ControlHz());
+    frame = [&, renderer = r.get()](const sim::Env& at, const std::string& caption) {
+      renderer->Render(at.model(), at.data(), "agentview", &image);
+      video->Write(image, caption);
+    };
+  }
+  char score_text[96] = "";
+
+  // the continued branch, the monitor watching; the sweep's bands judge the same scores
+  RolloutOptions ro;
+  ro.times = &ws.times;
+  ws.monitor->Reset();
+  std::vector<int> sweep_alarm(sweep_bands.size(), -1), sweep_window(sweep_bands.size(), -1);
+  struct Fork {
+    sim::EnvSnapshot snap;
+    sim::FailureTracker tracker;
+  };
+  std::map<int, Fork> forks;  // by the alarm step they were taken after
+  EpisodeStepper stepper(*env, *ws.policy, job.id, seed, ro, job.k);
+  while (!stepper.done()) {
+    const policies::PolicyOutput& out = stepper.Act();
+    const auto t0 = Clock::now();
+    const detector::MonitorOutput mo = ws.monitor->Step(out.embedding);
+    ws.monitor_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    ++ws.monitor_steps;
+    const int t = stepper.step();
+    stepper.Execute();
+    bool fork_here = false;
+    if (mo.alarm && e.alarm_step < 0) {
+      e.alarm_step = t;
+      e.alarm_window = mo.window_index;
+      fork_here = true;
+    }
+    for (size_t k = 0; k < sweep_bands.size(); ++k)
+      if (mo.updated && sweep_alarm[k] < 0 && sweep_bands[k].Alarm(size_t(mo.window_index), mo.score)) {
+        sweep_alarm[k] = t;
+        sweep_window[k] = mo.window_index;
+        fork_here = true;
+      }
+    if (fork_here) forks.emplace(t, Fork{env->Snapshot(), stepper.tracker()});
+    // the video shows the monitored branch: the policy until the alarm, then the intervention
+    if (frame && (e.alarm_step < 0 || e.alarm_step == t)) {
+      if (mo.updated) std::snprintf(score_text, sizeof(score_text), " score %.3f / band %.3f", mo.score, mo.threshold);
+      frame(*env, "t=" + std::to_string(t + 1) + score_text + (e.alarm_step == t ? " ALARM" : "") +
+                      (stepper.success() ? " success" : ""));
+    }
+  }
+  const core::Episode ep = stepper.Finish();
+  e.success_continue = ep.success;
+  e.length_continue = ep.length;
+  e.onset_step = ep.onset_step;
+  e.failure_type = ep.failure_type;
+  // the baselines' first alarms, from their causal curves on this run; the forks they need
+  // come from one replay of the episode
+  const size_t nb = det.baselines.size();
+  std::vector<std::vector<int>> base_alarm(nb, std::vector<int>(sweep_bands.size(), -1)), base_window = base_alarm;
+  std::set<int> need;
+  for (size_t m = 0; m < nb; ++m) {
+    const DetectorChoice::Baseline& b = det.baselines[m];
+    if (!b.skipped.empty()) continue;
+    std::vector<float> curve;
+    {
+      const std::lock_guard<std::mutex> hold(*b.mu);
+      curve = b.scorer->Score(ep);
+    }
+    for (size_t k = 0; k < sweep_bands.size(); ++k) {
+      const int a = detector::FirstAlarm(curve, b.bands[k]);
+      if (a < 0) continue;
+      base_window[m][k] = a;
+      base_alarm[m][k] = std::min(ep.length, (a + 1) * det.window) - 1;
+      if (!forks.count(base_alarm[m][k])) need.insert(base_alarm[m][k]);
+    }
+  }
+  if (!need.empty()) {
+    if (!ws.replay_policy) ws.replay_policy = policies::MakePolicy(c.policy, pc);
+    EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, {}, job.k);
+    while (!replay.done() && replay.step() <= *need.rbegin()) {
+      const int t = replay.step();
+      replay.Act();
+      replay.Execute();
+      if (need.count(t)) {
+        forks.emplace(t, Fork{fork->Snapshot(), replay.tracker()});
+      } else if (auto it = forks.find(t); it != forks.end()) {
+        CheckReplay(*fork, it->second.snap, job.id, t);  // the online fork of this step
+      }
+    }
+  }
+  std::map<int, Branch> branches;  // stop / takeover outcomes by alarm step
+  // the primary alarm's branch is the one the video shows (frame), the others run unseen
+  auto branch_at = [&](int step, const FrameSink& sink = nullptr) -> const Branch& {
+    auto it = branches.find(step);
+    if (it == branches.end()) {
+      const Fork& f = forks.at(step);
+      it = branches.emplace(step, Intervene(c, ws, *fork, *job.task, f.snap, f.tracker, step, seed, ep.length, sink)).first;
+    }
+    return it->second;
+  };
+  if (e.alarm_step < 0) {
+    NoAlarm(e);
+  } else if (c.on_alarm != OnAlarm::kReplan) {
+    e.interventions = 1;
+    Judge(e, c.on_alarm, branch_at(e.alarm_step, frame), EventsFrom(stepper.tracker(), e.alarm_step));
+  } else {
+    // replan: the policy's state at the alarm, rebuilt by replaying the prefix
+    if (!ws.replay_policy) ws.replay_policy = policies::MakePolicy(c.policy, pc);
+    if (!ws.replay_monitor) ws.replay_monitor = std::make_unique<detector::Monitor>(detector::Monitor::Load(det.path));
+    ws.replay_monitor->Reset();
+    EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, {}, job.k);
+    while (!replay.done() && replay.step() <= e.alarm_step) {
+      ws.replay_monitor->Step(replay.Act().embedding);
+      replay.Execute();
+    }
+    CheckReplay(*fork, forks.at(e.alarm_step).snap, job.id, e.alarm_step);
+    ws.replay_policy->Replan();
+    e.interventions = 1;
+    while (!replay.done()) {
+      const detector::MonitorOutput mo = ws.replay_monitor->Step(replay.Act().embedding);
+      replay.Execute();
+      const bool again = mo.alarm && e.interventions < c.max_replans && !replay.done();
+      if (again) {
+        ws.replay_policy->Replan();
+        ++e.interventions;
+      }
+      if (frame)
+        frame(*fork, "REPLANNED x" + std::to_string(e.interventions) + " t=" + std::to_string(replay.step()) +
+                         (again ? " ALARM" : "") + (replay.success() ? " success" : ""));
+    }
+    Branch b;
+    b.success = replay.success();
+    b.length = replay.step();
+    b.events = EventsFrom(replay.tracker(), e.alarm_step);
+    Judge(e, c.on_alarm, b, EventsFrom(stepper.tracker(), e.alarm_step));
+  }
+  if (video) {
+    if (e.alarm_step < 0 && !e.success_continue)
+      for (int i = 0; i < 10; ++i) frame(*env, "no alarm, failure");
+    video->Close();
+  }
+  // the assistance curve: the same episode under each method's band at each alpha
+  for (size_t m = 0; m <= nb; ++m) {
+    if (m > 0 && !det.baselines[m - 1].skipped.empty()) continue;
+    for (size_t k = 0; k < sweep_bands.size(); ++k) {
+      ClosedLoopEpisode& x = rec.sweep[m][k];
+      x = e;
+      x.alarm_step = m == 0 ? sweep_alarm[k] : base_alarm[m - 1][k];
+      x.alarm_window = m == 0 ? sweep_window[k] : base_window[m - 1][k];
+      x.interventions = x.alarm_step >= 0;
+      if (x.alarm_step < 0) {
+        NoAlarm(x);
+      } else {
+        Judge(x, c.on_alarm, branch_at(x.alarm_step), EventsFrom(stepper.tracker(), x.alarm_step));
+      }
+    }
+  }
+  // the oracle: the intervention exactly at the simulator's onset (from step 1 for an onset
+  // at step 0), the policy's prefix replayed to it
+  if (!sweep_bands.empty()) {
+    ClosedLoopEpisode& o = rec.oracle.emplace();
+    o = e;
+    o.alarm_window = -1;
+    o.interventions = 0;
+    o.alarm_step = -1;
+    if (!e.success_continue && e.onset_step) {
+      const int at = std::max(*e.onset_step - 1, 0);
+      if (!ws.replay_policy) ws.replay_policy = policies::MakePolicy(c.policy, pc);
+      EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, {}, job.k);
+      while (!replay.done() && replay.step() <= at) {
+        replay.Act();
+        replay.Execute();
+      }
+      const sim::EnvSnapshot snap = fork->Snapshot();
+      o.alarm_step = at;
+      o.interventions = 1;
+      Judge(o, c.on_alarm, Intervene(c, ws, *fork, *job.task, snap, replay.tracker(), at, seed, ep.length),
+            EventsFrom(stepper.tracker(), at));
+    } else {
+      NoAlarm(o);
+    }
+  }
+  rec.monitor_seconds = ws.monitor_seconds - mon0;
+  rec.monitor_steps = ws.monitor_steps - mon_steps0;
+  rec.policy_seconds = ws.times.policy - pol0;
+  rec.steps = ws.times.steps - steps0;
+  return rec;
+}
+
 }  // namespace
 
 std::vector<double> AssistanceAlphas() { return {0.01, 0.02, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5}; }
@@ -359,25 +723,43 @@ ClosedLoopSummary SummarizeClosedLoop(const std::vector<ClosedLoopEpisode>& epis
   return s;
 }
 
+namespace {
+// the episode's fields, one list (STYLE.md 9): the optional onset and the failure type are
+// written beside them
+constexpr auto kEpisodeFields = [](auto& e, auto&& v) {
+  v("id", e.id);
+  v("task", e.task);
+  v("seed", e.seed);
+  v("success_continue", e.success_continue);
+  v("length_continue", e.length_continue);
+  v("alarm_step", e.alarm_step);
+  v("alarm_window", e.alarm_window);
+  v("success_monitored", e.success_monitored);
+  v("length_monitored", e.length_monitored);
+  v("stopped", e.stopped);
+  v("interventions", e.interventions);
+  v("expert_steps", e.expert_steps);
+  v("irreversible_after_alarm", e.irreversible_after_alarm);
+  v("harm_avoided", e.harm_avoided);
+  v("verdict", e.verdict);
+  v("video", e.video);
+};
+}  // namespace
+
 json ToJson(const ClosedLoopEpisode& e) {
-  return {{"id", e.id},
-          {"task", e.task},
-          {"seed", e.seed},
-          {"success_continue", e.success_continue},
-          {"length_continue", e.length_continue},
-          {"onset_step", e.onset_step ? json(*e.onset_step) : json(nullptr)},
-          {"failure_type", core::FailureTypeName(e.failure_type)},
-          {"alarm_step", e.alarm_step},
-          {"alarm_window", e.alarm_window},
-          {"success_monitored", e.success_monitored},
-          {"length_monitored", e.length_monitored},
-          {"stopped", e.stopped},
-          {"interventions", e.interventions},
-          {"expert_steps", e.expert_steps},
-          {"irreversible_after_alarm", e.irreversible_after_alarm},
-          {"harm_avoided", e.harm_avoided},
-          {"verdict", e.verdict},
-          {"video", e.video}};
+  json j = json::object();
+  kEpisodeFields(e, [&](const char* key, const auto& value) { j[key] = value; });
+  j["onset_step"] = e.onset_step ? json(*e.onset_step) : json(nullptr);
+  j["failure_type"] = core::FailureTypeName(e.failure_type);
+  return j;
+}
+
+ClosedLoopEpisode ClosedLoopEpisodeFromJson(const json& j) {
+  ClosedLoopEpisode e;
+  kEpisodeFields(e, [&](const char* key, auto& value) { j.at(key).get_to(value); });
+  if (!j.at("onset_step").is_null()) e.onset_step = j.at("onset_step").get<int>();
+  e.failure_type = core::ParseFailureType(j.at("failure_type").get<std::string>());
+  return e;
 }
 
 namespace {
@@ -511,8 +893,10 @@ Figure AssistanceFigure(const ClosedLoopConfig& c, const ClosedLoopResult& r) {
 
 }  // namespace
 
-ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
-  const auto start = Clock::now();
+ClosedLoopEpisodes::ClosedLoopEpisodes(const ClosedLoopConfig& config, bool lock) : s_(std::make_unique<State>()) {
+  State& st = *s_;
+  st.c = config;
+  const ClosedLoopConfig& c = st.c;
   if (c.out.empty()) throw Error("closed-loop: --out DIR is required");
   if (c.episodes_per_task < 1) throw Error("closed-loop: --episodes-per-task must be >= 1");
   if (c.jobs < 1) throw Error("closed-loop: --jobs must be >= 1");
@@ -521,9 +905,9 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
   if (c.video_per_task < 0 || c.video_size < 16 || c.video_size > 1024)
     throw Error("closed-loop: --video must be >= 0 and --video-size in [16, 1024]");
   if (c.video_per_task > 0) fs::create_directories(fs::path(c.out) / "videos");
-  std::vector<std::unique_ptr<sim::Task>> all = sim::SuiteTasks(c.suite);
-  const std::vector<const sim::Task*> tasks = SelectTasks(all, c.tasks, "closed-loop", c.suite);
-  policies::PolicyConfig pc;
+  st.all = sim::SuiteTasks(c.suite);
+  st.tasks = SelectTasks(st.all, c.tasks, "closed-loop", c.suite);
+  policies::PolicyConfig& pc = st.pc;
   pc.embed_dim = policies::DefaultEmbedDim(c.policy);
   pc.weights = c.policy_file;
   if (!c.policy_file.empty() && !policies::IsLearnedPolicy(c.policy))
@@ -536,7 +920,7 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
     throw Error("closed-loop: policy " + c.policy +
                 " keeps no plan across steps (it infers every step), so --on-alarm replan would change nothing");
   fs::create_directories(c.out);
-  const core::DirLock lock(c.out, "closed-loop folder");
+  if (lock) st.lock = std::make_unique<core::DirLock>(c.out, "closed-loop folder");
   if (!c.sweep_methods.empty() && c.sweep_alphas.empty())
     throw Error("closed-loop: --sweep-methods needs --sweep (the baselines are judged on the assistance curve)");
   for (const auto& [m, config] : c.sweep_configs) {
@@ -556,253 +940,86 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
     throw Error("closed-loop: the alpha sweep calibrates a band per alpha: give --train-data DIR");
   if (!c.sweep_alphas.empty() && c.on_alarm == OnAlarm::kReplan)
     throw Error("closed-loop: the alpha sweep is for stop and takeover (a replan's outcome depends on later alarms)");
-  const DetectorChoice det = PrepareDetector(c, probe->EmbedDim());
+  st.det = PrepareDetector(c, probe->EmbedDim());
+  for (const sim::Task* t : st.tasks) st.scenes[t->Id()] = std::make_unique<sim::Scene>(*t);
+  for (const sim::Task* t : st.tasks)
+    for (int k = 0; k < c.episodes_per_task; ++k) st.jobs.push_back({t, k, t->Id() * c.episodes_per_task + k});
+  for (double a : c.sweep_alphas) {
+    if (!(a > 0 && a < 1)) throw Error("closed-loop: sweep alpha " + std::to_string(a) + " is not in (0, 1)");
+    st.sweep_bands.push_back(SweepBand(st.det.calib, st.det.band_seed, a));
+  }
+  // the records' key: everything an episode's outcome depends on, and the detector's bytes
+  json key = ConfigJson(c, st.det);
+  key["tasks"] = c.tasks;
+  key["video_per_task"] = c.video_per_task;
+  key["video_size"] = c.video_size;
+  key["name"] = c.name;
+  const std::string bytes = core::ReadFile(st.det.path);
+  key["detector_fnv1a"] = core::Fnv1a64(bytes.data(), bytes.size());
+  key["record_version"] = 1;
+  st.key = core::HashHex(key.dump());
+}
 
-  std::map<int, std::unique_ptr<sim::Scene>> scenes;
-  for (const sim::Task* t : tasks) scenes[t->Id()] = std::make_unique<sim::Scene>(*t);
-  struct Job {
-    const sim::Task* task;
-    int k, id;
-  };
-  std::vector<Job> jobs;
-  for (const sim::Task* t : tasks)
-    for (int k = 0; k < c.episodes_per_task; ++k) jobs.push_back({t, k, t->Id() * c.episodes_per_task + k});
+
+ClosedLoopEpisodes::~ClosedLoopEpisodes() = default;
+
+std::vector<int> ClosedLoopEpisodes::Ids() const {
+  std::vector<int> ids;
+  for (const State::Job& j : s_->jobs) ids.push_back(j.id);
+  return ids;
+}
+
+std::vector<int> ClosedLoopEpisodes::Missing() const {
+  std::vector<int> ids;
+  for (size_t i = 0; i < s_->jobs.size(); ++i)
+    if (!LoadRecord(*s_, i)) ids.push_back(s_->jobs[i].id);
+  return ids;
+}
+
+void ClosedLoopEpisodes::Run(const std::vector<int>& ids) const {
+  std::vector<size_t> which;
+  for (int id : ids) {
+    size_t i = 0;
+    while (i < s_->jobs.size() && s_->jobs[i].id != id) ++i;
+    if (i == s_->jobs.size()) throw Error("closed-loop: no episode " + std::to_string(id) + " in this run");
+    which.push_back(i);
+  }
+  Records(*s_, which);
+}
+
+ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& config) {
+  const auto start = Clock::now();
+  const ClosedLoopEpisodes runner(config, true);
+  const ClosedLoopEpisodes::State& st = runner.state();
+  const ClosedLoopConfig& c = st.c;
+  const DetectorChoice& det = st.det;
+  const auto& tasks = st.tasks;
+  const std::vector<detector::Band>& sweep_bands = st.sweep_bands;
+  std::vector<size_t> every(st.jobs.size());
+  for (size_t i = 0; i < every.size(); ++i) every[i] = i;
+  const std::vector<EpisodeRecord> records = Records(st, every);
 
   ClosedLoopResult result;
   result.alpha = det.alpha;
   result.detector = det.path;
-  result.episodes.resize(jobs.size());
-  std::vector<detector::Band> sweep_bands;
-  for (double a : c.sweep_alphas) {
-    if (!(a > 0 && a < 1)) throw Error("closed-loop: sweep alpha " + std::to_string(a) + " is not in (0, 1)");
-    sweep_bands.push_back(SweepBand(det.calib, det.band_seed, a));
-  }
   // [method: Hide-and-Seek, then the baselines][alpha][episode]
   std::vector<std::vector<std::vector<ClosedLoopEpisode>>> sweep_eps(
-      1 + det.baselines.size(),
-      std::vector<std::vector<ClosedLoopEpisode>>(sweep_bands.size(), std::vector<ClosedLoopEpisode>(jobs.size())));
-  std::vector<ClosedLoopEpisode> oracle_eps(sweep_bands.empty() ? 0 : jobs.size());
-  core::ThreadPool pool(std::min<int>(c.jobs, int(jobs.size())));
-  std::vector<Worker> workers(pool.size());
-  const nn::ScopedThreads one_thread(1);
-  core::ProgressBar bar("closed-loop " + c.policy + " " + OnAlarmName(c.on_alarm), jobs.size(), c.quiet);
-  pool.ParallelFor(jobs.size(), [&](size_t i, int w) {
-    const Job& job = jobs[i];
-    Worker& ws = workers[w];
-    const sim::Scene& scene = *scenes.at(job.task->Id());
-    auto& env = ws.envs[job.task->Id()];
-    if (!env) env = std::make_unique<sim::Env>(scene);
-    auto& fork = ws.forks[job.task->Id()];
-    if (!fork) fork = std::make_unique<sim::Env>(scene);
-    if (!ws.policy) ws.policy = policies::MakePolicy(c.policy, pc);
-    if (!ws.monitor) ws.monitor = std::make_unique<detector::Monitor>(detector::Monitor::Load(det.path));
-    const uint64_t seed = EpisodeSeed(c.seed, c.suite, job.task->Name(), job.k);
-    ClosedLoopEpisode& e = result.episodes[i];
-    e.id = job.id;
-    e.task = job.task->Id();
-    e.seed = seed;
-
-    // the episode's video: the monitored branch, with the Monitor's score and band
-    std::unique_ptr<sim::VideoWriter> video;
-    sim::Image image;
-    FrameSink frame;
-    if (job.k < c.video_per_task) {
-      auto& r = ws.renderers[job.task->Id()];
-      if (!r) r = sim::MakeOsMesaRenderer(scene.model(), c.video_size, c.video_size);
-      e.video = "videos/ep_" + std::to_string(job.id) + ".mp4";
-      video = std::make_unique<sim::VideoWriter>((fs::path(c.out) / e.video).string(), c.video_size, c.video_size,
-                                                 job.task->ControlHz());
-      frame = [&, renderer = r.get()](const sim::Env& at, const std::string& caption) {
-        renderer->Render(at.model(), at.data(), "agentview", &image);
-        video->Write(image, caption);
-      };
-    }
-    char score_text[96] = "";
-
-    // the continued branch, the monitor watching; the sweep's bands judge the same scores
-    RolloutOptions ro;
-    ro.times = &ws.times;
-    ws.monitor->Reset();
-    std::vector<int> sweep_alarm(sweep_bands.size(), -1), sweep_window(sweep_bands.size(), -1);
-    struct Fork {
-      sim::EnvSnapshot snap;
-      sim::FailureTracker tracker;
-    };
-    std::map<int, Fork> forks;  // by the alarm step they were taken after
-    EpisodeStepper stepper(*env, *ws.policy, job.id, seed, ro, job.k);
-    while (!stepper.done()) {
-      const policies::PolicyOutput& out = stepper.Act();
-      const auto t0 = Clock::now();
-      const detector::MonitorOutput mo = ws.monitor->Step(out.embedding);
-      ws.monitor_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
-      ++ws.monitor_steps;
-      const int t = stepper.step();
-      stepper.Execute();
-      bool fork_here = false;
-      if (mo.alarm && e.alarm_step < 0) {
-        e.alarm_step = t;
-        e.alarm_window = mo.window_index;
-        fork_here = true;
-      }
-      for (size_t k = 0; k < sweep_bands.size(); ++k)
-        if (mo.updated && sweep_alarm[k] < 0 && sweep_bands[k].Alarm(size_t(mo.window_index), mo.score)) {
-          sweep_alarm[k] = t;
-          sweep_window[k] = mo.window_index;
-          fork_here = true;
-        }
-      if (fork_here) forks.emplace(t, Fork{env->Snapshot(), stepper.tracker()});
-      // the video shows the monitored branch: the policy until the alarm, then the intervention
-      if (frame && (e.alarm_step < 0 || e.alarm_step == t)) {
-        if (mo.updated) std::snprintf(score_text, sizeof(score_text), " score %.3f / band %.3f", mo.score, mo.threshold);
-        frame(*env, "t=" + std::to_string(t + 1) + score_text + (e.alarm_step == t ? " ALARM" : "") +
-                        (stepper.success() ? " success" : ""));
-      }
-    }
-    const core::Episode ep = stepper.Finish();
-    e.success_continue = ep.success;
-    e.length_continue = ep.length;
-    e.onset_step = ep.onset_step;
-    e.failure_type = ep.failure_type;
-    // the baselines' first alarms, from their causal curves on this run; the forks they need
-    // come from one replay of the episode
-    const size_t nb = det.baselines.size();
-    std::vector<std::vector<int>> base_alarm(nb, std::vector<int>(sweep_bands.size(), -1)), base_window = base_alarm;
-    std::set<int> need;
-    for (size_t m = 0; m < nb; ++m) {
-      const DetectorChoice::Baseline& b = det.baselines[m];
-      if (!b.skipped.empty()) continue;
-      std::vector<float> curve;
-      {
-        const std::lock_guard<std::mutex> hold(*b.mu);
-        curve = b.scorer->Score(ep);
-      }
-      for (size_t k = 0; k < sweep_bands.size(); ++k) {
-        const int a = detector::FirstAlarm(curve, b.bands[k]);
-        if (a < 0) continue;
-        base_window[m][k] = a;
-        base_alarm[m][k] = std::min(ep.length, (a + 1) * det.window) - 1;
-        if (!forks.count(base_alarm[m][k])) need.insert(base_alarm[m][k]);
-      }
-    }
-    if (!need.empty()) {
-      if (!ws.replay_policy) ws.replay_policy = policies::MakePolicy(c.policy, pc);
-      EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, {}, job.k);
-      while (!replay.done() && replay.step() <= *need.rbegin()) {
-        const int t = replay.step();
-        replay.Act();
-        replay.Execute();
-        if (need.count(t)) {
-          forks.emplace(t, Fork{fork->Snapshot(), replay.tracker()});
-        } else if (auto it = forks.find(t); it != forks.end()) {
-          CheckReplay(*fork, it->second.snap, job.id, t);  // the online fork of this step
-        }
-      }
-    }
-    std::map<int, Branch> branches;  // stop / takeover outcomes by alarm step
-    // the primary alarm's branch is the one the video shows (frame), the others run unseen
-    auto branch_at = [&](int step, const FrameSink& sink = nullptr) -> const Branch& {
-      auto it = branches.find(step);
-      if (it == branches.end()) {
-        const Fork& f = forks.at(step);
-        it = branches.emplace(step, Intervene(c, ws, *fork, *job.task, f.snap, f.tracker, step, seed, ep.length, sink)).first;
-      }
-      return it->second;
-    };
-    if (e.alarm_step < 0) {
-      NoAlarm(e);
-    } else if (c.on_alarm != OnAlarm::kReplan) {
-      e.interventions = 1;
-      Judge(e, c.on_alarm, branch_at(e.alarm_step, frame), EventsFrom(stepper.tracker(), e.alarm_step));
-    } else {
-      // replan: the policy's state at the alarm, rebuilt by replaying the prefix
-      if (!ws.replay_policy) ws.replay_policy = policies::MakePolicy(c.policy, pc);
-      if (!ws.replay_monitor) ws.replay_monitor = std::make_unique<detector::Monitor>(detector::Monitor::Load(det.path));
-      ws.replay_monitor->Reset();
-      EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, {}, job.k);
-      while (!replay.done() && replay.step() <= e.alarm_step) {
-        ws.replay_monitor->Step(replay.Act().embedding);
-        replay.Execute();
-      }
-      CheckReplay(*fork, forks.at(e.alarm_step).snap, job.id, e.alarm_step);
-      ws.replay_policy->Replan();
-      e.interventions = 1;
-      while (!replay.done()) {
-        const detector::MonitorOutput mo = ws.replay_monitor->Step(replay.Act().embedding);
-        replay.Execute();
-        const bool again = mo.alarm && e.interventions < c.max_replans && !replay.done();
-        if (again) {
-          ws.replay_policy->Replan();
-          ++e.interventions;
-        }
-        if (frame)
-          frame(*fork, "REPLANNED x" + std::to_string(e.interventions) + " t=" + std::to_string(replay.step()) +
-                           (again ? " ALARM" : "") + (replay.success() ? " success" : ""));
-      }
-      Branch b;
-      b.success = replay.success();
-      b.length = replay.step();
-      b.events = EventsFrom(replay.tracker(), e.alarm_step);
-      Judge(e, c.on_alarm, b, EventsFrom(stepper.tracker(), e.alarm_step));
-    }
-    if (video) {
-      if (e.alarm_step < 0 && !e.success_continue)
-        for (int i = 0; i < 10; ++i) frame(*env, "no alarm, failure");
-      video->Close();
-    }
-    // the assistance curve: the same episode under each method's band at each alpha
-    for (size_t m = 0; m <= nb; ++m) {
-      if (m > 0 && !det.baselines[m - 1].skipped.empty()) continue;
-      for (size_t k = 0; k < sweep_bands.size(); ++k) {
-        ClosedLoopEpisode& x = sweep_eps[m][k][i];
-        x = e;
-        x.alarm_step = m == 0 ? sweep_alarm[k] : base_alarm[m - 1][k];
-        x.alarm_window = m == 0 ? sweep_window[k] : base_window[m - 1][k];
-        x.interventions = x.alarm_step >= 0;
-        if (x.alarm_step < 0) {
-          NoAlarm(x);
-        } else {
-          Judge(x, c.on_alarm, branch_at(x.alarm_step), EventsFrom(stepper.tracker(), x.alarm_step));
-        }
-      }
-    }
-    // the oracle: the intervention exactly at the simulator's onset (from step 1 for an onset
-    // at step 0), the policy's prefix replayed to it
-    if (!sweep_bands.empty()) {
-      ClosedLoopEpisode& o = oracle_eps[i];
-      o = e;
-      o.alarm_window = -1;
-      o.interventions = 0;
-      o.alarm_step = -1;
-      if (!e.success_continue && e.onset_step) {
-        const int at = std::max(*e.onset_step - 1, 0);
-        if (!ws.replay_policy) ws.replay_policy = policies::MakePolicy(c.policy, pc);
-        EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, {}, job.k);
-        while (!replay.done() && replay.step() <= at) {
-          replay.Act();
-          replay.Execute();
-        }
-        const sim::EnvSnapshot snap = fork->Snapshot();
-        o.alarm_step = at;
-        o.interventions = 1;
-        Judge(o, c.on_alarm, Intervene(c, ws, *fork, *job.task, snap, replay.tracker(), at, seed, ep.length),
-              EventsFrom(stepper.tracker(), at));
-      } else {
-        NoAlarm(o);
-      }
-    }
-    bar.Tick();
-  });
-
-  const int hz = tasks.front()->ControlHz();
-  result.summary = SummarizeClosedLoop(result.episodes, c.on_alarm, hz);
+      1 + det.baselines.size(), std::vector<std::vector<ClosedLoopEpisode>>(sweep_bands.size()));
+  std::vector<ClosedLoopEpisode> oracle_eps;
   double mon = 0, pol = 0;
   int64_t mon_steps = 0, steps = 0;
-  for (const Worker& w : workers) {
-    mon += w.monitor_seconds;
-    mon_steps += w.monitor_steps;
-    pol += w.times.policy;
-    steps += w.times.steps;
+  for (const EpisodeRecord& r : records) {
+    result.episodes.push_back(r.e);
+    for (size_t m = 0; m < sweep_eps.size(); ++m)
+      for (size_t k = 0; k < sweep_bands.size(); ++k) sweep_eps[m][k].push_back(r.sweep.at(m).at(k));
+    if (!sweep_bands.empty()) oracle_eps.push_back(r.oracle.value());
+    mon += r.monitor_seconds;
+    mon_steps += r.monitor_steps;
+    pol += r.policy_seconds;
+    steps += r.steps;
   }
+  const int hz = tasks.front()->ControlHz();
+  result.summary = SummarizeClosedLoop(result.episodes, c.on_alarm, hz);
   result.summary.monitor_us_per_step = mon_steps ? 1e6 * mon / double(mon_steps) : kNaN;
   result.summary.policy_ms_per_step = steps ? 1e3 * pol / double(steps) : kNaN;
   result.summary.seconds = std::chrono::duration<double>(Clock::now() - start).count();
@@ -830,21 +1047,7 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
   }
   json j = {{"format", "fdbench-closed-loop"},
             {"version", 1},
-            {"config",
-             {{"suite", c.suite},
-              {"policy", c.policy},
-              {"policy_file", c.policy_file},
-              {"episodes_per_task", c.episodes_per_task},
-              {"seed", c.seed},
-              {"detector", det.path},
-              {"train_data", c.train_data},
-              {"alpha", det.alpha},
-              {"on_alarm", OnAlarmName(c.on_alarm)},
-              {"takeover_steps", c.takeover_steps},
-              {"max_replans", c.max_replans},
-              {"sweep_alphas", c.sweep_alphas},
-              {"sweep_methods", c.sweep_methods},
-              {"sweep_configs", c.sweep_configs}}},
+            {"config", ConfigJson(c, det)},
             {"summary", SummaryJson(result.summary)},
             {"provenance", prov},
             {"episodes", json::array()}};
@@ -862,6 +1065,82 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& c) {
   WriteTable(result.table, (fs::path(c.out) / "tables").string());
   core::WriteFileAtomic((fs::path(c.out) / "closed_loop.json").string(), j.dump(1) + "\n");
   return result;
+}
+
+namespace {
+// one list of the fields a spec carries (STYLE.md 9); alpha, an optional, travels beside them
+constexpr auto kClosedLoopFields = [](auto& c, auto&& v) {
+  v("suite", c.suite);
+  v("tasks", c.tasks);
+  v("policy", c.policy);
+  v("policy_file", c.policy_file);
+  v("episodes_per_task", c.episodes_per_task);
+  v("seed", c.seed);
+  v("detector", c.detector);
+  v("train_data", c.train_data);
+  v("train_epochs", c.train_epochs);
+  v("seen_tasks", c.seen_tasks);
+  v("unseen_tasks", c.unseen_tasks);
+  v("on_alarm", c.on_alarm);
+  v("sweep_alphas", c.sweep_alphas);
+  v("sweep_methods", c.sweep_methods);
+  v("sweep_configs", c.sweep_configs);
+  v("takeover_steps", c.takeover_steps);
+  v("max_replans", c.max_replans);
+  v("video_per_task", c.video_per_task);
+  v("video_size", c.video_size);
+  v("out", c.out);
+  v("name", c.name);
+};
+
+// this rank's prepared run, kept for the next item of the same config
+const ClosedLoopEpisodes& PreparedFor(const ClosedLoopConfig& c, const std::string& key) {
+  static std::string kept_key;
+  static std::unique_ptr<ClosedLoopEpisodes> kept;
+  if (!kept || kept_key != key) {
+    kept.reset();
+    kept = std::make_unique<ClosedLoopEpisodes>(c, false);
+    kept_key = key;
+  }
+  return *kept;
+}
+}  // namespace
+
+json ClosedLoopSpec(const ClosedLoopConfig& c) {
+  json j = ToSpec(c, kClosedLoopFields);
+  j["alpha"] = c.alpha ? json(*c.alpha) : json(nullptr);
+  return j;
+}
+
+ClosedLoopConfig ClosedLoopConfigFromSpec(const json& spec) {
+  ClosedLoopConfig c;
+  FromSpec(spec, c, kClosedLoopFields);
+  if (!spec.at("alpha").is_null()) c.alpha = spec.at("alpha").get<double>();
+  return c;
+}
+
+void RunClosedLoopEpisodesItem(const json& spec, int jobs) {
+  ClosedLoopConfig c = ClosedLoopConfigFromSpec(spec.at("config"));
+  c.jobs = jobs;
+  c.quiet = true;
+  PreparedFor(c, spec.at("config").dump()).Run(spec.at("ids").get<std::vector<int>>());
+}
+
+void RunClosedLoopOverRanks(const ClosedLoopConfig& config) {
+  if (!cluster::Active()) return;
+  const json spec = ClosedLoopSpec(config);
+  ClosedLoopConfig c = config;
+  c.quiet = true;
+  std::vector<cluster::Item> items;
+  for (int id : PreparedFor(c, spec.dump()).Missing())
+    items.push_back({"closed-loop-episodes", {{"config", spec}, {"ids", {id}}},
+                     "closed loop " + (config.name.empty() ? config.suite + "/" + config.policy : config.name) +
+                         " episode " + std::to_string(id),
+                     1.0});
+  if (!config.quiet && !items.empty())
+    std::fprintf(stderr, "cluster: %zu closed-loop episodes of %s over %d ranks\n", items.size(), config.out.c_str(),
+                 cluster::Size());
+  cluster::RunItems(items, [&](const cluster::Item& it) { RunClosedLoopEpisodesItem(it.spec, config.jobs); });
 }
 
 }  // namespace fdb::bench

@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -53,6 +54,8 @@ struct ClosedLoopConfig {
   std::string train_data;
   std::optional<double> alpha;  // default 0.2; with a banded file, must be the file's or absent
   int train_epochs = 0;         // > 0: Hide-and-Seek's epochs for train_data (default: its preset's)
+  // train_data's split (as `fdbench eval --seen --unseen`): 0 and 0 = the protocol's default
+  int seen_tasks = 0, unseen_tasks = 0;
   OnAlarm on_alarm = OnAlarm::kStop;
   // the assistance curve (stop / takeover): the same episodes under a band per alpha (needs
   // train_data's calibration successes), with "no monitor" and "oracle at onset" (the
@@ -152,11 +155,48 @@ struct ClosedLoopResult {
 // summary, every episode) and OUT/tables/closed_loop_<suite>.{md,tex,csv,json}. Bad input (an
 // unknown policy or task, a detector for another embedding dimension, calibration data of
 // another suite or policy, replan for a policy that cannot replan) fails before any episode.
+// Every episode's outcome (both branches, its sweep points, the oracle's) is kept in
+// OUT/episodes/ep_<id>.json under a key of the run's config and the detector's bytes, and a
+// kept one is read rather than run again: a killed run resumes where it stopped, and MPI ranks
+// (ClosedLoopEpisodes) share a run's episodes.
 ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& config);
+
+// A closed-loop run's episodes as separate pieces of work: the constructor checks and
+// prepares as RunClosedLoop does (the same errors, before any episode; with `lock`, it holds
+// the folder's lock while it lives), Run(ids) runs those episodes that are not kept yet and
+// keeps them. RunClosedLoop afterwards finds them and writes the tables. The records are the
+// same whichever process ran them.
+class ClosedLoopEpisodes {
+ public:
+  ClosedLoopEpisodes(const ClosedLoopConfig& config, bool lock);
+  ~ClosedLoopEpisodes();
+  std::vector<int> Ids() const;      // every episode id of the run, in order
+  std::vector<int> Missing() const;  // those without a kept record
+  void Run(const std::vector<int>& ids) const;
+  struct State;
+  const State& state() const { return *s_; }
+
+ private:
+  std::unique_ptr<State> s_;
+};
+
+// Under MPI (bench/cluster.h): the episodes of `config` that are not kept yet, one work item
+// each ("closed-loop-episodes", largest first is all equal), run over the ranks; afterwards
+// RunClosedLoop on rank 0 finds every record and writes the tables. In one process: nothing.
+void RunClosedLoopOverRanks(const ClosedLoopConfig& config);
+// A "closed-loop-episodes" item on this rank with `jobs` threads: its config's episodes `ids`.
+// A rank keeps the last config's prepared state (its detector and fitted baselines) for the
+// next item of the same run.
+void RunClosedLoopEpisodesItem(const nlohmann::json& spec, int jobs);
+// what a closed-loop config carries to another rank (jobs and quiet are the rank's own)
+nlohmann::json ClosedLoopSpec(const ClosedLoopConfig& config);
+ClosedLoopConfig ClosedLoopConfigFromSpec(const nlohmann::json& spec);
 
 // The measures of a set of episodes (the table's row).
 ClosedLoopSummary SummarizeClosedLoop(const std::vector<ClosedLoopEpisode>& episodes, OnAlarm on_alarm, int control_hz);
 
 nlohmann::json ToJson(const ClosedLoopEpisode& e);
+// the inverse of ToJson (a json error on a missing or bad field)
+ClosedLoopEpisode ClosedLoopEpisodeFromJson(const nlohmann::json& j);
 
 }  // namespace fdb::bench

@@ -326,6 +326,8 @@ const std::vector<OptionSpec> kClosedLoopOptions = {
     {"train-data", true, "a dataset of the same suite and policy: fit (without --detector) and calibrate on it"},
     {"alpha", true, "the band's significance level with --train-data (default 0.2)"},
     {"epochs", true, "Hide-and-Seek epochs when fitting on --train-data (default: its preset's)"},
+    {"seen", true, "--train-data's seen task count (default 7 of 10), with --unseen"},
+    {"unseen", true, "--train-data's unseen task count (default 3 of 10), with --seen"},
     {"on-alarm", true, "stop, takeover (the scripted expert from the true state) or replan"},
     {"takeover-steps", true, "the operator's step budget (default 300)"},
     {"sweep-methods", true, "baselines on the assistance curve beside Hide-and-Seek, comma separated (e.g. mahalanobis,safe-mlp)"},
@@ -353,6 +355,11 @@ int ClosedLoop(int argc, char** argv) {
   c.train_data = args.Str("train-data", "");
   if (args.Has("alpha")) c.alpha = args.Double("alpha", 0.2);
   c.train_epochs = args.Int("epochs", 0);
+  if (args.Has("seen") != args.Has("unseen")) throw fdb::Error("closed-loop: give both --seen and --unseen, or neither");
+  c.seen_tasks = args.Int("seen", 0);
+  c.unseen_tasks = args.Int("unseen", 0);
+  if (args.Has("seen") && (c.seen_tasks < 1 || c.unseen_tasks < 1))
+    throw fdb::Error("closed-loop: --seen and --unseen must be >= 1");
   if (!args.Has("on-alarm")) throw fdb::Error("closed-loop: --on-alarm stop|takeover|replan is required");
   c.on_alarm = fdb::bench::ParseOnAlarm(args.Str("on-alarm", ""));
   c.takeover_steps = args.Int("takeover-steps", c.takeover_steps);
@@ -378,6 +385,8 @@ int ClosedLoop(int argc, char** argv) {
   c.jobs = args.Int("jobs", c.jobs);
   c.out = args.Str("out", "");
   c.quiet = args.Has("quiet");
+  if (fdb::bench::cluster::Rank() > 0) return fdb::bench::ServeWorkItems(c.jobs);  // under mpirun
+  fdb::bench::RunClosedLoopOverRanks(c);  // under mpirun: the episodes over the ranks
   const auto r = fdb::bench::RunClosedLoop(c);
   const auto& s = r.summary;
   std::printf("closed-loop: %d episodes, %s on alarm (alpha %.2f): success %.1f%% without the monitor, %.1f%% with it; "
@@ -441,7 +450,7 @@ int main(int argc, char** argv) {
       else if (cmd == "init-states") std::cout << fdb::bench::Usage("init-states", kInitStatesOptions);
       return 0;
     }
-    const bool distributed = cmd == "collect" || cmd == "paper" || cmd == "eval";
+    const bool distributed = cmd == "collect" || cmd == "paper" || cmd == "eval" || cmd == "closed-loop";
     if (fdb::bench::cluster::Rank() > 0 && !distributed) return 0;  // under mpirun: rank 0 alone runs the rest
     if (cmd == "collect") return Collect(argc, argv);
     if (cmd == "demos") return Demos(argc, argv);

@@ -1362,36 +1362,6 @@ StageResult RunStage(const ClosedLoopConfig& c, const json& key) {
   return r;
 }
 
-// what a closed-loop item carries of its config (jobs and quiet are the rank's own; alpha, an
-// optional, travels beside them)
-constexpr auto kClosedLoopFields = [](auto& c, auto&& v) {
-  v("suite", c.suite);
-  v("tasks", c.tasks);
-  v("policy", c.policy);
-  v("policy_file", c.policy_file);
-  v("episodes_per_task", c.episodes_per_task);
-  v("seed", c.seed);
-  v("detector", c.detector);
-  v("train_data", c.train_data);
-  v("train_epochs", c.train_epochs);
-  v("on_alarm", c.on_alarm);
-  v("sweep_alphas", c.sweep_alphas);
-  v("sweep_methods", c.sweep_methods);
-  v("sweep_configs", c.sweep_configs);
-  v("takeover_steps", c.takeover_steps);
-  v("max_replans", c.max_replans);
-  v("video_per_task", c.video_per_task);
-  v("video_size", c.video_size);
-  v("out", c.out);
-  v("name", c.name);
-};
-
-json ClosedLoopSpec(const StagePlan& sp) {
-  json j = ToSpec(sp.c, kClosedLoopFields);
-  j["alpha"] = sp.c.alpha ? json(*sp.c.alpha) : json(nullptr);
-  j["key"] = sp.key;
-  return j;
-}
 
 // Takeover on fresh episodes of the dataset's policy, driven by Hide-and-Seek's split-seed-0
 // detector of the main table and judged along the assistance curve beside the strongest baseline
@@ -1499,14 +1469,6 @@ void RunFitItem(const json& spec, int jobs) {
   RunPlanned(d, run, split, ctx.window);
 }
 
-void RunClosedLoopItem(const json& spec, int jobs) {
-  ClosedLoopConfig c;
-  FromSpec(spec, c, kClosedLoopFields);
-  if (!spec.at("alpha").is_null()) c.alpha = spec.at("alpha").get<double>();
-  c.jobs = jobs;
-  c.quiet = true;
-  RunStage(c, spec.at("key"));
-}
 
 std::vector<std::pair<std::string, std::string>> PaperPolicies(const std::string& policies) {
   if (policies == "learned") return {{"libero10", "openvla-bc"}, {"libero10", "pi0-bc"}, {"vlabench", "pi05-bc"}};
@@ -1877,17 +1839,15 @@ PaperSummary RunPaper(const PaperConfig& config) {
       unplanned[d->name] = e.what();
     }
   }
-  if (cluster::Active()) {  // under MPI: the datasets' stages that are not stamped yet, over the ranks
-    std::vector<cluster::Item> items;
-    for (const auto& [name, sp] : plans)
-      if (StampedStage(sp.c, sp.key).tables.empty())
-        items.push_back({"closed-loop", ClosedLoopSpec(sp), "closed loop " + name, double(sp.c.episodes_per_task)});
-    // a stage that fails over the ranks is run again below, which fails or counts it as one
-    // process does (a failed stage is an error of the run, not its end)
+  // under MPI: the episodes of the datasets' stages that are not stamped yet, over the ranks; a
+  // stage whose episodes fail over the ranks runs on rank 0 below, which fails or counts it as
+  // one process does (a failed stage is an error of the run, not its end)
+  for (const auto& [name, sp] : plans) {
+    if (!cluster::Active() || !StampedStage(sp.c, sp.key).tables.empty()) continue;
     try {
-      cluster::RunItems(items, [&](const cluster::Item& it) { RunClosedLoopItem(it.spec, config.jobs); });
+      RunClosedLoopOverRanks(sp.c);
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "fdbench: %s; running the closed loop on rank 0\n", e.what());
+      std::fprintf(stderr, "fdbench: %s; running the closed loop of %s on rank 0\n", e.what(), name.c_str());
     }
   }
   for (Data* d : all) {

@@ -115,8 +115,5 @@ OutsideEvaluation EvaluateOutside(const core::Dataset& ds, const std::vector<con
 // as in one process (not cached, so rank 0 meets and reports it); fdb::Error is for a dataset
 // this rank cannot load or that is not rank 0's data.
 void RunFitItem(const nlohmann::json& spec, int jobs);
-// One "closed-loop" work item: a dataset's closed-loop stage of `fdbench paper` (RunClosedLoop
-// and the stage's stamp), with `jobs` threads.
-void RunClosedLoopItem(const nlohmann::json& spec, int jobs);
 
 }  // namespace fdb::bench

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench/closed_loop.h"
 #include "bench/cluster.h"
 #include "bench/merge.h"
 #include "bench/paper.h"
@@ -43,7 +44,7 @@ constexpr auto kCollectFields = [](auto& c, auto&& v) {
 
 void Execute(const cluster::Item& item, int jobs) {
   if (item.kind == "fit") return RunFitItem(item.spec, jobs);
-  if (item.kind == "closed-loop") return RunClosedLoopItem(item.spec, jobs);
+  if (item.kind == "closed-loop-episodes") return RunClosedLoopEpisodesItem(item.spec, jobs);
   if (item.kind == "collect") {
     CollectConfig c;
     FromSpec(item.spec, c, kCollectFields);

@@ -29,7 +29,8 @@ void FromSpec(const nlohmann::json& j, C& c, F&& fields) {
 // collection that is itself a shard, or when OUT exists already (a run to resume): Collect.
 CollectSummary CollectOverRanks(const CollectConfig& config);
 
-// Ranks > 0: run rank 0's work items ("fit" and "closed-loop": bench/paper.h; "collect": one shard)
+// Ranks > 0: run rank 0's work items ("fit": bench/paper.h; "closed-loop-episodes":
+// bench/closed_loop.h; "collect": one shard)
 // with `jobs` threads each until rank 0 says stop. Returns the exit code.
 int ServeWorkItems(int jobs);
 

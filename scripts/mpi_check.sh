@@ -5,7 +5,10 @@
 #   2. `fdbench eval` on it (tiny preset) in one process and on 2 ranks, the 2-rank run first
 #      failing on purpose (FDB_FAULT_ITEM): the error names the item and its rank, exits non-zero
 #      and publishes no table; its rerun resumes and gives the one-process run's bytes (timings,
-#      the latency table and provenance apart: scripts/chaos_check.py compare).
+#      the latency table and provenance apart: scripts/chaos_check.py compare);
+#   3. `fdbench closed-loop` with takeover on 2 episodes, its detector fitted on that collection,
+#      in one process and with its episodes over 2 ranks: the same episodes, records and videos
+#      (timings apart).
 # --paper: `fdbench paper --preset tiny`, one process with --jobs 2 against mpirun -n 2 with
 #   --jobs 1 each, timed; every dataset array, score export, table and figure compared.
 # Exits 77 (ctest: skipped) when there is no mpirun or fdbench was built without MPI.
@@ -54,4 +57,24 @@ grep -q "error: work item one Hide-and-Seek (ours) (hide-and-seek, split seed [0
 test ! -e "$work/e2/results/tables" || { echo "mpi_check.sh: the failed run published tables"; exit 1; }
 "${mpi[@]}" "$fdb" "${eval_args[@]}" --out "$work/e2" > "$work/eval.log" 2>&1 || { cat "$work/eval.log"; exit 1; }
 compare "$work/e1" "$work/e2"
-echo "mpi_check.sh: collect and eval on 2 ranks give the one-process bytes; a failing item names itself and its rank"
+
+closed=(closed-loop --suite libero10 --policy openvla --task 0,1 --episodes-per-task 1 --seed 5 --train-data "$work/one"
+        --seen 3 --unseen 1 --epochs 2 --on-alarm takeover --takeover-steps 100 --video 1 --video-size 64 --quiet)
+"$fdb" "${closed[@]}" --out "$work/c1" > /dev/null
+"${mpi[@]}" "$fdb" "${closed[@]}" --out "$work/c2" > "$work/closed.log" 2>&1 || { cat "$work/closed.log"; exit 1; }
+/usr/bin/python3 - "$work/c1" "$work/c2" <<'EOF'
+import json, os, sys
+a, b = sys.argv[1], sys.argv[2]
+ja, jb = (json.load(open(os.path.join(d, "closed_loop.json"))) for d in (a, b))
+assert ja["episodes"] == jb["episodes"], "closed-loop episodes differ between one process and 2 ranks"
+timing = {"monitor_seconds", "monitor_steps", "policy_seconds", "steps", "key"}  # the key hashes the folder's path
+for name in sorted(os.listdir(os.path.join(a, "episodes"))):
+    ra, rb = (json.load(open(os.path.join(d, "episodes", name))) for d in (a, b))
+    assert {k: v for k, v in ra.items() if k not in timing} == {k: v for k, v in rb.items() if k not in timing}, name
+for e in ja["episodes"]:
+    if e["video"]:
+        va, vb = (open(os.path.join(d, e["video"]), "rb").read() for d in (a, b))
+        assert va == vb, e["video"] + " differs"
+print("closed-loop: %d episodes, their records and videos identical on 2 ranks" % len(ja["episodes"]))
+EOF
+echo "mpi_check.sh: collect, eval and closed-loop on 2 ranks give the one-process bytes; a failing item names itself and its rank"

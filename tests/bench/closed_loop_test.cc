@@ -13,6 +13,7 @@
 #include "bench/rollout.h"
 #include "core/dataset.h"
 #include "core/error.h"
+#include "core/files.h"
 #include "core/random.h"
 #include "detector/conformal.h"
 #include "detector/hide_and_seek.h"
@@ -186,6 +187,51 @@ TEST(ClosedLoop, AlwaysAndNeverAlarmingDetectorsGiveTheKnownExtremes) {
   EXPECT_EQ(r.episodes[0].alarm_step, 3);
   EXPECT_EQ(r.episodes[0].interventions, 2);
   ExpectCountsAddUp(r, OnAlarm::kReplan);
+}
+
+// Each episode's outcome is kept in OUT/episodes/ and read back rather than run again when its
+// key (config and detector bytes) matches: a killed run resumes, and episodes run by another
+// runner (an MPI rank) make the same result as a run from scratch.
+TEST(ClosedLoop, EpisodesAreKeptResumedAndSharedBetweenRunners) {
+  Dir dir("kept");
+  const std::string always = Detector(dir, 64, -1.f, "always.hns");
+  const ClosedLoopConfig c = Config("scripted", always, OnAlarm::kTakeover, dir / "a");
+  const ClosedLoopResult a = RunClosedLoop(c);
+  ASSERT_EQ(a.episodes.size(), 2u);
+  nlohmann::json first = nlohmann::json::array();
+  for (const ClosedLoopEpisode& e : a.episodes) {
+    first.push_back(ToJson(e));
+    EXPECT_EQ(ToJson(ClosedLoopEpisodeFromJson(ToJson(e))), ToJson(e));
+    ASSERT_TRUE(fs::exists(dir / ("a/episodes/ep_" + std::to_string(e.id) + ".json")));
+  }
+  // a kept record is what a rerun reads: tamper with one, same key
+  const std::string rec = dir / ("a/episodes/ep_" + std::to_string(a.episodes[1].id) + ".json");
+  nlohmann::json j = nlohmann::json::parse(core::ReadFile(rec));
+  j["episode"]["verdict"] = "tampered";
+  core::WriteFileAtomic(rec, j.dump());
+  EXPECT_EQ(RunClosedLoop(c).episodes[1].verdict, "tampered");
+  // another config is another key: the episode runs again
+  ClosedLoopConfig c2 = c;
+  c2.takeover_steps = 250;
+  EXPECT_EQ(RunClosedLoop(c2).episodes[1].verdict, a.episodes[1].verdict);
+  // a corrupt record runs again too
+  core::WriteFileAtomic(rec, "{not json");
+  EXPECT_EQ(RunClosedLoop(c).episodes[1].verdict, a.episodes[1].verdict);
+
+  // another runner keeps episode 2 of a fresh folder, then the run does the rest
+  ClosedLoopConfig b = c;
+  b.out = dir / "b";
+  {
+    const ClosedLoopEpisodes rank(b, false);
+    ASSERT_EQ(rank.Ids().size(), 2u);
+    EXPECT_EQ(rank.Missing(), rank.Ids());
+    rank.Run({rank.Ids()[1]});
+    EXPECT_EQ(rank.Missing(), std::vector<int>{rank.Ids()[0]});
+    EXPECT_THAT([&] { rank.Run({999}); }, ::testing::ThrowsMessage<Error>(HasSubstr("no episode 999")));
+  }
+  nlohmann::json second = nlohmann::json::array();
+  for (const ClosedLoopEpisode& e : RunClosedLoop(b).episodes) second.push_back(ToJson(e));
+  EXPECT_EQ(second, first);
 }
 
 // The summary's formulas on hand-made episodes.
