@@ -372,6 +372,31 @@ void TimeEmbedding(float t, int dim, float* out) {
 }
 }  // namespace
 
+namespace {
+// Both velocity networks' inputs: x_t = t eps + (1 - t) a and the time embedding per column,
+// and the conditioning c = gelu(Wch h + Wct temb + bc) (slots 4-6 of either network).
+static_assert(size_t(kFCh) == size_t(kTCh) && size_t(kFCt) == size_t(kTCt) && size_t(kFCb) == size_t(kTCb));
+void FlowInputs(const float* p, const std::vector<Slot>& slots, int time_dim, const Mat& h, const Mat& actions,
+                const Mat& eps, const Vec& t, std::vector<Mat>& m) {
+  const int64_t B = h.cols();
+  Mat& xt = m[kXt];
+  Mat& temb = m[kTemb];
+  xt.resize(actions.rows(), B);
+  temb.resize(time_dim, B);
+  for (int64_t b = 0; b < B; ++b) {
+    xt.col(b) = t(b) * eps.col(b) + (1.f - t(b)) * actions.col(b);
+    TimeEmbedding(t(b), time_dim, temb.col(b).data());
+  }
+  Mat& zc = m[kZc];
+  Mat& cv = m[kCv];
+  zc.noalias() = View(p, slots[kFCh]) * h;
+  zc.noalias() += View(p, slots[kFCt]) * temb;
+  zc.colwise() += ViewVec(p, slots[kFCb]);
+  cv.resize(zc.rows(), zc.cols());
+  GeluForward(zc, cv);
+}
+}  // namespace
+
 double FlowHead::LossGiven(const float* p, const Mat& h, const Mat& actions, const Mat& eps,
                            const Vec& t, Cache& cache, float* grad, Mat* dh) const {
   FDB_CHECK(!slots_.empty());
@@ -381,22 +406,11 @@ double FlowHead::LossGiven(const float* p, const Mat& h, const Mat& actions, con
   FDB_CHECK(eps.rows() == C && eps.cols() == B && t.size() == B);
   auto& m = cache.m;
   At(m, kFLayers + 2 * size_t(L));
-  Mat& xt = m[kXt];
-  Mat& temb = m[kTemb];
-  xt.resize(C, B);
-  temb.resize(c_.time_dim, B);
-  for (int64_t b = 0; b < B; ++b) {
-    xt.col(b) = t(b) * eps.col(b) + (1.f - t(b)) * actions.col(b);
-    TimeEmbedding(t(b), c_.time_dim, temb.col(b).data());
-  }
-  // conditioning vector c = gelu(Wch h + Wct temb + bc)
-  Mat& zc = m[kZc];
-  Mat& cv = m[kCv];
-  zc.noalias() = View(p, slots_[kFCh]) * h;
-  zc.noalias() += View(p, slots_[kFCt]) * temb;
-  zc.colwise() += ViewVec(p, slots_[kFCb]);
-  cv.resize(zc.rows(), zc.cols());
-  GeluForward(zc, cv);
+  FlowInputs(p, slots_, c_.time_dim, h, actions, eps, t, m);
+  const Mat& xt = m[kXt];
+  const Mat& temb = m[kTemb];
+  const Mat& zc = m[kZc];
+  const Mat& cv = m[kCv];
   // z_1 = Wx x_t + Wt temb + Wh h + b; a_1 = gelu(z_1);
   // z_l = W_l a_{l-1} + b_l + U_l c; a_l = a_{l-1} + gelu(z_l), l >= 2
   Mat& z0 = m[kFLayers];
@@ -632,21 +646,11 @@ double FlowHead::TokensLossGiven(const float* p, const Mat& h, const Mat& action
   FDB_CHECK(eps.rows() == C && eps.cols() == B && t.size() == B);
   auto& m = cache.m;
   At(m, kFLayers + kTPer * size_t(L));
-  Mat& xt = m[kXt];
-  Mat& temb = m[kTemb];
-  xt.resize(C, B);
-  temb.resize(c_.time_dim, B);
-  for (int64_t b = 0; b < B; ++b) {
-    xt.col(b) = t(b) * eps.col(b) + (1.f - t(b)) * actions.col(b);
-    TimeEmbedding(t(b), c_.time_dim, temb.col(b).data());
-  }
-  Mat& zc = m[kZc];
-  Mat& cv = m[kCv];
-  zc.noalias() = View(p, slots_[kTCh]) * h;
-  zc.noalias() += View(p, slots_[kTCt]) * temb;
-  zc.colwise() += ViewVec(p, slots_[kTCb]);
-  cv.resize(zc.rows(), zc.cols());
-  GeluForward(zc, cv);
+  FlowInputs(p, slots_, c_.time_dim, h, actions, eps, t, m);
+  const Mat& xt = m[kXt];
+  const Mat& temb = m[kTemb];
+  const Mat& zc = m[kZc];
+  const Mat& cv = m[kCv];
   TokensForward(p, xt.data(), B, cv, cache);
   // r = v - (eps - a), token-major: [A, B * H] is [C, B] read column by column
   Mat& v = m[kV];

@@ -38,26 +38,6 @@ struct Errors {
   }
 };
 
-sim::Observation ObservationAt(const core::Episode& demo, int t, int size) {
-  sim::Observation obs;
-  obs.step = t;
-  obs.instruction = &demo.instruction;
-  const auto& p = *demo.proprio;
-  obs.ee_pos = {p(t, 0), p(t, 1), p(t, 2)};
-  const Eigen::Vector3d c0(p(t, 3), p(t, 4), p(t, 5)), c1(p(t, 6), p(t, 7), p(t, 8));
-  obs.ee_rot << c0, c1, c0.cross(c1);
-  obs.gripper_opening = p(t, 9);
-  const size_t n = size_t(size) * size * 3;
-  for (int v = 0; v < 2; ++v) {
-    sim::Image im;
-    im.width = im.height = size;
-    const uint8_t* src = demo.images->data.data() + (size_t(t) * 2 + v) * n;
-    im.rgb.assign(src, src + n);
-    obs.images.push_back(std::move(im));
-  }
-  return obs;
-}
-
 int Run(int argc, char** argv) {
   if (argc < 3 || argc > 4) {
     std::fprintf(stderr, "usage: policy_fit POLICY DEMOS [K]\n");
@@ -77,11 +57,10 @@ int Run(int argc, char** argv) {
   Errors pose, grip, mean_pose, chunk_pose;
   for (const core::EpisodeMeta& m : ds.metas) {
     if (!m.success || taken[m.task]++ >= K) continue;
-    if (!m.has_images || !m.has_proprio) throw Error("policy_fit: " + demos + ": episode " + m.dir + " has no images or proprioception");
     const core::Episode demo = core::LoadEpisode(ds, m);
     policy->Reset(*tasks.at(size_t(m.task)), m.seed);
     for (int t = 0; t < demo.length; ++t) {
-      const policies::PolicyOutput out = policy->Act(ObservationAt(demo, t, policy->ImageSize()));
+      const policies::PolicyOutput out = policy->Act(policies::learned::RecordedObservation(demo, t));
       if (t % exec != 0) continue;  // the chunk's executed steps are scored below
       double e = 0;
       for (int j = 0; j < A - 1; ++j) e += std::abs(out.action[j] - demo.actions(t, j));

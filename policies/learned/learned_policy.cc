@@ -143,4 +143,28 @@ PolicyOutput LearnedPolicy::Act(const sim::Observation& obs) {
   return out;
 }
 
+sim::Observation RecordedObservation(const core::Episode& e, int t) {
+  if (!e.proprio || !e.images || e.images->shape.size() != 5)
+    throw Error("episode " + std::to_string(e.id) + ": no proprioception or camera images recorded");
+  FDB_CHECK(t >= 0 && t < e.length);
+  sim::Observation obs;
+  obs.step = t;
+  obs.instruction = &e.instruction;
+  const auto& p = *e.proprio;
+  obs.ee_pos = {p(t, 0), p(t, 1), p(t, 2)};
+  const Eigen::Vector3d c0(p(t, 3), p(t, 4), p(t, 5)), c1(p(t, 6), p(t, 7), p(t, 8));
+  obs.ee_rot << c0, c1, c0.cross(c1);
+  obs.gripper_opening = p(t, 9);
+  const int cameras = int(e.images->shape[1]), size = int(e.images->shape[2]);
+  const size_t n = size_t(size) * size * 3;
+  for (int v = 0; v < cameras; ++v) {
+    sim::Image im;
+    im.width = im.height = size;
+    const uint8_t* src = e.images->data.data() + (size_t(t) * cameras + v) * n;
+    im.rgb.assign(src, src + n);
+    obs.images.push_back(std::move(im));
+  }
+  return obs;
+}
+
 }  // namespace fdb::policies::learned

@@ -12,6 +12,7 @@
 #include <memory>
 #include <string>
 
+#include "core/episode.h"
 #include "policies/learned/model.h"
 #include "policies/learned/policy_file.h"
 #include "policies/policy.h"
@@ -64,5 +65,11 @@ class LearnedPolicy final : public Policy {
   int chunk_pos_ = 0;
   std::vector<float> embedding_, layers_;
 };
+
+// The observation a recorded step gave a policy that sees what a VLA sees: the step's
+// proprioception (sim::Proprio's inverse; the rotation's third column is the cross product of
+// the first two), its camera images (core::Episode::images, every camera) and the episode's
+// instruction (pointing into `e`). fdb::Error when the episode has no proprioception or images.
+sim::Observation RecordedObservation(const core::Episode& e, int t);
 
 }  // namespace fdb::policies::learned

@@ -91,23 +91,7 @@ TEST(LearnedRollout, TinyPolicyOverfitsThreeDemonstrationsAndSucceedsFromTheirSt
       const core::Episode demo = core::LoadEpisode(ds, m);
       policy->Reset(*tasks[kTask], m.seed);
       for (int t = 0; t < demo.length; ++t) {
-        sim::Observation obs;
-        obs.step = t;
-        obs.instruction = &demo.instruction;
-        const auto& p = *demo.proprio;
-        obs.ee_pos = {p(t, 0), p(t, 1), p(t, 2)};
-        const Eigen::Vector3d c0(p(t, 3), p(t, 4), p(t, 5)), c1(p(t, 6), p(t, 7), p(t, 8));
-        obs.ee_rot << c0, c1, c0.cross(c1);
-        obs.gripper_opening = p(t, 9);
-        for (int v = 0; v < 2; ++v) {
-          sim::Image im;
-          im.width = im.height = dc.image_size;
-          const size_t n = size_t(dc.image_size) * dc.image_size * 3;
-          const uint8_t* src = demo.images->data.data() + (size_t(t) * 2 + v) * n;
-          im.rgb.assign(src, src + n);
-          obs.images.push_back(std::move(im));
-        }
-        const policies::PolicyOutput out = policy->Act(obs);
+        const policies::PolicyOutput out = policy->Act(policies::learned::RecordedObservation(demo, t));
         if (arch == "flow" && t % tc.execute_steps != 0) continue;
         for (int j = 0; j < 7; ++j) errors.push_back(std::abs(out.action[j] - demo.actions(t, j)));
       }
