@@ -32,6 +32,7 @@
 #include "detector/hide_and_seek.h"
 #include "detector/monitor.h"
 #include "nn/threads.h"
+#include "policies/learned/learned_policy.h"
 #include "policies/registry.h"
 #include "policies/replay/replay.h"
 #include "sim/env.h"
@@ -956,6 +957,8 @@ ClosedLoopEpisodes::ClosedLoopEpisodes(const ClosedLoopConfig& config, bool lock
   key["name"] = c.name;
   const std::string bytes = core::ReadFile(st.det.path);
   key["detector_fnv1a"] = core::Fnv1a64(bytes.data(), bytes.size());
+  if (const auto* lp = dynamic_cast<const policies::learned::LearnedPolicy*>(probe.get()))
+    key["policy_weights_hash"] = lp->WeightsHash();  // weights retrained into the same file
   key["record_version"] = 1;
   st.key = core::HashHex(key.dump());
 }
