@@ -181,7 +181,7 @@ class ClosedLoopEpisodes {
 };
 
 // Under MPI (bench/cluster.h): the episodes of `config` that are not kept yet, one work item
-// each ("closed-loop-episodes", largest first is all equal), run over the ranks; afterwards
+// each ("closed-loop-episodes", all of one expected cost), run over the ranks; afterwards
 // RunClosedLoop on rank 0 finds every record and writes the tables. In one process: nothing.
 void RunClosedLoopOverRanks(const ClosedLoopConfig& config);
 // A "closed-loop-episodes" item on this rank with `jobs` threads: its config's episodes `ids`.

@@ -159,7 +159,8 @@ class FlowHead {
   void TokensSample(const float* p, const Mat& h, const Mat& noise, Cache& cache, Mat& chunks,
                     Mat* hidden) const;
   // the tokens network's velocities v [A, N * H] at x [chunk, N] (read as [A, N * H]) given
-  // the conditioning cv [W, N]; with keep, every layer's z, a and mixed input stay in cache
+  // the conditioning cv [W, N] (or [W, 1], shared), in cache.m; every layer's z, a and mixed
+  // input stay there for the backward pass
   void TokensForward(const float* p, const float* x, int64_t n, const Mat& cv, Cache& cache) const;
   FlowHeadConfig c_;
   std::vector<Slot> slots_;
