@@ -979,6 +979,13 @@ std::vector<int> ClosedLoopEpisodes::Missing() const {
   return ids;
 }
 
+void ClosedLoopEpisodes::Hold(int jobs, bool quiet) {
+  if (jobs < 1) throw Error("closed-loop: --jobs must be >= 1");
+  s_->c.jobs = jobs;
+  s_->c.quiet = quiet;
+  if (!s_->lock) s_->lock = std::make_unique<core::DirLock>(s_->c.out, "closed-loop folder");
+}
+
 void ClosedLoopEpisodes::Run(const std::vector<int>& ids) const {
   std::vector<size_t> which;
   for (int id : ids) {
@@ -990,10 +997,22 @@ void ClosedLoopEpisodes::Run(const std::vector<int>& ids) const {
   Records(*s_, which);
 }
 
+namespace {
+// rank 0's run prepared by RunClosedLoopOverRanks for this config, taken out of the rank's cache
+// (null when there is none)
+std::unique_ptr<ClosedLoopEpisodes> TakePrepared(const ClosedLoopConfig& config);
+}  // namespace
+
 ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& config) {
   const auto start = Clock::now();
-  const ClosedLoopEpisodes runner(config, true);
-  const ClosedLoopEpisodes::State& st = runner.state();
+  // the run RunClosedLoopOverRanks prepared on this rank, or a new one (the checks either way)
+  std::unique_ptr<ClosedLoopEpisodes> runner = TakePrepared(config);
+  if (runner) {
+    runner->Hold(config.jobs, config.quiet);
+  } else {
+    runner = std::make_unique<ClosedLoopEpisodes>(config, true);
+  }
+  const ClosedLoopEpisodes::State& st = runner->state();
   const ClosedLoopConfig& c = st.c;
   const DetectorChoice& det = st.det;
   const auto& tasks = st.tasks;
@@ -1096,16 +1115,33 @@ constexpr auto kClosedLoopFields = [](auto& c, auto&& v) {
   v("name", c.name);
 };
 
-// this rank's prepared run, kept for the next item of the same config
+// this rank's prepared runs (their detectors and fitted baselines), by spec, kept for the next
+// items of the same runs; rank 0's is taken over by RunClosedLoop afterwards
+std::map<std::string, std::unique_ptr<ClosedLoopEpisodes>>& Prepared() {
+  static std::map<std::string, std::unique_ptr<ClosedLoopEpisodes>> kept;
+  return kept;
+}
+
 const ClosedLoopEpisodes& PreparedFor(const ClosedLoopConfig& c, const std::string& key) {
-  static std::string kept_key;
-  static std::unique_ptr<ClosedLoopEpisodes> kept;
-  if (!kept || kept_key != key) {
-    kept.reset();
-    kept = std::make_unique<ClosedLoopEpisodes>(c, false);
-    kept_key = key;
+  std::unique_ptr<ClosedLoopEpisodes>& kept = Prepared()[key];
+  if (!kept) {
+    try {
+      kept = std::make_unique<ClosedLoopEpisodes>(c, false);
+    } catch (...) {
+      Prepared().erase(key);
+      throw;
+    }
   }
   return *kept;
+}
+
+std::unique_ptr<ClosedLoopEpisodes> TakePrepared(const ClosedLoopConfig& config) {
+  auto& kept = Prepared();
+  const auto it = kept.find(ClosedLoopSpec(config).dump());
+  if (it == kept.end()) return nullptr;
+  std::unique_ptr<ClosedLoopEpisodes> r = std::move(it->second);
+  kept.erase(it);
+  return r;
 }
 }  // namespace
 
@@ -1129,21 +1165,35 @@ void RunClosedLoopEpisodesItem(const json& spec, int jobs) {
   PreparedFor(c, spec.at("config").dump()).Run(spec.at("ids").get<std::vector<int>>());
 }
 
-void RunClosedLoopOverRanks(const ClosedLoopConfig& config) {
+void RunClosedLoopOverRanks(const std::vector<ClosedLoopConfig>& configs) {
   if (!cluster::Active()) return;
-  const json spec = ClosedLoopSpec(config);
-  ClosedLoopConfig c = config;
-  c.quiet = true;
   std::vector<cluster::Item> items;
-  for (int id : PreparedFor(c, spec.dump()).Missing())
-    items.push_back({"closed-loop-episodes", {{"config", spec}, {"ids", {id}}},
-                     "closed loop " + (config.name.empty() ? config.suite + "/" + config.policy : config.name) +
-                         " episode " + std::to_string(id),
-                     1.0});
-  if (!config.quiet && !items.empty())
-    std::fprintf(stderr, "cluster: %zu closed-loop episodes of %s over %d ranks\n", items.size(), config.out.c_str(),
-                 cluster::Size());
-  cluster::RunItems(items, [&](const cluster::Item& it) { RunClosedLoopEpisodesItem(it.spec, config.jobs); });
+  for (const ClosedLoopConfig& config : configs) {
+    const json spec = ClosedLoopSpec(config);
+    ClosedLoopConfig c = config;
+    c.quiet = true;
+    const std::string what = config.name.empty() ? config.suite + "/" + config.policy : config.name;
+    std::vector<int> missing;
+    try {
+      missing = PreparedFor(c, spec.dump()).Missing();
+    } catch (const std::exception& e) {
+      // RunClosedLoop on rank 0 meets the same error and reports it; the other runs go on
+      if (!config.quiet) std::fprintf(stderr, "cluster: the closed loop %s stays on rank 0: %s\n", what.c_str(), e.what());
+      continue;
+    }
+    for (int id : missing)
+      items.push_back({"closed-loop-episodes", {{"config", spec}, {"ids", {id}}},
+                       "closed loop " + what + " episode " + std::to_string(id), 1.0});
+    if (!config.quiet && !missing.empty())
+      std::fprintf(stderr, "cluster: %zu closed-loop episodes of %s over %d ranks\n", missing.size(), config.out.c_str(),
+                   cluster::Size());
+  }
+  // one batch: no rank idles at the end of one run while another run's episodes wait
+  const int jobs = configs.empty() ? 1 : configs.front().jobs;
+  cluster::RunItems(items, [&](const cluster::Item& it) { RunClosedLoopEpisodesItem(it.spec, jobs); });
 }
+
+void RunClosedLoopOverRanks(const ClosedLoopConfig& config) { RunClosedLoopOverRanks(std::vector{config}); }
+
 
 }  // namespace fdb::bench

@@ -173,6 +173,9 @@ class ClosedLoopEpisodes {
   std::vector<int> Ids() const;      // every episode id of the run, in order
   std::vector<int> Missing() const;  // those without a kept record
   void Run(const std::vector<int>& ids) const;
+  // Takes the folder's lock (when not held) and the process's own jobs and quiet: a run
+  // prepared without the lock for MPI items, taken over by RunClosedLoop on rank 0.
+  void Hold(int jobs, bool quiet);
   struct State;
   const State& state() const { return *s_; }
 
@@ -183,10 +186,14 @@ class ClosedLoopEpisodes {
 // Under MPI (bench/cluster.h): the episodes of `config` that are not kept yet, one work item
 // each ("closed-loop-episodes", all of one expected cost), run over the ranks; afterwards
 // RunClosedLoop on rank 0 finds every record and writes the tables. In one process: nothing.
+// Several runs (the paper's datasets) go out as one batch of items; a run that fails its checks
+// is left to RunClosedLoop on rank 0, which reports the error. Rank 0 keeps each run it
+// prepared, and RunClosedLoop takes it over rather than preparing it again.
 void RunClosedLoopOverRanks(const ClosedLoopConfig& config);
+void RunClosedLoopOverRanks(const std::vector<ClosedLoopConfig>& configs);
 // A "closed-loop-episodes" item on this rank with `jobs` threads: its config's episodes `ids`.
-// A rank keeps the last config's prepared state (its detector and fitted baselines) for the
-// next item of the same run.
+// A rank keeps each config's prepared state (its detector and fitted baselines) for the
+// next items of the same run.
 void RunClosedLoopEpisodesItem(const nlohmann::json& spec, int jobs);
 // what a closed-loop config carries to another rank (jobs and quiet are the rank's own)
 nlohmann::json ClosedLoopSpec(const ClosedLoopConfig& config);

@@ -956,7 +956,6 @@ struct Pipeline {
     return t;
   }
 
-
   void Publish(const Table& t) {
     ValidateTable(t);
     WriteTable(t, (fs::path(results_dir) / "tables").string());
@@ -1362,7 +1361,6 @@ StageResult RunStage(const ClosedLoopConfig& c, const json& key) {
   return r;
 }
 
-
 // Takeover on fresh episodes of the dataset's policy, driven by Hide-and-Seek's split-seed-0
 // detector of the main table and judged along the assistance curve beside the strongest baseline
 // of each family (refitted on the same training episodes at the configs the table used). Cached
@@ -1468,7 +1466,6 @@ void RunFitItem(const json& spec, int jobs) {
     throw Error(dir + ": this rank's cache entry for " + run.label + " differs from rank 0's");
   RunPlanned(d, run, split, ctx.window);
 }
-
 
 std::vector<std::pair<std::string, std::string>> PaperPolicies(const std::string& policies) {
   if (policies == "learned") return {{"libero10", "openvla-bc"}, {"libero10", "pi0-bc"}, {"vlabench", "pi05-bc"}};
@@ -1839,15 +1836,17 @@ PaperSummary RunPaper(const PaperConfig& config) {
       unplanned[d->name] = e.what();
     }
   }
-  // under MPI: the episodes of the datasets' stages that are not stamped yet, over the ranks; a
-  // stage whose episodes fail over the ranks runs on rank 0 below, which fails or counts it as
-  // one process does (a failed stage is an error of the run, not its end)
-  for (const auto& [name, sp] : plans) {
-    if (!cluster::Active() || !StampedStage(sp.c, sp.key).tables.empty()) continue;
+  // under MPI: the episodes of the datasets' stages that are not stamped yet, over the ranks in
+  // one batch; stages whose episodes fail over the ranks run on rank 0 below, which fails or
+  // counts them as one process does (a failed stage is an error of the run, not its end)
+  if (cluster::Active()) {
+    std::vector<ClosedLoopConfig> spread;
+    for (const auto& [name, sp] : plans)
+      if (StampedStage(sp.c, sp.key).tables.empty()) spread.push_back(sp.c);
     try {
-      RunClosedLoopOverRanks(sp.c);
+      RunClosedLoopOverRanks(spread);
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "fdbench: %s; running the closed loop of %s on rank 0\n", e.what(), name.c_str());
+      std::fprintf(stderr, "fdbench: %s; running the closed loops' remaining episodes on rank 0\n", e.what());
     }
   }
   for (Data* d : all) {

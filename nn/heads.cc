@@ -395,6 +395,18 @@ void FlowInputs(const float* p, const std::vector<Slot>& slots, int time_dim, co
   cv.resize(zc.rows(), zc.cols());
   GeluForward(zc, cv);
 }
+
+// The conditioning at one Euler step of either sampler: temb = posemb(t) and
+// c = gelu(chterm + Wct temb), with chterm = Wch h + bc computed once per sample.
+void StepConditioning(const float* p, const std::vector<Slot>& slots, int time_dim, const Mat& chterm, float t,
+                      Vec& temb, Vec& ctemb, Mat& zc, Mat& cv) {
+  TimeEmbedding(t, time_dim, temb.data());
+  ctemb.noalias() = View(p, slots[kFCt]) * temb;
+  zc = chterm;
+  zc.colwise() += ctemb;
+  cv.resize(zc.rows(), zc.cols());
+  GeluForward(zc, cv);
+}
 }  // namespace
 
 double FlowHead::LossGiven(const float* p, const Mat& h, const Mat& actions, const Mat& eps,
@@ -521,18 +533,12 @@ void FlowHead::Sample(const float* p, const Mat& h, const Mat& noise, Cache& cac
   const float dt = -1.f / float(S);
   const size_t so = kFFirstHidden + kFStride * size_t(L - 1);
   const auto wx = View(p, slots_[kFx]), wt = View(p, slots_[kFt]), wo = View(p, slots_[so]);
-  const auto wct = View(p, slots_[kFCt]);
   const auto bo = ViewVec(p, slots_[so + 1]);
   Mat& v = m[kV];
   for (int k = 0; k < S; ++k) {
     const float t = 1.f - float(k) / float(S);
-    TimeEmbedding(t, c_.time_dim, temb.data());
     // c = gelu(Wch h + bc + Wct temb), [W, 1] when h is shared: once per step
-    ctemb.noalias() = wct * temb;
-    zc = chterm;
-    zc.colwise() += ctemb;
-    cv.resize(zc.rows(), zc.cols());
-    GeluForward(zc, cv);
+    StepConditioning(p, slots_, c_.time_dim, chterm, t, temb, ctemb, zc, cv);
     tterm.noalias() = wt * temb;
     Mat& z0 = m[kFLayers];
     z0.noalias() = wx * chunks;
@@ -725,15 +731,9 @@ void FlowHead::TokensSample(const float* p, const Mat& h, const Mat& noise, Cach
   chunks = noise;
   const int S = c_.euler_steps;
   const float dt = -1.f / float(S);
-  const auto wct = View(p, slots_[kTCt]);
   for (int k = 0; k < S; ++k) {
     const float t = 1.f - float(k) / float(S);
-    TimeEmbedding(t, c_.time_dim, temb.data());
-    ctemb.noalias() = wct * temb;
-    zc = chterm;
-    zc.colwise() += ctemb;
-    cv.resize(zc.rows(), zc.cols());
-    GeluForward(zc, cv);
+    StepConditioning(p, slots_, c_.time_dim, chterm, t, temb, ctemb, zc, cv);
     TokensForward(p, chunks.data(), N, cv, cache);
     chunks += dt * CMapMat(m[kV].data(), C, N);
   }
