@@ -11,7 +11,7 @@ packages=(
   libopencv-dev ffmpeg
   gnuplot-nox chromium
   libgtest-dev libgmock-dev libbenchmark-dev
-  libhdf5-dev libopenmpi-dev openmpi-bin
+  libhdf5-dev libopenmpi-dev openmpi-bin libbullet-dev
   python3 python3-numpy python3-h5py python3-dev pybind11-dev
 )
 

@@ -22,3 +22,13 @@ target_include_directories(fdb_sim SYSTEM PUBLIC ${MUJOCO_INCLUDE_DIR})
 # task specs are written with designated initializers that leave defaulted fields out on
 # purpose; GCC 12 would flag every omitted field
 target_compile_options(fdb_sim PRIVATE -Wno-missing-field-initializers)
+
+# the second platform (issue 17): the xArm 6 on Bullet's Featherstone multibodies, from Debian's
+# double-precision build through pkg-config (its BulletConfig.cmake has relative paths)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+add_library(fdb_sim_bullet STATIC bullet/xarm.cc bullet/xarm_env.cc bullet/cube_tasks.cc)
+add_library(fdb::sim_bullet ALIAS fdb_sim_bullet)
+target_include_directories(fdb_sim_bullet PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(fdb_sim_bullet PUBLIC fdb::sim Eigen3::Eigen PkgConfig::BULLET)
+target_compile_options(fdb_sim_bullet PRIVATE -Wno-missing-field-initializers)

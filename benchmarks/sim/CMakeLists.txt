@@ -1,3 +1,6 @@
 add_executable(bench_sim bench_sim.cc)
 target_link_libraries(bench_sim PRIVATE fdb::bench benchmark::benchmark)
 target_compile_definitions(bench_sim PRIVATE FDB_SOURCE_ASSETS_DIR="${FDB_SOURCE_ASSETS}")
+add_executable(bench_bullet bench_bullet.cc)
+target_link_libraries(bench_bullet PRIVATE fdb::sim_bullet fdb::policies benchmark::benchmark)
+target_compile_options(bench_bullet PRIVATE -Wno-missing-field-initializers)

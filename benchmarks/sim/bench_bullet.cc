@@ -1,0 +1,84 @@
+// The xArm 6 on Bullet (issue 17): physics steps per second of the arm, its gripper and four
+// resting 5 cm cubes at 500 Hz (50 solver iterations), under a moving delta action, and one
+// 20 Hz control step (25 physics steps, the Cartesian controller included).
+//
+// BM_CubeExpertEpisodes/T: the scripted expert on CUBE task T, 10 starts (seeds 0-9) per
+// iteration: episodes per second and the share solved (the goal held for 0.5 s).
+//
+//   build/benchmarks/sim/bench_bullet
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "policies/scripted.h"
+#include "sim/bullet/xarm.h"
+#include "sim/bullet/xarm_env.h"
+
+namespace {
+
+using fdb::sim::bullet::XArmWorld;
+
+void AddCubes(XArmWorld& w) {
+  const double xs[] = {0.35, 0.45, 0.35, 0.45}, ys[] = {-0.1, -0.1, 0.1, 0.1};
+  for (int i = 0; i < 4; ++i) w.AddBody({.name = "cube" + std::to_string(i), .pos = {xs[i], ys[i], 0.025}});
+}
+
+void BM_XArmPhysicsStep(benchmark::State& state) {
+  XArmWorld w;
+  AddCubes(w);
+  int64_t steps = 0;
+  for (auto _ : state) {
+    if (steps % w.substeps() == 0) {
+      const double s = 0.01 * double(steps / w.substeps());
+      w.SetAction({0.5 * std::sin(s), 0.5 * std::cos(s), 0.2 * std::sin(2 * s), 0, 0, 0.1, std::sin(s)});
+    }
+    w.PhysicsStep();
+    ++steps;
+  }
+  state.SetItemsProcessed(steps);  // items per second = physics steps per second
+}
+BENCHMARK(BM_XArmPhysicsStep);
+
+void BM_XArmControlStep(benchmark::State& state) {
+  XArmWorld w;
+  AddCubes(w);
+  int64_t k = 0;
+  for (auto _ : state) {
+    const double s = 0.01 * double(k++);
+    w.Step({0.5 * std::sin(s), 0.5 * std::cos(s), 0.2 * std::sin(2 * s), 0, 0, 0.1, std::sin(s)});
+  }
+  state.SetItemsProcessed(k);
+}
+BENCHMARK(BM_XArmControlStep)->Unit(benchmark::kMillisecond);
+
+void BM_CubeExpertEpisodes(benchmark::State& state) {
+  const auto tasks = fdb::sim::bullet::CubeTasks();
+  const auto& task = *tasks.at(size_t(state.range(0)));
+  fdb::sim::bullet::XArmEnv env(task);
+  fdb::policies::ScriptedPolicy expert(fdb::policies::PolicyConfig{});
+  int episodes = 0, solved = 0;
+  int64_t steps = 0;
+  for (auto _ : state) {
+    for (uint64_t seed = 0; seed < 10; ++seed) {
+      env.Reset(seed);
+      expert.Reset(task, seed);
+      int held = 0;
+      while (!env.Done() && held < 10) {
+        env.Step(expert.Act(env.Observe()).action);
+        held = env.Success() ? held + 1 : 0;
+      }
+      steps += env.step();
+      ++episodes;
+      solved += held >= 10;
+    }
+  }
+  state.counters["solved"] = double(solved) / double(episodes);
+  state.counters["control_steps_per_s"] = benchmark::Counter(double(steps), benchmark::Counter::kIsRate);
+  state.SetItemsProcessed(episodes);
+  state.SetLabel(task.Name());
+}
+BENCHMARK(BM_CubeExpertEpisodes)->DenseRange(0, 3)->Unit(benchmark::kSecond)->Iterations(1);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,78 @@
+// The CUBE suite on the xArm (issue 17): initial states in their regions with the goal false,
+// the scripted expert (written once, for the Panda's suites) solving every task through the
+// same sim::Observation, and episodes that repeat bit for bit.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "policies/scripted.h"
+#include "sim/bullet/xarm_env.h"
+
+namespace fdb::sim::bullet {
+namespace {
+
+TEST(CubeSuite, InitialStatesLieInTheirRegionsWithTheGoalFalse) {
+  const auto tasks = CubeTasks();
+  ASSERT_EQ(tasks.size(), 4u);
+  for (const auto& t : tasks) {
+    XArmEnv env(*t);
+    for (uint64_t seed = 0; seed < 4; ++seed) {
+      env.Reset(seed);
+      EXPECT_FALSE(env.Success()) << t->Name() << " seed " << seed;
+      EXPECT_EQ(env.world().Problem(), "");
+      const Eigen::Vector2d o = t->WorkspaceOrigin();
+      for (const Placement& p : t->Placements()) {
+        const Eigen::Vector3d pos = env.world().BodyPose(env.world().FindBody(p.body)).pos;
+        EXPECT_GE(pos.x(), o.x() + p.region.xmin - 0.005) << p.body;
+        EXPECT_LE(pos.x(), o.x() + p.region.xmax + 0.005) << p.body;
+        EXPECT_GE(pos.y(), o.y() + p.region.ymin - 0.005) << p.body;
+        EXPECT_LE(pos.y(), o.y() + p.region.ymax + 0.005) << p.body;
+        EXPECT_NEAR(pos.z(), p.half_height, 0.003) << p.body << " rests on the table";
+      }
+    }
+  }
+}
+
+// runs the scripted expert on one episode; returns whether the goal held for 0.5 s after it was
+// first reached
+bool ExpertEpisode(const XArmTask& task, uint64_t seed, std::vector<double>* trace = nullptr) {
+  XArmEnv env(task);
+  env.Reset(seed);
+  policies::PolicyConfig pc;
+  policies::ScriptedPolicy expert(pc);
+  expert.Reset(task, seed);
+  int held = 0;
+  while (!env.Done()) {
+    const Observation obs = env.Observe();
+    env.Step(expert.Act(obs).action);
+    if (trace) {
+      const std::vector<double> s = env.world().StateVector();
+      trace->insert(trace->end(), s.begin(), s.end());
+    }
+    EXPECT_EQ(env.world().Problem(), "") << task.Name() << " seed " << seed << " step " << env.step();
+    held = env.Success() ? held + 1 : 0;
+    if (held >= 10) return true;  // 0.5 s at 20 Hz
+  }
+  return false;
+}
+
+TEST(CubeSuite, TheScriptedExpertSolvesEveryTask) {
+  for (const auto& t : CubeTasks()) {
+    int solved = 0;
+    const int n = 4;
+    for (uint64_t seed = 0; seed < uint64_t(n); ++seed) solved += ExpertEpisode(*t, seed);
+    EXPECT_GE(solved, n - 1) << t->Name() << ": " << solved << " of " << n;
+  }
+}
+
+TEST(CubeSuite, AnEpisodeRepeatsBitForBit) {
+  const auto tasks = CubeTasks();
+  std::vector<double> a, b;
+  ExpertEpisode(*tasks[3], 5, &a);
+  ExpertEpisode(*tasks[3], 5, &b);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
+}
+
+}  // namespace
+}  // namespace fdb::sim::bullet
