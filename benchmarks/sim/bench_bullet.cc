@@ -2,7 +2,7 @@
 // resting 5 cm cubes at 500 Hz (50 solver iterations), under a moving delta action, and one
 // 20 Hz control step (25 physics steps, the Cartesian controller included).
 //
-// BM_CubeExpertEpisodes/T: the scripted expert on CUBE task T, 10 starts (seeds 0-9) per
+// BM_CubeExpertEpisodes/T: the scripted expert on CUBE task T, 50 starts (seeds 0-49) per
 // iteration: episodes per second and the share solved (the goal held for 0.5 s).
 //
 //   build/benchmarks/sim/bench_bullet
@@ -59,7 +59,7 @@ void BM_CubeExpertEpisodes(benchmark::State& state) {
   int episodes = 0, solved = 0;
   int64_t steps = 0;
   for (auto _ : state) {
-    for (uint64_t seed = 0; seed < 10; ++seed) {
+    for (uint64_t seed = 0; seed < 50; ++seed) {
       env.Reset(seed);
       expert.Reset(task, seed);
       int held = 0;
