@@ -1195,5 +1195,4 @@ void RunClosedLoopOverRanks(const std::vector<ClosedLoopConfig>& configs) {
 
 void RunClosedLoopOverRanks(const ClosedLoopConfig& config) { RunClosedLoopOverRanks(std::vector{config}); }
 
-
 }  // namespace fdb::bench
