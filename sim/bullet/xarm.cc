@@ -145,11 +145,14 @@ struct XArmWorld::Impl {
   std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
   std::array<btMultiBodyJointMotor*, 6> joint_motors{};
   std::array<btMultiBodyJointMotor*, 2> finger_motors{};
+  std::array<const btCollisionObject*, 2> finger_colliders{};
   std::unique_ptr<btRigidBody> table;
   std::vector<std::unique_ptr<btRigidBody>> bodies;
   std::vector<BodySpec> specs;
-  // the control step: the pose it started from, its goal, physics steps taken in it
+  // the control step: the pose it started from, its goal, the motion between them (position;
+  // rotation vector in start's frame), physics steps taken in it
   Pose start, goal;
+  Eigen::Vector3d dpos = Eigen::Vector3d::Zero(), drot = Eigen::Vector3d::Zero();
   double finger_target = kFingerStroke;
   int sub = 0;
   double time = 0;
@@ -159,6 +162,7 @@ struct XArmWorld::Impl {
   mutable btAlignedObjectArray<btScalar> scratch_r;
   mutable btAlignedObjectArray<btVector3> scratch_v;
   mutable btAlignedObjectArray<btMatrix3x3> scratch_m;
+  mutable std::vector<btScalar> jac_row;
 
   ~Impl() {
     for (auto& k : constraints) world.removeMultiBodyConstraint(k.get());
@@ -258,11 +262,13 @@ struct XArmWorld::Impl {
     AddCollider(kGripperLink, Box(body_half), kGroupArm, arm_mask, 0.5);
     AddCollider(kLeftFinger, Box(kPadHalf), kGroupArm, arm_mask, 1.0);
     AddCollider(kRightFinger, Box(kPadHalf), kGroupArm, arm_mask, 1.0);
+    finger_colliders = {colliders.end()[-2].get(), colliders.end()[-1].get()};
 
     // motors, limits and the fingers' gear
     for (int i = 0; i < 6; ++i) {
       auto* m = new btMultiBodyJointMotor(arm.get(), i, 0, t[size_t(i)].effort * dt);
       m->setRhsClamp(kMaxJointSpeed);
+      m->setPositionTarget(0, 0.0);  // velocity control: the rhs is the velocity target
       constraints.emplace_back(m);
       joint_motors[size_t(i)] = m;
       constraints.emplace_back(new btMultiBodyJointLimitConstraint(arm.get(), i, t[size_t(i)].lower, t[size_t(i)].upper));
@@ -307,9 +313,11 @@ struct XArmWorld::Impl {
     return {Eig(tr * Bt(local)), EigRot(tr.getBasis())};
   }
 
-  Eigen::Matrix<double, 6, 6> Jacobian() const {
-    const btVector3 p = Bt(Tcp().pos);
-    std::vector<btScalar> row(size_t(6 + arm->getNumDofs()));
+  // the Jacobian of the point p (world) fixed to the flange's link
+  Eigen::Matrix<double, 6, 6> Jacobian(const Eigen::Vector3d& tcp) const {
+    const btVector3 p = Bt(tcp);
+    std::vector<btScalar>& row = jac_row;
+    row.resize(size_t(6 + arm->getNumDofs()));
     Eigen::Matrix<double, 6, 6> jac;
     for (int r = 0; r < 6; ++r) {
       btVector3 lin(0, 0, 0), ang(0, 0, 0);
@@ -324,8 +332,6 @@ struct XArmWorld::Impl {
     const auto& t = XArmJointTable();
     ++sub;
     const double s = std::min(1.0, double(sub) / double(substeps));
-    const Eigen::Vector3d dpos = goal.pos - start.pos;
-    const Eigen::Vector3d drot = RotationVector(start.rot.transpose() * goal.rot);  // start's frame
     const Eigen::Vector3d p_ref = start.pos + s * dpos;
     const Eigen::Matrix3d r_ref = start.rot * RotationFromVector(s * drot);
     Eigen::Matrix<double, 6, 1> vel = Eigen::Matrix<double, 6, 1>::Zero();
@@ -338,7 +344,7 @@ struct XArmWorld::Impl {
     Eigen::Matrix<double, 6, 1> err;
     err.head<3>() = p_ref - x.pos;
     err.tail<3>() = RotationVector(r_ref * x.rot.transpose());
-    const Eigen::Matrix<double, 6, 6> jac = Jacobian();
+    const Eigen::Matrix<double, 6, 6> jac = Jacobian(x.pos);
     const Eigen::Matrix<double, 6, 6> a =
         jac * jac.transpose() + c.dls_lambda * c.dls_lambda * Eigen::Matrix<double, 6, 6>::Identity();
     const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(a);
@@ -355,10 +361,7 @@ struct XArmWorld::Impl {
     }
     const double top = v.cwiseAbs().maxCoeff();
     if (top > kMaxJointSpeed) v *= kMaxJointSpeed / top;
-    for (int i = 0; i < 6; ++i) {
-      joint_motors[size_t(i)]->setPositionTarget(0, 0.0);  // velocity control: rhs = v*
-      joint_motors[size_t(i)]->setVelocityTarget(v[i], 1.0);
-    }
+    for (int i = 0; i < 6; ++i) joint_motors[size_t(i)]->setVelocityTarget(v[i], 1.0);
     for (btMultiBodyJointMotor* m : finger_motors) {
       m->setPositionTarget(finger_target, 1.0);
       m->setVelocityTarget(0, 1.0);
@@ -446,7 +449,7 @@ int XArmWorld::FindBody(const std::string& name) const {
 bool XArmWorld::InContact(int a, int b) const {
   const Impl& w = *impl_;
   auto is = [&](const btCollisionObject* o, int which) {
-    if (which == kGripper) return o == w.colliders.end()[-1].get() || o == w.colliders.end()[-2].get();
+    if (which == kGripper) return o == w.finger_colliders[0] || o == w.finger_colliders[1];
     return o == w.bodies.at(size_t(which)).get();
   };
   const btCollisionDispatcher& d = w.dispatcher;
@@ -473,6 +476,8 @@ void XArmWorld::SetArm(const ArmJoints& q, double finger) {
   }
   w.Kinematics();
   w.start = w.goal = w.Tcp();
+  w.dpos.setZero();
+  w.drot.setZero();
   w.finger_target = std::clamp(finger, 0.0, kFingerStroke);
   w.sub = w.substeps;
 }
@@ -499,6 +504,8 @@ void XArmWorld::SetAction(const Action& action) {
   w.goal.rot =
       RotationFromVector(w.c.max_drot * Eigen::Vector3d(clip(action[3]), clip(action[4]), clip(action[5]))) * w.start.rot;
   w.finger_target = kFingerStroke * (1.0 - clip(action[6])) / 2.0;  // -1 open, +1 closed
+  w.dpos = w.goal.pos - w.start.pos;
+  w.drot = RotationVector(w.start.rot.transpose() * w.goal.rot);
   w.sub = 0;
 }
 
@@ -512,7 +519,7 @@ int XArmWorld::substeps() const { return impl_->substeps; }
 double XArmWorld::time() const { return impl_->time; }
 Pose XArmWorld::Tcp() const { return impl_->Tcp(); }
 const Pose& XArmWorld::goal() const { return impl_->goal; }
-Eigen::Matrix<double, 6, 6> XArmWorld::Jacobian() const { return impl_->Jacobian(); }
+Eigen::Matrix<double, 6, 6> XArmWorld::Jacobian() const { return impl_->Jacobian(impl_->Tcp().pos); }
 const XArmConfig& XArmWorld::config() const { return impl_->c; }
 
 ArmJoints XArmWorld::Joints() const {

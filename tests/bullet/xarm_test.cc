@@ -39,11 +39,10 @@ TEST(XArmKinematics, BulletsLinksAndJacobianMatchTheJointTable) {
 }
 
 TEST(XArmKinematics, JacobianMatchesFiniteDifferences) {
-  const double h = 1e-6;
-  for (int k = 0; k < 5; ++k) {
-    const ArmJoints q = SomeJoints(k);
-    const Eigen::Matrix<double, 6, 6> jac = XArmJacobian(q);
-    const Pose x = XArmTcp(q);
+  // the largest difference between a Jacobian and central differences of XArmTcp at q
+  auto fd_error = [](const ArmJoints& q, const Eigen::Matrix<double, 6, 6>& jac) {
+    const double h = 1e-6;
+    double worst = 0;
     for (int j = 0; j < 6; ++j) {
       ArmJoints qp = q, qm = q;
       qp[size_t(j)] += h;
@@ -51,15 +50,15 @@ TEST(XArmKinematics, JacobianMatchesFiniteDifferences) {
       const Pose a = XArmTcp(qp), b = XArmTcp(qm);
       const Eigen::Vector3d lin = (a.pos - b.pos) / (2 * h);
       const Eigen::Vector3d ang = RotationVector(a.rot * b.rot.transpose()) / (2 * h);
-      EXPECT_LT((lin - jac.block<3, 1>(0, j)).norm(), 1e-6) << "pose " << k << " joint " << j + 1;
-      EXPECT_LT((ang - jac.block<3, 1>(3, j)).norm(), 1e-6) << "pose " << k << " joint " << j + 1;
+      worst = std::max({worst, (lin - jac.block<3, 1>(0, j)).norm(), (ang - jac.block<3, 1>(3, j)).norm()});
     }
-    (void)x;
-  }
-  // and a wrong column is caught: the test can fail
-  Eigen::Matrix<double, 6, 6> jac = XArmJacobian(SomeJoints(1));
-  jac(0, 2) *= 1.01;
-  EXPECT_GT((jac - XArmJacobian(SomeJoints(1))).norm(), 1e-4);
+    return worst;
+  };
+  for (int k = 0; k < 5; ++k) EXPECT_LT(fd_error(SomeJoints(k), XArmJacobian(SomeJoints(k))), 1e-6) << "pose " << k;
+  // and the comparison catches a column 1 % off
+  Eigen::Matrix<double, 6, 6> wrong = XArmJacobian(SomeJoints(1));
+  wrong.col(2) *= 1.01;
+  EXPECT_GT(fd_error(SomeJoints(1), wrong), 1e-4);
 }
 
 TEST(XArmKinematics, HomePointsTheToolDownInFrontOfTheBase) {
@@ -217,9 +216,9 @@ TEST(XArmGrasp, AGraspedCubeStaysInTheGripperAtFullSpeedAndFallsWhenReleased) {
 }
 
 // a fixed episode (pick, carry, release) and the state after every control step
-std::vector<double> Episode() {
+std::vector<double> Episode(double yaw = 0.1) {
   XArmWorld w;
-  const int cube = w.AddBody({.name = "cube", .pos = {0.40, 0.05, 0.025}, .yaw = 0.1});
+  const int cube = w.AddBody({.name = "cube", .pos = {0.40, 0.05, 0.025}, .yaw = yaw});
   w.AddBody({.name = "other", .pos = {0.35, -0.12, 0.025}, .yaw = -0.3});
   PickCube(w, cube);
   std::vector<double> trace;
@@ -245,10 +244,8 @@ TEST(XArmDeterminism, TheSameEpisodeGivesTheSameBitsOnRerunsAndOnTwoThreads) {
   tb.join();
   EXPECT_TRUE(SameBits(first, a)) << "thread 1 differs";
   EXPECT_TRUE(SameBits(first, b)) << "thread 2 differs";
-  // and a different episode differs (the comparison can fail)
-  std::vector<double> other = first;
-  other[other.size() / 2] = std::nextafter(other[other.size() / 2], 1e9);
-  EXPECT_FALSE(SameBits(first, other));
+  // and an episode whose cube starts turned by 1e-9 rad more differs (the comparison can fail)
+  EXPECT_FALSE(SameBits(first, Episode(0.1 + 1e-9)));
 }
 
 TEST(XArmWorld, BadInputIsAnError) {
