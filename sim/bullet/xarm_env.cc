@@ -71,9 +71,10 @@ void XArmEnv::Reset(uint64_t seed) {
   // their footprints (circles around their extents) apart
   const Eigen::Vector2d origin = task_.WorkspaceOrigin();
   std::vector<std::pair<Eigen::Vector2d, double>> taken;
+  const std::vector<Placement> placements = task_.Placements();
   for (BodySpec b : task_.Bodies()) {
     const Placement* place = nullptr;
-    for (const Placement& p : task_.Placements())
+    for (const Placement& p : placements)
       if (p.body == b.name) place = &p;
     if (place) {
       const double r = b.Extent().head<2>().norm();
