@@ -9,6 +9,9 @@
 #include <map>
 #include <sstream>
 
+#include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
+
 #include "bench/collect.h"
 #include "core/dataset.h"
 #include "core/error.h"
@@ -61,6 +64,32 @@ nlohmann::json ManifestSansProvenance(const std::string& dir) {
   nlohmann::json j = nlohmann::json::parse(core::ReadFile(dir + "/dataset.json"));
   j.erase("provenance");
   return j;
+}
+
+// what differs between two MP4 files: the first differing byte, then the decoded frames (the
+// first frame that differs and by how much), so that a failure tells an encoder difference
+// from a rendering one
+std::string VideoDifference(const std::string& a, const std::string& b, const std::string& bytes_a,
+                            const std::string& bytes_b) {
+  std::ostringstream out;
+  size_t at = 0;
+  while (at < bytes_a.size() && at < bytes_b.size() && bytes_a[at] == bytes_b[at]) ++at;
+  out << "sizes " << bytes_a.size() << " and " << bytes_b.size() << ", first differing byte " << at;
+  cv::VideoCapture ca(a, cv::CAP_FFMPEG), cb(b, cv::CAP_FFMPEG);
+  cv::Mat fa, fb;
+  for (int frame = 0;; ++frame) {
+    const bool ra = ca.read(fa), rb = cb.read(fb);
+    if (!ra || !rb) {
+      out << "; decoded frames identical" << (ra == rb ? "" : " up to where one ends") << " (" << frame << ")";
+      break;
+    }
+    if (cv::norm(fa, fb, cv::NORM_INF) > 0) {
+      out << "; decoded frame " << frame << " differs, by up to " << cv::norm(fa, fb, cv::NORM_INF)
+          << " in " << cv::countNonZero(cv::Mat(fa != fb).reshape(1)) << " values";
+      break;
+    }
+  }
+  return out.str();
 }
 
 std::string Info(const std::string& dir) {
@@ -118,7 +147,12 @@ TEST(ShardTest, MergedShardsAreTheUnshardedBytesAndAMissingShardIsReportedThenRe
   EXPECT_EQ(whole.count("videos/ep_000009.mp4"), 1u);
   for (const auto& [path, bytes] : whole) {
     ASSERT_EQ(merged.count(path), 1u) << path;
-    EXPECT_TRUE(merged.at(path) == bytes) << path << " differs";
+    if (merged.at(path) == bytes) continue;
+    ADD_FAILURE() << path << " differs"
+                  << (path.ends_with(".mp4") ? ": " + VideoDifference(root + "/whole/" + path, root + "/merged/" + path,
+                                                                     bytes, merged.at(path))
+                                             : "");
+    continue;
   }
   EXPECT_EQ(ManifestSansProvenance(root + "/whole"), ManifestSansProvenance(root + "/merged"));
   const nlohmann::json prov = core::OpenDataset(root + "/merged").info.provenance;

@@ -427,8 +427,8 @@ TEST_P(LearnedPolicyTest, ActsFromImagesWithTheDatasetContractsOutputs) {
   const sim::Task* task = tasks.front().get();
   for (const std::string param : {"openvla", "flow", "flow-tokens"}) {
     const std::string arch = ArchOf(param);
-    const std::string demos = WriteDemos("learned_act_demos", 2, 6, 16, "libero10");
-    const std::string out = testing::TempDir() + "/learned_act_" + param + ".policy";
+    const std::string demos = WriteDemos("learned_act_demos_" + std::to_string(width), 2, 6, 16, "libero10");
+    const std::string out = testing::TempDir() + "/learned_act_" + param + "_" + std::to_string(width) + ".policy";
     fs::remove(out);
     TrainConfig c = TinyTrain(param, demos, out);
     c.epochs = 1;
