@@ -289,7 +289,7 @@ Branch Intervene(const ClosedLoopConfig& c, Worker& ws, sim::Env& fork, const si
   int s = 0;
   for (; s < c.takeover_steps && !b.success; ++s) {
     fork.Step(ws.expert->Act(fork.Observe()).action);
-    tracker.Update(fork.data(), alarm_step + 1 + s);
+    tracker.Update(fork.failure_view(), alarm_step + 1 + s);
     b.success = fork.Success();
     if (frame) frame(fork, "TAKEOVER (expert) t=" + std::to_string(alarm_step + 2 + s) + (b.success ? " success" : ""));
   }

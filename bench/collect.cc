@@ -39,6 +39,7 @@ std::vector<std::string> WriteInitStates(const std::vector<std::string>& suites,
   std::vector<std::string> written;
   for (const std::string& suite : suites) {
     for (const auto& task : sim::SuiteTasks(suite)) {
+      if (task->Engine() != "mujoco") continue;  // the xArm's starts are sampled (sim/bullet/xarm_env.h)
       const sim::Scene scene(*task);
       std::vector<uint64_t> seeds;
       for (int k = 0; k < count; ++k) seeds.push_back(EpisodeSeed(seed, suite, task->Name(), k));
@@ -115,9 +116,9 @@ void CheckResume(const std::string& out, nlohmann::json& prov) {
   prov["task_ids"] = std::vector<int>(tasks.begin(), tasks.end());
 }
 
-// what one worker keeps between episodes: an Env, a policy and a renderer per scene
+// what one worker keeps between episodes: an environment, a policy and a renderer per task
 struct WorkerState {
-  std::map<int, std::unique_ptr<sim::Env>> envs;
+  std::map<int, std::unique_ptr<sim::Environment>> envs;
   std::map<int, std::unique_ptr<sim::Renderer>> renderers;         // video
   std::map<int, std::unique_ptr<sim::Renderer>> camera_renderers;  // the policy's cameras
   std::unique_ptr<policies::Policy> policy;
@@ -166,9 +167,9 @@ CollectSummary Collect(const CollectConfig& config) {
                 config.suite);
   auto probe = policies::MakePolicy(config.policy, pconfig);  // validates the name early
 
-  // scenes are loaded once and shared read-only by the workers
+  // MuJoCo scenes are loaded once and shared read-only by the workers (null for Bullet tasks)
   std::map<int, std::unique_ptr<sim::Scene>> scenes;
-  for (const sim::Task* t : tasks) scenes[t->Id()] = std::make_unique<sim::Scene>(*t);
+  for (const sim::Task* t : tasks) scenes[t->Id()] = sim::MakeScene(*t);
 
   core::DatasetInfo info;
   info.suite = config.suite;
@@ -219,9 +220,8 @@ CollectSummary Collect(const CollectConfig& config) {
   pool.ParallelFor(jobs.size(), [&](size_t i, int w) {
     const Job& job = jobs[i];
     WorkerState& ws = workers[w];
-    const sim::Scene& scene = *scenes.at(job.task->Id());
     auto& env = ws.envs[job.task->Id()];
-    if (!env) env = std::make_unique<sim::Env>(scene);
+    if (!env) env = sim::MakeEnvironment(*job.task, scenes.at(job.task->Id()).get());
     if (!ws.policy) ws.policy = policies::MakePolicy(config.policy, pconfig);
     const uint64_t seed = EpisodeSeed(config.seed, config.suite, job.task->Name(), job.k);
 
@@ -230,7 +230,7 @@ CollectSummary Collect(const CollectConfig& config) {
     options.times = &times[w];
     if (const int size = ws.policy->ImageSize(); size > 0) {
       auto& r = ws.camera_renderers[job.task->Id()];
-      if (!r) r = sim::MakeOsMesaRenderer(scene.model(), size, size);
+      if (!r) r = sim::MakeOsMesaRenderer(env->RenderModel(), size, size);
       options.camera_renderer = r.get();
     }
     std::unique_ptr<sim::VideoWriter> video;
@@ -240,7 +240,7 @@ CollectSummary Collect(const CollectConfig& config) {
                                       job.task->Id()) != config.video_tasks.end();
     if (job.k < config.video_per_task && video_task) {
       auto& r = ws.renderers[job.task->Id()];
-      if (!r) r = sim::MakeOsMesaRenderer(scene.model(), config.video_size, config.video_size);
+      if (!r) r = sim::MakeOsMesaRenderer(env->RenderModel(), config.video_size, config.video_size);
       video = std::make_unique<sim::VideoWriter>(config.out + "/" + video_rel, config.video_size,
                                                  config.video_size, job.task->ControlHz());
       options.renderer = r.get();

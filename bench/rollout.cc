@@ -20,7 +20,7 @@ using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
 
 // checks the options before the env is touched, then resets it; returns the episode's variant
-int ResetFor(sim::Env& env, const policies::Policy& policy, const RolloutOptions& options, uint64_t seed,
+int ResetFor(sim::Environment& env, const policies::Policy& policy, const RolloutOptions& options, uint64_t seed,
              int init_index) {
   const int image_size = policy.ImageSize();
   if (image_size < 0 || image_size > kMaxImageSize) {
@@ -57,25 +57,25 @@ struct EpisodeStepper::Buffers {
   RolloutTimes times;
 };
 
-EpisodeStepper::EpisodeStepper(sim::Env& env, policies::Policy& policy, int episode_id, uint64_t seed,
+EpisodeStepper::EpisodeStepper(sim::Environment& env, policies::Policy& policy, int episode_id, uint64_t seed,
                                const RolloutOptions& options, int init_index)
     : env_(env),
       policy_(policy),
       options_(options),
       variant_(ResetFor(env, policy, options, seed, init_index)),
-      task_(env.scene().task(), variant_),
-      tracker_(env.scene(), task_.Plan()),
+      task_(env.task(), variant_),
+      tracker_(env.failure_view(), task_.Plan()),
       b_(std::make_unique<Buffers>()),
       episode_id_(episode_id),
       seed_(seed),
-      max_steps_(env.scene().task().MaxSteps()) {
+      max_steps_(env.task().MaxSteps()) {
   Buffers& b = *b_;
   b.image_size = policy.ImageSize();
   // the observation cameras' renderer: the caller's, or one for this episode
   if (b.image_size > 0) {
     b.camera_renderer = options.camera_renderer;
     if (b.camera_renderer == nullptr) {
-      b.own_renderer = sim::MakeOsMesaRenderer(env.model(), b.image_size, b.image_size);
+      b.own_renderer = sim::MakeOsMesaRenderer(env.RenderModel(), b.image_size, b.image_size);
       b.camera_renderer = b.own_renderer.get();
     }
     b.images.resize(sim::ObservationCameras().size());
@@ -85,7 +85,7 @@ EpisodeStepper::EpisodeStepper(sim::Env& env, policies::Policy& policy, int epis
   // the policy sees the episode's variant: its instruction and plan
   policy.Reset(task_, seed);
   // the simulator's own watch for the first irreversible failure event (sim/failure.h)
-  tracker_.Start(env.data());
+  tracker_.Start(env.failure_view());
   b.d = policy.EmbedDim();
   b.a_dim = policy.ActionDim();
   b.embeddings.resize(max_steps_, b.d);
@@ -108,7 +108,7 @@ const policies::PolicyOutput& EpisodeStepper::Act() {
   if (b.image_size > 0) {
     const Clock::time_point t_render = Clock::now();
     for (size_t v = 0; v < b.images.size(); ++v) {
-      b.camera_renderer->Render(env_.model(), env_.data(), cameras[v], &b.images[v]);
+      b.camera_renderer->Render(env_.RenderModel(), env_.RenderData(), cameras[v], &b.images[v]);
       if (b.images[v].width != b.image_size || b.images[v].height != b.image_size ||
           b.images[v].rgb.size() != b.frame_bytes) {
         throw Error("rollout: the camera renderer gave a " + std::to_string(b.images[v].width) + "x" +
@@ -171,17 +171,19 @@ void EpisodeStepper::Execute() {
   if (options_.executed_log) options_.executed_log->push_back(executed);
   const Clock::time_point t_physics = Clock::now();
   if (options_.ctrl_log) {
-    env_.Step(executed, options_.ctrl_log);
+    auto* mujoco = dynamic_cast<sim::Env*>(&env_);
+    if (!mujoco) throw Error("rollout: a ctrl log is recorded on MuJoCo only, not on " + env_.Engine());
+    mujoco->Step(executed, options_.ctrl_log);
   } else {
     env_.Step(executed);
   }
-  tracker_.Update(env_.data(), t_);
+  tracker_.Update(env_.failure_view(), t_);
   ++t_;
   success_ = env_.Success();
   b.times.physics += Since(t_physics);
   if (b.video) {
     const Clock::time_point t_video = Clock::now();
-    options_.renderer->Render(env_.model(), env_.data(), options_.camera, &b.frame);
+    options_.renderer->Render(env_.RenderModel(), env_.RenderData(), options_.camera, &b.frame);
     options_.video->Write(b.frame, "t=" + std::to_string(env_.step()) + " " + task_.Name() + " " +
                                        (success_ ? "success" : "running"));
     b.times.video += Since(t_video);
@@ -199,7 +201,7 @@ core::Episode EpisodeStepper::Finish() {
   }
   core::Episode e;
   e.id = episode_id_;
-  e.task = env_.scene().task().Id();
+  e.task = env_.task().Id();
   e.seed = seed_;
   e.success = success_;
   e.length = t;
@@ -230,7 +232,7 @@ core::Episode EpisodeStepper::Finish() {
   return e;
 }
 
-core::Episode RunEpisode(sim::Env& env, policies::Policy& policy, int episode_id,
+core::Episode RunEpisode(sim::Environment& env, policies::Policy& policy, int episode_id,
                          uint64_t seed, const RolloutOptions& options, int init_index) {
   EpisodeStepper stepper(env, policy, episode_id, seed, options, init_index);
   while (!stepper.done()) {

@@ -9,6 +9,7 @@
 #include "core/episode.h"
 #include "policies/policy.h"
 #include "sim/env.h"
+#include "sim/environment.h"
 #include "sim/failure.h"
 #include "sim/render.h"
 #include "sim/video.h"
@@ -59,7 +60,7 @@ inline constexpr int kMaxImageSize = 128;
 class EpisodeStepper {
  public:
   // Resets the env (seed, stored initial state init_index) and the policy.
-  EpisodeStepper(sim::Env& env, policies::Policy& policy, int episode_id, uint64_t seed,
+  EpisodeStepper(sim::Environment& env, policies::Policy& policy, int episode_id, uint64_t seed,
                  const RolloutOptions& options = {}, int init_index = -1);
   ~EpisodeStepper();
   EpisodeStepper(const EpisodeStepper&) = delete;
@@ -80,7 +81,7 @@ class EpisodeStepper {
 
  private:
   struct Buffers;
-  sim::Env& env_;
+  sim::Environment& env_;
   policies::Policy& policy_;
   RolloutOptions options_;
   int variant_;  // initialised by resetting the env, before task_ (declaration order)
@@ -101,7 +102,7 @@ class EpisodeStepper {
 // always carries the proprioception of every step (sim::Proprio) and the episode's
 // instruction; images [T, V, S, S, 3] when the policy asks for S = ImageSize() > 0 and
 // options.record_images.
-core::Episode RunEpisode(sim::Env& env, policies::Policy& policy, int episode_id,
+core::Episode RunEpisode(sim::Environment& env, policies::Policy& policy, int episode_id,
                          uint64_t seed, const RolloutOptions& options = {}, int init_index = -1);
 
 }  // namespace fdb::bench

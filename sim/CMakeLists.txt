@@ -4,6 +4,11 @@ find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
 find_library(MUJOCO_LIBRARY mujoco REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
 find_library(OSMESA_LIBRARY OSMesa REQUIRED)
+# the second platform (issue 17, sim/bullet/): the xArm 6 on Bullet's Featherstone multibodies,
+# from Debian's double-precision build through pkg-config (its BulletConfig.cmake has relative
+# paths); it lives in fdb::sim so that the suites' registry and the engine seam see both engines
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 
 # one source file per task (STYLE.md 1): a new task's file is picked up by the glob, and
 # one line in its suite's registry.cc lists it
@@ -11,24 +16,15 @@ file(GLOB FDB_TASK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tasks/*
 add_library(fdb_sim STATIC
   world.cc controller.cc scene.cc task.cc predicates.cc env.cc init_states.cc registry.cc failure.cc
   render.cc video.cc
+  bullet/xarm.cc bullet/xarm_env.cc bullet/cube_tasks.cc
   ${FDB_TASK_SOURCES})
 add_library(fdb::sim ALIAS fdb_sim)
 target_include_directories(fdb_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_compile_definitions(fdb_sim PRIVATE FDB_SOURCE_ASSETS="${FDB_SOURCE_ASSETS}")
-target_link_libraries(fdb_sim PUBLIC fdb::core ${MUJOCO_LIBRARY} Eigen3::Eigen
+target_link_libraries(fdb_sim PUBLIC fdb::core ${MUJOCO_LIBRARY} Eigen3::Eigen PkgConfig::BULLET
   PRIVATE ${OpenCV_LIBS} ${OSMESA_LIBRARY})
 target_include_directories(fdb_sim PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_include_directories(fdb_sim SYSTEM PUBLIC ${MUJOCO_INCLUDE_DIR})
 # task specs are written with designated initializers that leave defaulted fields out on
 # purpose; GCC 12 would flag every omitted field
 target_compile_options(fdb_sim PRIVATE -Wno-missing-field-initializers)
-
-# the second platform (issue 17): the xArm 6 on Bullet's Featherstone multibodies, from Debian's
-# double-precision build through pkg-config (its BulletConfig.cmake has relative paths)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
-add_library(fdb_sim_bullet STATIC bullet/xarm.cc bullet/xarm_env.cc bullet/cube_tasks.cc)
-add_library(fdb::sim_bullet ALIAS fdb_sim_bullet)
-target_include_directories(fdb_sim_bullet PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(fdb_sim_bullet PUBLIC fdb::sim Eigen3::Eigen PkgConfig::BULLET)
-target_compile_options(fdb_sim_bullet PRIVATE -Wno-missing-field-initializers)

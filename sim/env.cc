@@ -43,7 +43,8 @@ Env::Env(const Scene& scene, EnvConfig config)
                     : static_cast<int>(std::lround(
                           1.0 / (scene.task().ControlHz() * scene.model()->opt.timestep)))),
       data_(MakeData(scene.model())),
-      controller_(scene.model(), scene.panda(), config.osc) {
+      controller_(scene.model(), scene.panda(), config.osc),
+      view_(scene, data_.get()) {
   controller_.SetPosture(scene.task().HomeJoints());
   init_states_ = LoadInitStates(scene);
 }

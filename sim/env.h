@@ -9,6 +9,8 @@
 
 #include "core/random.h"
 #include "sim/controller.h"
+#include "sim/environment.h"
+#include "sim/failure.h"
 #include "sim/init_states.h"
 #include "sim/observation.h"
 #include "sim/scene.h"
@@ -32,28 +34,33 @@ struct EnvSnapshot {
   std::string instruction;
 };
 
-class Env {
+// The MuJoCo engine behind the seam (sim/environment.h).
+class Env final : public Environment {
  public:
   explicit Env(const Scene& scene, EnvConfig config = {});
+  std::string Engine() const override { return "mujoco"; }
+  const Task& task() const override { return scene_.task(); }
 
   // Draws the episode's variant (EpisodeVariant), starts from stored initial state
   // `init_index` of the task (sim/init_states.h) or, for init_index < 0, past the stored count
   // or without a stored file, samples it from (seed, task); then lets the objects settle.
-  void Reset(uint64_t seed, int init_index = -1);
+  void Reset(uint64_t seed, int init_index = -1) override;
   // the stored initial states of the task (null without a file); loaded once per Env
   const InitStates* init_states() const { return init_states_ ? &*init_states_ : nullptr; }
   // One control step: the action sets the pose goal, then `substeps` physics steps.
-  void Step(const Action& action);
+  void Step(const Action& action) override;
   // The same, appending every substep's ctrl vector to ctrl_log (benchmarks replay it).
   void Step(const Action& action, std::vector<double>* ctrl_log);
-  Observation Observe() const;
+  Observation Observe() const override;
   // the task's goal for this episode's variant and state; Step advances the state first
-  bool Success() const;
-  int variant() const { return state_.variant; }
+  bool Success() const override;
+  int variant() const override { return state_.variant; }
   const EpisodeState& episode_state() const { return state_; }
-  const std::string& instruction() const { return instruction_; }  // the episode's
-  int step() const { return step_; }
-  bool Done() const { return step_ >= scene_.task().MaxSteps(); }
+  const std::string& instruction() const override { return instruction_; }  // the episode's
+  int step() const override { return step_; }
+  const FailureView& failure_view() const override { return view_; }
+  const mjModel* RenderModel() const override { return scene_.model(); }
+  const mjData* RenderData() const override { return data_.get(); }
 
   // A copy of the state, and back: continuing after Restore(Snapshot()) gives the same bits as
   // continuing without it (mj_copyData copies every array, warm-start included).
@@ -77,6 +84,7 @@ class Env {
   EpisodeState state_;
   std::string instruction_;
   std::optional<InitStates> init_states_;
+  MjFailureView view_;
 };
 
 // The first field (qpos, qvel, act, ctrl, qacc_warmstart, mocap, time) in which two states of

@@ -3,17 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/error.h"
+
 namespace fdb::sim {
 
 namespace {
 
-Eigen::Vector3d BodyPos(const mjData* d, int b) {
-  return {d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2]};
-}
-Eigen::Quaterniond BodyQuat(const mjData* d, int b) {
-  return Eigen::Quaterniond(d->xquat[4 * b], d->xquat[4 * b + 1], d->xquat[4 * b + 2],
-                            d->xquat[4 * b + 3]);
-}
 // the angle between the bodies' z axes now and at the start
 double Tilt(const Eigen::Quaterniond& now, const Eigen::Quaterniond& start) {
   const double c = (now * Eigen::Vector3d::UnitZ()).dot(start * Eigen::Vector3d::UnitZ());
@@ -28,9 +23,7 @@ bool Under(const mjModel* m, int body, int root) {
 
 }  // namespace
 
-FailureTracker::FailureTracker(const Scene& scene, const std::vector<Subgoal>& plan,
-                               FailureTrackerConfig config)
-    : scene_(scene), config_(config) {
+MjFailureView::MjFailureView(const Scene& scene, const mjData* d) : scene_(scene), d_(d) {
   const mjModel* m = scene.model();
   robot_.assign(m->nbody, 0);
   hand_.assign(m->nbody, 0);
@@ -38,9 +31,81 @@ FailureTracker::FailureTracker(const Scene& scene, const std::vector<Subgoal>& p
     robot_[b] = Under(m, b, scene.panda().link0_body);
     hand_[b] = Under(m, b, scene.panda().hand_body);
   }
-  watched_of_body_.assign(m->nbody, -1);
+}
+
+int MjFailureView::FindBody(const std::string& name) const {
+  return mj_name2id(scene_.model(), mjOBJ_BODY, name.c_str());
+}
+std::string MjFailureView::BodyName(int body) const {
+  const mjModel* m = scene_.model();
+  return m->names + m->name_bodyadr[body];
+}
+int MjFailureView::FindSite(const std::string& name) const {
+  return mj_name2id(scene_.model(), mjOBJ_SITE, name.c_str());
+}
+int MjFailureView::FindJoint(const std::string& name) const {
+  return mj_name2id(scene_.model(), mjOBJ_JOINT, name.c_str());
+}
+Eigen::Vector3d MjFailureView::BodyPos(int b) const {
+  return {d_->xpos[3 * b], d_->xpos[3 * b + 1], d_->xpos[3 * b + 2]};
+}
+Eigen::Quaterniond MjFailureView::BodyQuat(int b) const {
+  return Eigen::Quaterniond(d_->xquat[4 * b], d_->xquat[4 * b + 1], d_->xquat[4 * b + 2], d_->xquat[4 * b + 3]);
+}
+Eigen::Vector3d MjFailureView::HandPos() const { return Eigen::Vector3d(d_->site_xpos + 3 * scene_.panda().grip_site); }
+
+bool MjFailureView::InSite(const Eigen::Vector3d& p, int site, double margin) const {
+  const mjModel* m = scene_.model();
+  const Eigen::Vector3d c(d_->site_xpos + 3 * site);
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> r(d_->site_xmat + 9 * site);
+  const Eigen::Vector3d local = r.transpose() * (p - c);
+  const double* s = m->site_size + 3 * site;
+  double hx = s[0], hy = s[1], hz = s[2];
+  if (m->site_type[site] == mjGEOM_SPHERE) hy = hz = s[0];
+  if (m->site_type[site] == mjGEOM_CYLINDER) hy = s[0], hz = s[1];
+  return std::abs(local.x()) <= hx + margin && std::abs(local.y()) <= hy + margin &&
+         local.z() >= -hz - 0.03 - margin && local.z() <= hz + 0.10 + margin;
+}
+
+void MjFailureView::RobotContacts(std::vector<Contact>* out) const {
+  const mjModel* m = scene_.model();
+  out->clear();
+  for (int i = 0; i < d_->ncon; ++i) {
+    const mjContact& c = d_->contact[i];
+    const int b1 = m->geom_bodyid[c.geom1], b2 = m->geom_bodyid[c.geom2];
+    if (robot_[b1] == robot_[b2]) continue;
+    mjtNum f[6];
+    mj_contactForce(m, d_, i, f);
+    out->push_back({robot_[b1] ? b1 : b2, robot_[b1] ? b2 : b1, std::abs(f[0])});
+  }
+}
+
+FailureTracker::FailureTracker(const Scene& scene, const std::vector<Subgoal>& plan, FailureTrackerConfig config)
+    : FailureTracker(MjFailureView(scene, nullptr), plan, config) {
+  scene_ = &scene;
+}
+
+MjFailureView& FailureTracker::Mj(const mjData* d) {
+  FDB_CHECK(scene_ != nullptr);
+  if (!mj_view_) mj_view_.emplace(*scene_, d);
+  mj_view_->set_data(d);
+  return *mj_view_;
+}
+void FailureTracker::Start(const mjData* d) { Start(Mj(d)); }
+void FailureTracker::Update(const mjData* d, int step) { Update(Mj(d), step); }
+
+FailureTracker::FailureTracker(const FailureView& world, const std::vector<Subgoal>& plan,
+                               FailureTrackerConfig config)
+    : config_(config) {
+  const std::string& task = world.task().Name();
+  watched_of_body_.assign(size_t(world.NumBodies()), -1);
+  auto body = [&](const std::string& name) {
+    const int b = world.FindBody(name);
+    if (b < 0) throw Error("task " + task + ": the failure tracker finds no body '" + name + "'");
+    return b;
+  };
   auto watch = [&](const std::string& name) -> Watched& {
-    const int b = scene.body(name);
+    const int b = body(name);
     if (watched_of_body_[b] < 0) {
       watched_of_body_[b] = static_cast<int>(objects_.size());
       objects_.push_back({});
@@ -49,37 +114,39 @@ FailureTracker::FailureTracker(const Scene& scene, const std::vector<Subgoal>& p
     }
     return objects_[watched_of_body_[b]];
   };
-  for (const Placement& p : scene.task().Placements()) watch(p.body);
+  for (const Placement& p : world.task().Placements()) watch(p.body);
   for (const Subgoal& g : plan) {
     if (!g.joint.empty()) {
       WatchedJoint j;
-      j.qpos = m->jnt_qposadr[scene.joint(g.joint)];
+      j.joint = world.FindJoint(g.joint);
+      if (j.joint < 0) throw Error("task " + task + ": the failure tracker finds no joint '" + g.joint + "'");
       j.goal = g.joint_goal;
       joints_.push_back(j);
     }
     // the movable bodies of the plan (a pressed button may be a fixture: not watched)
-    if (g.object.empty() || mj_name2id(m, mjOBJ_BODY, g.object.c_str()) < 0) continue;
-    const int b = scene.body(g.object);
-    if (watched_of_body_[b] < 0 && m->body_jntnum[b] == 0) continue;
+    if (g.object.empty() || world.FindBody(g.object) < 0) continue;
+    const int b = body(g.object);
+    if (watched_of_body_[b] < 0 && !world.IsMovable(b)) continue;
     Watched& w = watch(g.object);
     w.in_plan = true;
     if (!g.target.empty()) {
-      const int s = scene.site(g.target);
+      const int s = world.FindSite(g.target);
+      if (s < 0) throw Error("task " + task + ": the failure tracker finds no site '" + g.target + "'");
       w.near_sites.push_back(s);
       if (g.skill == Skill::kPickPlace || g.skill == Skill::kInsert) w.goal_sites.push_back(s);
     }
   }
 }
 
-void FailureTracker::Start(const mjData* d) {
+void FailureTracker::Start(const FailureView& world) {
   for (Watched& w : objects_) {
-    w.init_pos = w.last_pos = BodyPos(d, w.body);
-    w.init_quat = BodyQuat(d, w.body);
+    w.init_pos = w.last_pos = world.BodyPos(w.body);
+    w.init_quat = world.BodyQuat(w.body);
     w.lifted = w.achieved = false;
     w.in_goal_steps = 0;
   }
   for (WatchedJoint& j : joints_) {
-    const double q0 = d->qpos[j.qpos];
+    const double q0 = world.JointPos(j.joint);
     j.sign = j.goal >= q0 ? 1.0 : -1.0;
     j.last = q0;
     j.achieved = false;
@@ -98,15 +165,14 @@ void FailureTracker::Record(int step, core::FailureType type, const std::string&
 }
 
 int FailureTracker::AchievedPrefix(const std::vector<Subgoal>& plan) const {
-  const mjModel* m = scene_.model();
   int n = 0;
   size_t joint = 0;
   for (const Subgoal& g : plan) {
     if (!g.joint.empty()) {
       if (joint >= joints_.size() || !joints_[joint++].achieved) break;
     } else if (g.skill == Skill::kPickPlace || g.skill == Skill::kInsert) {
-      const int b = mj_name2id(m, mjOBJ_BODY, g.object.c_str());
-      if (b < 0 || watched_of_body_[b] < 0 || !objects_[watched_of_body_[b]].achieved) break;
+      const auto w = std::find_if(objects_.begin(), objects_.end(), [&](const Watched& o) { return o.name == g.object; });
+      if (w == objects_.end() || !w->achieved) break;
     } else {
       break;
     }
@@ -115,46 +181,24 @@ int FailureTracker::AchievedPrefix(const std::vector<Subgoal>& plan) const {
   return n;
 }
 
-bool FailureTracker::InSite(const Eigen::Vector3d& p, int site, double margin,
-                            const mjData* d) const {
-  const mjModel* m = scene_.model();
-  const Eigen::Vector3d c(d->site_xpos + 3 * site);
-  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> r(d->site_xmat + 9 * site);
-  const Eigen::Vector3d local = r.transpose() * (p - c);
-  const double* s = m->site_size + 3 * site;
-  double hx = s[0], hy = s[1], hz = s[2];
-  if (m->site_type[site] == mjGEOM_SPHERE) hy = hz = s[0];
-  if (m->site_type[site] == mjGEOM_CYLINDER) hy = s[0], hz = s[1];
-  return std::abs(local.x()) <= hx + margin && std::abs(local.y()) <= hy + margin &&
-         local.z() >= -hz - 0.03 - margin && local.z() <= hz + 0.10 + margin;
-}
-
-void FailureTracker::Update(const mjData* d, int step) {
-  const mjModel* m = scene_.model();
-  ee_.emplace_back(d->site_xpos + 3 * scene_.panda().grip_site);
+void FailureTracker::Update(const FailureView& world, int step) {
+  ee_.push_back(world.HandPos());
 
   // contacts: which watched objects the hand touches, and hard robot contacts
   std::vector<char> touched(objects_.size(), 0);
-  for (int i = 0; i < d->ncon; ++i) {
-    const mjContact& c = d->contact[i];
-    const int b1 = m->geom_bodyid[c.geom1], b2 = m->geom_bodyid[c.geom2];
-    for (int k = 0; k < 2; ++k) {
-      const int r = k == 0 ? b1 : b2, o = k == 0 ? b2 : b1;
-      if (!robot_[r] || robot_[o] || o == 0) continue;
-      const int w = watched_of_body_[o];
-      if (hand_[r] && w >= 0) touched[w] = 1;
-      if (w >= 0 && objects_[w].in_plan) continue;
-      mjtNum f[6];
-      mj_contactForce(m, d, i, f);
-      if (std::abs(f[0]) > config_.collision_force) {
-        Record(step, core::FailureType::kCollision, m->names + m->name_bodyadr[o]);
-      }
-    }
+  world.RobotContacts(&contacts_);
+  for (const FailureView::Contact& c : contacts_) {
+    const int r = c.robot_body, o = c.other_body;
+    if (o == 0) continue;
+    const int w = watched_of_body_[size_t(o)];
+    if (world.IsHand(r) && w >= 0) touched[w] = 1;
+    if (w >= 0 && objects_[w].in_plan) continue;
+    if (c.normal_force > config_.collision_force) Record(step, core::FailureType::kCollision, world.BodyName(o));
   }
 
   for (size_t i = 0; i < objects_.size(); ++i) {
     Watched& w = objects_[i];
-    const Eigen::Vector3d p = BodyPos(d, w.body);
+    const Eigen::Vector3d p = world.BodyPos(w.body);
     const bool raised = p.z() > w.init_pos.z() + config_.lift;
     const bool lifted = touched[i] && raised;
     if (w.in_plan && (p - w.last_pos).norm() > 0.005) {
@@ -169,21 +213,21 @@ void FailureTracker::Update(const mjData* d, int step) {
     // drop: the hand lost a lifted object in mid-air, away from where it should go
     if (w.in_plan && w.lifted && !touched[i] && raised) {
       bool near = false;
-      for (int s : w.near_sites) near |= InSite(p, s, 0.05, d);
+      for (int s : w.near_sites) near |= world.InSite(p, s, 0.05);
       if (!near) Record(step, core::FailureType::kDrop, w.name);
     }
     w.lifted = lifted;
-    if (!touched[i] && Tilt(BodyQuat(d, w.body), w.init_quat) > config_.tilt) {
+    if (!touched[i] && Tilt(world.BodyQuat(w.body), w.init_quat) > config_.tilt) {
       bool in_goal = false;
-      for (int s : w.goal_sites) in_goal |= InSite(p, s, 0.0, d);
+      for (int s : w.goal_sites) in_goal |= world.InSite(p, s, 0.0);
       if (!in_goal) Record(step, core::FailureType::kCollision, w.name + " knocked over");
     }
     // goal regions: resting inside for 5 steps achieves it; leaving it afterwards violates it
     if (!w.goal_sites.empty()) {
       bool in = false, near = false;
       for (int s : w.goal_sites) {
-        in |= InSite(p, s, 0.0, d);
-        near |= InSite(p, s, config_.goal_margin, d);
+        in |= world.InSite(p, s, 0.0);
+        near |= world.InSite(p, s, config_.goal_margin);
       }
       w.in_goal_steps = (in && !touched[i]) ? w.in_goal_steps + 1 : 0;
       if (w.in_goal_steps >= 5) w.achieved = true;
@@ -194,7 +238,7 @@ void FailureTracker::Update(const mjData* d, int step) {
     }
   }
   for (WatchedJoint& j : joints_) {
-    const double q = d->qpos[j.qpos];
+    const double q = world.JointPos(j.joint);
     if (std::abs(q - j.last) > 0.005) {
       last_plan_motion_ = step;
       j.last = q;

@@ -1,7 +1,8 @@
 // Simulator-observed failure onset (issue 3): a tracker stepped alongside an episode that
 // watches the physics for the first irreversible event of a failed episode. It is generic
-// over tasks: what it watches comes from the scene's movable bodies (Task::Placements), the
-// plan's objects, target sites and joints, and the robot's bodies. Events, in the order the
+// over tasks and over engines: what it watches comes from the scene's movable bodies
+// (Task::Placements), the plan's objects, target sites and joints, and the robot's bodies, all
+// read through a FailureView (MuJoCo's below, Bullet's in sim/bullet/). Events, in the order the
 // checks run each step:
 //   wrong-object   an object no subgoal names is lifted 3 cm while the hand touches it
 //   drop           a lifted plan object loses the hand while in the air, away from every
@@ -45,14 +46,77 @@ struct FailureEvent {
   std::string detail;  // e.g. the body involved
 };
 
+// What the tracker reads of one world state, whichever engine steps it. Bodies are numbered
+// 0..NumBodies()-1, body 0 being the world (the table and everything fixed to it).
+class FailureView {
+ public:
+  // one touch between a robot body and a body that is not the robot's
+  struct Contact {
+    int robot_body = 0, other_body = 0;
+    double normal_force = 0;  // N
+  };
+  virtual ~FailureView() = default;
+  virtual const Task& task() const = 0;
+  virtual int NumBodies() const = 0;
+  virtual int FindBody(const std::string& name) const = 0;  // -1 when there is none
+  virtual std::string BodyName(int body) const = 0;
+  virtual bool IsRobot(int body) const = 0;
+  virtual bool IsHand(int body) const = 0;     // the gripper and its fingers
+  virtual bool IsMovable(int body) const = 0;  // a free or jointed body, not a fixture
+  virtual int FindSite(const std::string& name) const = 0;   // -1 when there is none
+  virtual int FindJoint(const std::string& name) const = 0;  // -1 when there is none
+  virtual Eigen::Vector3d BodyPos(int body) const = 0;
+  virtual Eigen::Quaterniond BodyQuat(int body) const = 0;
+  virtual double JointPos(int joint) const = 0;
+  virtual Eigen::Vector3d HandPos() const = 0;  // the grip point between the fingers
+  // whether p lies in the region of a target site: within its half sizes (plus margin)
+  // sideways, from 3 cm below its bottom to 10 cm above its top
+  virtual bool InSite(const Eigen::Vector3d& p, int site, double margin) const = 0;
+  // every contact between a robot body and another, in the engine's order
+  virtual void RobotContacts(std::vector<Contact>* out) const = 0;
+};
+
+// A MuJoCo scene's state d as a FailureView (d may be changed between calls with set_data).
+class MjFailureView final : public FailureView {
+ public:
+  MjFailureView(const Scene& scene, const mjData* d);
+  void set_data(const mjData* d) { d_ = d; }
+  const Task& task() const override { return scene_.task(); }
+  int NumBodies() const override { return scene_.model()->nbody; }
+  int FindBody(const std::string& name) const override;
+  std::string BodyName(int body) const override;
+  bool IsRobot(int body) const override { return robot_[size_t(body)]; }
+  bool IsHand(int body) const override { return hand_[size_t(body)]; }
+  bool IsMovable(int body) const override { return scene_.model()->body_jntnum[body] > 0; }
+  int FindSite(const std::string& name) const override;
+  int FindJoint(const std::string& name) const override;
+  Eigen::Vector3d BodyPos(int body) const override;
+  Eigen::Quaterniond BodyQuat(int body) const override;
+  double JointPos(int joint) const override { return d_->qpos[scene_.model()->jnt_qposadr[joint]]; }
+  Eigen::Vector3d HandPos() const override;
+  bool InSite(const Eigen::Vector3d& p, int site, double margin) const override;
+  void RobotContacts(std::vector<Contact>* out) const override;
+
+ private:
+  const Scene& scene_;
+  const mjData* d_;
+  std::vector<char> robot_, hand_;  // per body
+};
+
 class FailureTracker {
  public:
-  // `plan` is the episode's plan (Task::Plan(variant)).
+  // `plan` is the episode's plan (Task::Plan(variant)); `world` is read for names and indices
+  // only (any state of the episode's world will do).
+  FailureTracker(const FailureView& world, const std::vector<Subgoal>& plan,
+                 FailureTrackerConfig config = {});
+  // Records the initial state (after the env's Reset).
+  void Start(const FailureView& world);
+  // Watches the state after control step `step` (0-based).
+  void Update(const FailureView& world, int step);
+  // The same for a MuJoCo scene's state.
   FailureTracker(const Scene& scene, const std::vector<Subgoal>& plan,
                  FailureTrackerConfig config = {});
-  // Records the initial state (after Env::Reset).
   void Start(const mjData* d);
-  // Watches the state after control step `step` (0-based).
   void Update(const mjData* d, int step);
   // The first irreversible event seen (nullopt before any); then the fallback for a failed
   // episode of `length` steps. Never nullopt for a failure with length > 0.
@@ -80,19 +144,20 @@ class FailureTracker {
     Eigen::Vector3d last_pos = Eigen::Vector3d::Zero();
   };
   struct WatchedJoint {
-    int qpos = -1;
+    int joint = -1;
     double goal = 0, sign = 1, last = 0;
     bool achieved = false;
   };
   void Record(int step, core::FailureType type, const std::string& detail);
-  bool InSite(const Eigen::Vector3d& p, int site, double margin, const mjData* d) const;
+  MjFailureView& Mj(const mjData* d);
 
-  const Scene& scene_;
+  const Scene* scene_ = nullptr;        // built from a MuJoCo scene: for the mjData overloads
+  std::optional<MjFailureView> mj_view_;
   FailureTrackerConfig config_;
   std::vector<Watched> objects_;
   std::vector<WatchedJoint> joints_;
-  std::vector<char> robot_, hand_;  // per body
   std::vector<int> watched_of_body_;
+  std::vector<FailureView::Contact> contacts_;  // scratch
   std::vector<Eigen::Vector3d> ee_;  // hand position after each step
   int last_plan_motion_ = 0;
   std::optional<FailureEvent> first_;

@@ -12,6 +12,9 @@
 
 namespace fdb::sim {
 
+// the 7-D delta end-effector action [dx, dy, dz, dax, day, daz, gripper], each in [-1, 1]
+using Action = std::array<double, 7>;
+
 struct ObjectState {
   std::string name;
   Eigen::Vector3d pos = Eigen::Vector3d::Zero();

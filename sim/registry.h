@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "sim/environment.h"
+#include "sim/scene.h"
 #include "sim/task.h"
 
 namespace fdb::sim {
@@ -12,5 +14,12 @@ namespace fdb::sim {
 std::vector<std::string> Suites();
 // The suite's tasks in order; throws fdb::Error naming the suite when it is unknown.
 std::vector<std::unique_ptr<Task>> SuiteTasks(const std::string& suite);
+
+// An environment for the task on its engine (Task::Engine()): a sim::Env over `scene` (the
+// task's, loaded once and shared read-only) for MuJoCo tasks, an XArmEnv for Bullet ones
+// (scene unused). `task` and `scene` must outlive it.
+std::unique_ptr<Environment> MakeEnvironment(const Task& task, const Scene* scene);
+// The task's MuJoCo scene, or null for a task on another engine.
+std::unique_ptr<Scene> MakeScene(const Task& task);
 
 }  // namespace fdb::sim

@@ -96,6 +96,8 @@ class Task {
   virtual std::string Name() const = 0;
   virtual std::string Instruction() const = 0;
   virtual std::string SceneFile() const = 0;  // relative to assets/
+  // the physics engine its scene is built for (sim/environment.h): "mujoco" or "bullet"
+  virtual std::string Engine() const { return "mujoco"; }
   virtual int MaxSteps() const = 0;
   virtual int ControlHz() const { return 20; }
   // the arm's joint configuration at reset (LIBERO's by default)
@@ -151,6 +153,7 @@ class VariantTask final : public Task {
   std::string Name() const override { return task_.Name(); }
   std::string Instruction() const override { return task_.Instruction(variant_); }
   std::string SceneFile() const override { return task_.SceneFile(); }
+  std::string Engine() const override { return task_.Engine(); }
   int MaxSteps() const override { return task_.MaxSteps(); }
   int ControlHz() const override { return task_.ControlHz(); }
   std::array<double, 7> HomeJoints() const override { return task_.HomeJoints(); }

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "core/error.h"
 
@@ -462,6 +463,88 @@ bool XArmWorld::InContact(int a, int b) const {
   }
   return false;
 }
+std::vector<XArmWorld::RobotContact> XArmWorld::RobotContacts() const {
+  const Impl& w = *impl_;
+  // which of ours an object is: a free body's index, kTable, or -1 for the arm
+  auto which = [&](const btCollisionObject* o) {
+    if (o == w.table.get()) return kTable;
+    for (size_t i = 0; i < w.bodies.size(); ++i)
+      if (o == w.bodies[i].get()) return int(i);
+    return -1;
+  };
+  std::vector<RobotContact> out;
+  const btCollisionDispatcher& d = w.dispatcher;
+  for (int m = 0; m < d.getNumManifolds(); ++m) {
+    const btPersistentManifold* pm = d.getManifoldByIndexInternal(m);
+    const auto* l0 = btMultiBodyLinkCollider::upcast(pm->getBody0());
+    const auto* l1 = btMultiBodyLinkCollider::upcast(pm->getBody1());
+    if ((l0 != nullptr) == (l1 != nullptr)) continue;  // arm with arm, or neither
+    const btMultiBodyLinkCollider* link = l0 ? l0 : l1;
+    const int body = which(l0 ? pm->getBody1() : pm->getBody0());
+    if (body == -1) continue;
+    double impulse = 0;
+    bool touching = false;
+    for (int c = 0; c < pm->getNumContacts(); ++c) {
+      const btManifoldPoint& p = pm->getContactPoint(c);
+      if (p.getDistance() >= 1e-3) continue;
+      touching = true;
+      impulse += p.getAppliedImpulse();
+    }
+    if (touching) out.push_back({body, link->m_link >= kGripperLink, std::abs(impulse) / w.dt});
+  }
+  return out;
+}
+
+std::vector<XArmWorld::Shape> XArmWorld::Shapes() const {
+  const Impl& w = *impl_;
+  std::vector<Shape> out;
+  // a shape and the compounds' children under it, at tr (the shape's frame in the world)
+  std::function<void(const btCollisionShape*, const btTransform&, const std::array<float, 4>&, bool)> add =
+      [&](const btCollisionShape* shape, const btTransform& tr, const std::array<float, 4>& rgba, bool hand) {
+        Shape s;
+        s.pose = {Eig(tr.getOrigin()), EigRot(tr.getBasis())};
+        s.rgba = rgba;
+        s.hand = hand;
+        switch (shape->getShapeType()) {
+          case COMPOUND_SHAPE_PROXYTYPE: {
+            const auto* c = static_cast<const btCompoundShape*>(shape);
+            for (int i = 0; i < c->getNumChildShapes(); ++i)
+              add(c->getChildShape(i), tr * c->getChildTransform(i), rgba, hand);
+            return;
+          }
+          case BOX_SHAPE_PROXYTYPE:
+            s.kind = Shape::kBox;
+            s.size = Eig(static_cast<const btBoxShape*>(shape)->getHalfExtentsWithMargin());
+            break;
+          case CAPSULE_SHAPE_PROXYTYPE: {
+            const auto* c = static_cast<const btCapsuleShape*>(shape);
+            s.kind = Shape::kCapsule;
+            s.size = Eigen::Vector3d(c->getRadius(), c->getHalfHeight(), 0);
+            break;
+          }
+          case CYLINDER_SHAPE_PROXYTYPE: {
+            const btVector3 h = static_cast<const btCylinderShape*>(shape)->getHalfExtentsWithMargin();
+            s.kind = Shape::kCylinder;
+            s.size = Eigen::Vector3d(h.x(), h.z(), 0);
+            break;
+          }
+          default:
+            throw Error("xarm: cannot draw a Bullet shape of type " + std::to_string(shape->getShapeType()));
+        }
+        out.push_back(s);
+      };
+  add(w.table->getCollisionShape(), w.table->getWorldTransform(), {0.55f, 0.42f, 0.30f, 1.f}, false);
+  for (const auto& col : w.colliders) {
+    const bool hand = col->m_link >= kGripperLink;
+    const bool pad = col->m_link >= kLeftFinger;
+    add(col->getCollisionShape(), col->getWorldTransform(),
+        pad ? std::array<float, 4>{0.15f, 0.15f, 0.15f, 1.f} : std::array<float, 4>{0.92f, 0.92f, 0.92f, 1.f}, hand);
+  }
+  for (size_t i = 0; i < w.bodies.size(); ++i)
+    add(w.bodies[i]->getCollisionShape(), w.bodies[i]->getWorldTransform(), w.specs[i].rgba, false);
+  return out;
+}
+
 const BodySpec& XArmWorld::body_spec(int i) const { return impl_->specs.at(size_t(i)); }
 
 void XArmWorld::SetArm(const ArmJoints& q, double finger) {

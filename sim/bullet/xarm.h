@@ -119,6 +119,27 @@ class XArmWorld {
   // whether two bodies touch now (a contact point within 1 mm); kGripper for the fingers
   static constexpr int kGripper = -1;
   bool InContact(int a, int b) const;
+  // Every touch of the arm with a free body or the table (body index, or kTable): whether the
+  // gripper or a finger touches it, and the normal force the solver applied (N), over the
+  // pair's contact points within 1 mm; one entry per touching pair, in Bullet's order.
+  static constexpr int kTable = -2;
+  struct RobotContact {
+    int body = 0;
+    bool hand = false;
+    double force = 0;
+  };
+  std::vector<RobotContact> RobotContacts() const;
+  // Every collision shape of the table, the arm and the bodies with its world pose, for
+  // drawing: the same shapes in the same order for the same bodies. `size` is MuJoCo's geom
+  // size: a box's half extents; a capsule's or cylinder's radius and half length (along z).
+  struct Shape {
+    enum Kind { kBox, kCapsule, kCylinder } kind = kBox;
+    Eigen::Vector3d size = Eigen::Vector3d::Zero();
+    Pose pose;
+    std::array<float, 4> rgba = {0.8f, 0.8f, 0.8f, 1.f};
+    bool hand = false;  // part of the gripper
+  };
+  std::vector<Shape> Shapes() const;
 
   // Puts the arm at q, both fingers at `finger` metres open, at rest, the goal at its pose.
   void SetArm(const ArmJoints& q, double finger = kFingerStroke);

@@ -1,6 +1,7 @@
 #include "sim/bullet/xarm_env.h"
 
 #include <cmath>
+#include <sstream>
 
 #include "core/error.h"
 #include "core/random.h"
@@ -44,7 +45,107 @@ double BulletSceneQuery::JointPos(const std::string& joint) const {
   throw Error("xarm scene: no articulated joint '" + joint + "' (the xArm scenes have none)");
 }
 
-XArmEnv::XArmEnv(const XArmTask& task, XArmEnvConfig config) : task_(task), config_(std::move(config)), sites_(task.Sites()) {
+int BulletFailureView::FindBody(const std::string& name) const {
+  for (int i = 0; i < w_->NumBodies(); ++i)
+    if (w_->body_spec(i).name == name) return i + 1;
+  return name == "table" ? 0 : -1;
+}
+
+std::string BulletFailureView::BodyName(int body) const {
+  if (body == 0) return "table";
+  if (body <= w_->NumBodies()) return w_->body_spec(body - 1).name;
+  return body == w_->NumBodies() + 1 ? "arm" : "gripper";
+}
+
+int BulletFailureView::FindSite(const std::string& name) const {
+  for (size_t i = 0; i < sites_.size(); ++i)
+    if (sites_[i].name == name) return int(i);
+  return -1;
+}
+
+Eigen::Vector3d BulletFailureView::BodyPos(int body) const {
+  if (body == 0) return Eigen::Vector3d::Zero();
+  if (body <= w_->NumBodies()) return w_->BodyPose(body - 1).pos;
+  return w_->Tcp().pos;
+}
+
+Eigen::Quaterniond BulletFailureView::BodyQuat(int body) const {
+  if (body == 0) return Eigen::Quaterniond::Identity();
+  if (body <= w_->NumBodies()) return Eigen::Quaterniond(w_->BodyPose(body - 1).rot);
+  return Eigen::Quaterniond(w_->Tcp().rot);
+}
+
+double BulletFailureView::JointPos(int joint) const {
+  throw Error("xarm scene: no articulated joint " + std::to_string(joint) + " (the xArm scenes have none)");
+}
+
+bool BulletFailureView::InSite(const Eigen::Vector3d& p, int site, double margin) const {
+  const SiteSpec& s = sites_.at(size_t(site));
+  const Eigen::Vector3d local = q_->SiteRot(s.name).transpose() * (p - q_->SitePos(s.name));
+  const Eigen::Vector3d& h = s.half_extents;
+  return std::abs(local.x()) <= h.x() + margin && std::abs(local.y()) <= h.y() + margin &&
+         local.z() >= -h.z() - 0.03 - margin && local.z() <= h.z() + 0.10 + margin;
+}
+
+void BulletFailureView::RobotContacts(std::vector<Contact>* out) const {
+  out->clear();
+  const int n = w_->NumBodies();
+  for (const XArmWorld::RobotContact& c : w_->RobotContacts())
+    out->push_back({c.hand ? n + 2 : n + 1, c.body == XArmWorld::kTable ? 0 : c.body + 1, c.force});
+}
+
+std::string TwinMjcf(const std::vector<XArmWorld::Shape>& shapes) {
+  std::ostringstream x;
+  x.precision(9);
+  x << "<mujoco model=\"xarm_twin\">\n"
+    << "  <visual><global offwidth=\"640\" offheight=\"640\"/><quality shadowsize=\"2048\"/></visual>\n"
+    << "  <worldbody>\n"
+    << "    <light pos=\"0.4 -0.4 1.6\" dir=\"0 0.25 -1\" directional=\"true\" diffuse=\"0.7 0.7 0.7\"/>\n"
+    << "    <light pos=\"1.0 0.5 1.2\" dir=\"-0.6 -0.3 -1\" diffuse=\"0.3 0.3 0.3\"/>\n"
+    << "    <geom type=\"plane\" size=\"3 3 0.1\" pos=\"0 0 -0.75\" rgba=\"0.35 0.35 0.38 1\" contype=\"0\" conaffinity=\"0\"/>\n"
+    // in front of the table, looking back at the arm over the workspace
+    << "    <camera name=\"agentview\" pos=\"1.25 0 0.75\" xyaxes=\"0 1 0 -0.6 0 0.8\" fovy=\"45\"/>\n";
+  for (size_t i = 0; i < shapes.size(); ++i) {
+    const XArmWorld::Shape& s = shapes[i];
+    const char* type = s.kind == XArmWorld::Shape::kBox ? "box" : s.kind == XArmWorld::Shape::kCapsule ? "capsule" : "cylinder";
+    x << "    <body name=\"shape" << i << "\" mocap=\"true\"><geom type=\"" << type << "\" size=\"" << s.size.x() << " "
+      << s.size.y();
+    if (s.kind == XArmWorld::Shape::kBox) x << " " << s.size.z();
+    x << "\" rgba=\"" << s.rgba[0] << " " << s.rgba[1] << " " << s.rgba[2] << " " << s.rgba[3]
+      << "\" contype=\"0\" conaffinity=\"0\" mass=\"1\"/></body>\n";
+  }
+  // the tool-centre frame (z along the tool): the wrist camera behind the fingers, looking along
+  // the tool with the fingers in view
+  x << "    <body name=\"tcp\" mocap=\"true\"><camera name=\"eye_in_hand\" pos=\"0.07 0 -0.12\" xyaxes=\"0 1 0 0.94 0 -0.34\" "
+       "fovy=\"75\"/></body>\n"
+    << "  </worldbody>\n</mujoco>\n";
+  return x.str();
+}
+
+XArmEnv::~XArmEnv() = default;
+
+const mjData* XArmEnv::RenderData() const {
+  if (twin_synced_ == step_ && twin_episode_ == episode_) return twin_data_.get();
+  const std::vector<XArmWorld::Shape> shapes = world_->Shapes();
+  mjData* d = twin_data_.get();
+  FDB_CHECK(twin_->nmocap == int(shapes.size()) + 1);
+  auto put = [&](int i, const Pose& p) {
+    const Eigen::Quaterniond q(p.rot);
+    for (int k = 0; k < 3; ++k) d->mocap_pos[3 * i + k] = p.pos[k];
+    d->mocap_quat[4 * i] = q.w(), d->mocap_quat[4 * i + 1] = q.x(), d->mocap_quat[4 * i + 2] = q.y(),
+                      d->mocap_quat[4 * i + 3] = q.z();
+  };
+  for (size_t i = 0; i < shapes.size(); ++i) put(int(i), shapes[i].pose);
+  put(int(shapes.size()), world_->Tcp());
+  mj_kinematics(twin_.get(), d);
+  mj_camlight(twin_.get(), d);
+  twin_synced_ = step_;
+  twin_episode_ = episode_;
+  return d;
+}
+
+XArmEnv::XArmEnv(const XArmTask& task, XArmEnvConfig config)
+    : task_(task), config_(std::move(config)), sites_(task.Sites()), view_(task, sites_) {
   if (task.ControlHz() != config_.arm.control_hz)
     throw Error("xarm: task " + task.Name() + " runs at " + std::to_string(task.ControlHz()) + " Hz, the arm at " +
                 std::to_string(config_.arm.control_hz));
@@ -55,15 +156,20 @@ XArmEnv::XArmEnv(const XArmTask& task, XArmEnvConfig config) : task_(task), conf
     if (!found) throw Error("xarm: task " + task.Name() + " places '" + p.body + "', which is not among its bodies");
   }
   Reset(0);
+  twin_ = LoadModelFromString(TwinMjcf(world_->Shapes()));
+  twin_data_ = MakeData(twin_.get());
 }
 
-void XArmEnv::Reset(uint64_t seed) {
+void XArmEnv::Reset(uint64_t seed, int init_index) {
+  (void)init_index;
+  ++episode_;
   state_ = {};
   state_.variant = EpisodeVariant(task_, seed);
   instruction_ = task_.Instruction(state_.variant);
   core::Rng rng = InitStateRng(task_, seed);
   world_ = std::make_unique<XArmWorld>(config_.arm);  // a fresh world: the same bits every time
   query_ = std::make_unique<BulletSceneQuery>(*world_, sites_);
+  view_.set_world(world_.get(), query_.get());
   ArmJoints q = kXArmHome;
   for (double& v : q) v += rng.Uniform(-config_.start_joint_noise, config_.start_joint_noise);
   world_->SetArm(q);

@@ -11,8 +11,11 @@
 #include <vector>
 
 #include "sim/bullet/xarm.h"
+#include "sim/environment.h"
+#include "sim/failure.h"
 #include "sim/observation.h"
 #include "sim/task.h"
+#include "sim/world.h"
 
 namespace fdb::sim::bullet {
 
@@ -25,6 +28,7 @@ struct SiteSpec {
 
 class XArmTask : public Task {
  public:
+  std::string Engine() const override { return "bullet"; }
   std::string SceneFile() const override { return ""; }  // the scene is Bodies() and Sites()
   virtual std::vector<BodySpec> Bodies() const = 0;       // every body Placements() names
   virtual std::vector<SiteSpec> Sites() const = 0;
@@ -62,19 +66,60 @@ struct XArmEnvConfig {
   double yaw_noise = 0.25;          // objects: their class yaw plus U(-noise, noise) (rad)
 };
 
-class XArmEnv {
+// An XArmWorld as the failure tracker sees it. Bodies: 0 the table, 1..N the world's free
+// bodies (index + 1), N + 1 the arm's links, N + 2 the gripper with its fingers (the hand).
+class BulletFailureView final : public FailureView {
+ public:
+  BulletFailureView(const XArmTask& task, const std::vector<SiteSpec>& sites) : task_(task), sites_(sites) {}
+  void set_world(const XArmWorld* world, const BulletSceneQuery* query) { w_ = world, q_ = query; }
+  const Task& task() const override { return task_; }
+  int NumBodies() const override { return w_->NumBodies() + 3; }
+  int FindBody(const std::string& name) const override;
+  std::string BodyName(int body) const override;
+  bool IsRobot(int body) const override { return body > w_->NumBodies(); }
+  bool IsHand(int body) const override { return body == w_->NumBodies() + 2; }
+  bool IsMovable(int body) const override { return body > 0 && body <= w_->NumBodies(); }
+  int FindSite(const std::string& name) const override;
+  int FindJoint(const std::string&) const override { return -1; }  // the scenes have none
+  Eigen::Vector3d BodyPos(int body) const override;
+  Eigen::Quaterniond BodyQuat(int body) const override;
+  double JointPos(int joint) const override;
+  Eigen::Vector3d HandPos() const override { return w_->Tcp().pos; }
+  bool InSite(const Eigen::Vector3d& p, int site, double margin) const override;
+  void RobotContacts(std::vector<Contact>* out) const override;
+
+ private:
+  const XArmTask& task_;
+  const std::vector<SiteSpec>& sites_;
+  const XArmWorld* w_ = nullptr;
+  const BulletSceneQuery* q_ = nullptr;
+};
+
+// The Bullet engine behind the seam (sim/environment.h). Every Reset builds a fresh world
+// (Bullet's determinism: the same insertion order, no state carried over). Drawing goes through
+// a MuJoCo twin built once from the world's shapes: one mocap body per shape, moved to the
+// shape's pose before each frame, with the agentview camera in front of the table and the
+// eye-in-hand camera on the gripper.
+class XArmEnv final : public Environment {
  public:
   explicit XArmEnv(const XArmTask& task, XArmEnvConfig config = {});
+  ~XArmEnv() override;
+  std::string Engine() const override { return "bullet"; }
+  const Task& task() const override { return task_; }
   // A fresh world with the episode's initial state drawn from (seed, task): the robot's start
-  // and every placement uniform in its region (footprints kept apart), then settled.
-  void Reset(uint64_t seed);
-  void Step(const Action& action);
-  Observation Observe() const;
-  bool Success() const;
-  int step() const { return step_; }
-  bool Done() const { return step_ >= task_.MaxSteps(); }
+  // and every placement uniform in its region (footprints kept apart), then settled. There are
+  // no stored initial states for these tasks yet: init_index is not used.
+  void Reset(uint64_t seed, int init_index = -1) override;
+  void Step(const Action& action) override;
+  Observation Observe() const override;
+  bool Success() const override;
+  int variant() const override { return state_.variant; }
+  const std::string& instruction() const override { return instruction_; }
+  int step() const override { return step_; }
+  const FailureView& failure_view() const override { return view_; }
+  const mjModel* RenderModel() const override { return twin_.get(); }
+  const mjData* RenderData() const override;
   const XArmWorld& world() const { return *world_; }
-  const std::string& instruction() const { return instruction_; }
 
  private:
   const XArmTask& task_;
@@ -82,10 +127,17 @@ class XArmEnv {
   std::vector<SiteSpec> sites_;
   std::unique_ptr<XArmWorld> world_;
   std::unique_ptr<BulletSceneQuery> query_;
-  std::vector<std::string> observed_targets_;
+  BulletFailureView view_;
   int step_ = 0;
   EpisodeState state_;
   std::string instruction_;
+  ModelPtr twin_;
+  DataPtr twin_data_;
+  mutable int twin_synced_ = -1;  // the step the twin's poses were copied at
+  mutable uint64_t twin_episode_ = 0, episode_ = 0;
 };
+
+// The MJCF of the drawing twin of these shapes (exposed for tests).
+std::string TwinMjcf(const std::vector<XArmWorld::Shape>& shapes);
 
 }  // namespace fdb::sim::bullet

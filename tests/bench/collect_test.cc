@@ -108,6 +108,39 @@ TEST(CollectTest, SameSeedGivesByteIdenticalArraysWithOneOrTwoJobs) {
             ReadBytes(s2 / (d2.metas[0].dir + "/actions.npy")));
 }
 
+// the xArm's CUBE suite goes through the same collection on Bullet (issue 17): every array,
+// label, onset and video the same bytes on one and two jobs
+TEST(CollectTest, TheCubeSuiteOnBulletGivesTheSameBytesOnOneAndTwoJobs) {
+  TempDir a("cube1"), b("cube2");
+  CollectConfig c = Tiny(a.str(), 2, 1);
+  c.suite = "cube";
+  c.tasks = {0, 3};
+  c.policy = "openvla";
+  c.video_per_task = 1;
+  c.video_size = 32;
+  const CollectSummary one = Collect(c);
+  c.jobs = 2;
+  c.out = b.str();
+  Collect(c);
+  EXPECT_EQ(one.episodes, 4);
+  EXPECT_EQ(one.videos, 2);
+  core::Dataset da = core::OpenDataset(a.str()), db = core::OpenDataset(b.str());
+  EXPECT_EQ(da.info.suite, "cube");
+  ASSERT_EQ(da.metas.size(), db.metas.size());
+  for (size_t i = 0; i < da.metas.size(); ++i) {
+    const core::EpisodeMeta &x = da.metas[i], &y = db.metas[i];
+    EXPECT_EQ(x.success, y.success);
+    EXPECT_EQ(x.length, y.length);
+    EXPECT_EQ(x.onset_step, y.onset_step);
+    EXPECT_EQ(x.failure_type, y.failure_type);
+    if (!x.success) EXPECT_TRUE(x.onset_step.has_value()) << "a failure without an onset, episode " << x.id;
+    for (const auto& f : fs::directory_iterator(a / x.dir))
+      EXPECT_EQ(ReadBytes(f.path().string()), ReadBytes(b / (y.dir + "/" + f.path().filename().string())))
+          << f.path();
+    if (!x.video.empty()) EXPECT_EQ(ReadBytes(a / x.video), ReadBytes(b / y.video)) << x.video;
+  }
+}
+
 TEST(CollectTest, RerunResumesAndSkipsCompleteEpisodes) {
   TempDir dir("resume"), fresh("fresh");
   CollectSummary first = Collect(Tiny(dir.str(), 2, 1));

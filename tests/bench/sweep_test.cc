@@ -25,7 +25,8 @@ void PrintTo(const SweepCase& c, std::ostream* os) { *os << c.suite << " task " 
 std::vector<SweepCase> AllTasks() {
   std::vector<SweepCase> cases;
   for (const std::string& suite : sim::Suites()) {
-    for (const auto& t : sim::SuiteTasks(suite)) cases.push_back({suite, t->Id()});
+    for (const auto& t : sim::SuiteTasks(suite))
+      if (t->Engine() == "mujoco") cases.push_back({suite, t->Id()});  // tests/bullet/ sweeps the xArm's
   }
   return cases;
 }

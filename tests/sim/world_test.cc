@@ -35,6 +35,7 @@ TEST_F(WorldTest, PandaLoadsWithoutWarningsAndHasTheReferenceChain) {
 TEST_F(WorldTest, EveryRegisteredSceneLoadsWithoutWarnings) {
   for (const std::string& suite : Suites()) {
     for (const auto& task : SuiteTasks(suite)) {
+      if (task->Engine() != "mujoco") continue;  // tests/bullet/ checks the xArm's
       Scene scene(*task);
       Env env(scene);
       env.Reset(1);
