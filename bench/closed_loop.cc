@@ -235,7 +235,7 @@ DetectorChoice PrepareDetector(const ClosedLoopConfig& c, int embed_dim) {
 }
 
 struct Worker {
-  std::map<int, std::unique_ptr<sim::Env>> envs, forks;  // per task
+  std::map<int, std::unique_ptr<sim::Environment>> envs, forks;  // per task
   std::map<int, std::unique_ptr<sim::Renderer>> renderers;  // per task, for videos
   std::unique_ptr<policies::Policy> policy, replay_policy, expert;
   std::unique_ptr<detector::Monitor> monitor, replay_monitor;
@@ -249,8 +249,8 @@ using Clock = std::chrono::steady_clock;
 using EventSet = std::set<std::pair<int, std::string>>;
 
 // A replay of an episode's prefix must reach the state the run had at `step` byte for byte.
-void CheckReplay(const sim::Env& replayed, const sim::EnvSnapshot& run, int episode, int step) {
-  const std::string diff = sim::StateDifference(replayed.model(), replayed.data(), run.data.get());
+void CheckReplay(const sim::Environment& replayed, const sim::EnvState& run, int episode, int step) {
+  const std::string diff = replayed.Difference(run);
   if (!diff.empty())
     throw Error("closed-loop: episode " + std::to_string(episode) + ": the replay differs from the run at step " +
                 std::to_string(step) + " in " + diff + " (the policy is not deterministic in its seed)");
@@ -264,13 +264,13 @@ struct Branch {
 };
 
 // a frame of `env` for the episode's video (no-op without one)
-using FrameSink = std::function<void(const sim::Env& env, const std::string& caption)>;
+using FrameSink = std::function<void(const sim::Environment& env, const std::string& caption)>;
 
-Branch Intervene(const ClosedLoopConfig& c, Worker& ws, sim::Env& fork, const sim::Task& task, const sim::EnvSnapshot& snap,
+Branch Intervene(const ClosedLoopConfig& c, Worker& ws, sim::Environment& fork, const sim::Task& task, const sim::EnvState& snap,
                  const sim::FailureTracker& tracker_at_alarm, int alarm_step, uint64_t seed, int length_continue,
                  const FrameSink& frame = nullptr) {
   Branch b;
-  fork.Restore(snap);
+  fork.Load(snap);
   b.success = fork.Success();
   b.length = alarm_step + 1;
   // an alarm on the episode's last step comes too late: there is nothing left to act on
@@ -471,11 +471,11 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
   rec.sweep.assign(1 + det.baselines.size(), std::vector<ClosedLoopEpisode>(sweep_bands.size()));
   const double mon0 = ws.monitor_seconds, pol0 = ws.times.policy;
   const int64_t mon_steps0 = ws.monitor_steps, steps0 = ws.times.steps;
-  const sim::Scene& scene = *scenes.at(job.task->Id());
+  const sim::Scene* scene = scenes.at(job.task->Id()).get();  // null on Bullet
   auto& env = ws.envs[job.task->Id()];
-  if (!env) env = std::make_unique<sim::Env>(scene);
+  if (!env) env = sim::MakeEnvironment(*job.task, scene);
   auto& fork = ws.forks[job.task->Id()];
-  if (!fork) fork = std::make_unique<sim::Env>(scene);
+  if (!fork) fork = sim::MakeEnvironment(*job.task, scene);
   if (!ws.policy) ws.policy = policies::MakePolicy(c.policy, pc);
   if (!ws.monitor) ws.monitor = std::make_unique<detector::Monitor>(detector::Monitor::Load(det.path));
   const uint64_t seed = EpisodeSeed(c.seed, c.suite, job.task->Name(), job.k);
@@ -490,12 +490,12 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
   FrameSink frame;
   if (job.k < c.video_per_task) {
     auto& r = ws.renderers[job.task->Id()];
-    if (!r) r = sim::MakeOsMesaRenderer(scene.model(), c.video_size, c.video_size);
+    if (!r) r = sim::MakeOsMesaRenderer(env->RenderModel(), c.video_size, c.video_size);
     e.video = "videos/ep_" + std::to_string(job.id) + ".mp4";
     video = std::make_unique<sim::VideoWriter>((fs::path(c.out) / e.video).string(), c.video_size, c.video_size,
                                                job.task->ControlHz());
-    frame = [&, renderer = r.get()](const sim::Env& at, const std::string& caption) {
-      renderer->Render(at.model(), at.data(), "agentview", &image);
+    frame = [&, renderer = r.get()](const sim::Environment& at, const std::string& caption) {
+      renderer->Render(at.RenderModel(), at.RenderData(), "agentview", &image);
       video->Write(image, caption);
     };
   }
@@ -507,7 +507,7 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
   ws.monitor->Reset();
   std::vector<int> sweep_alarm(sweep_bands.size(), -1), sweep_window(sweep_bands.size(), -1);
   struct Fork {
-    sim::EnvSnapshot snap;
+    std::shared_ptr<const sim::EnvState> snap;
     sim::FailureTracker tracker;
   };
   std::map<int, Fork> forks;  // by the alarm step they were taken after
@@ -532,7 +532,7 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
         sweep_window[k] = mo.window_index;
         fork_here = true;
       }
-    if (fork_here) forks.emplace(t, Fork{env->Snapshot(), stepper.tracker()});
+    if (fork_here) forks.emplace(t, Fork{env->Save(), stepper.tracker()});
     // the video shows the monitored branch: the policy until the alarm, then the intervention
     if (frame && (e.alarm_step < 0 || e.alarm_step == t)) {
       if (mo.updated) std::snprintf(score_text, sizeof(score_text), " score %.3f / band %.3f", mo.score, mo.threshold);
@@ -574,9 +574,9 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
       replay.Act();
       replay.Execute();
       if (need.count(t)) {
-        forks.emplace(t, Fork{fork->Snapshot(), replay.tracker()});
+        forks.emplace(t, Fork{fork->Save(), replay.tracker()});
       } else if (auto it = forks.find(t); it != forks.end()) {
-        CheckReplay(*fork, it->second.snap, job.id, t);  // the online fork of this step
+        CheckReplay(*fork, *it->second.snap, job.id, t);  // the online fork of this step
       }
     }
   }
@@ -586,7 +586,7 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
     auto it = branches.find(step);
     if (it == branches.end()) {
       const Fork& f = forks.at(step);
-      it = branches.emplace(step, Intervene(c, ws, *fork, *job.task, f.snap, f.tracker, step, seed, ep.length, sink)).first;
+      it = branches.emplace(step, Intervene(c, ws, *fork, *job.task, *f.snap, f.tracker, step, seed, ep.length, sink)).first;
     }
     return it->second;
   };
@@ -605,7 +605,7 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
       ws.replay_monitor->Step(replay.Act().embedding);
       replay.Execute();
     }
-    CheckReplay(*fork, forks.at(e.alarm_step).snap, job.id, e.alarm_step);
+    CheckReplay(*fork, *forks.at(e.alarm_step).snap, job.id, e.alarm_step);
     ws.replay_policy->Replan();
     e.interventions = 1;
     while (!replay.done()) {
@@ -663,10 +663,10 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
         replay.Act();
         replay.Execute();
       }
-      const sim::EnvSnapshot snap = fork->Snapshot();
+      const std::unique_ptr<sim::EnvState> snap = fork->Save();
       o.alarm_step = at;
       o.interventions = 1;
-      Judge(o, c.on_alarm, Intervene(c, ws, *fork, *job.task, snap, replay.tracker(), at, seed, ep.length),
+      Judge(o, c.on_alarm, Intervene(c, ws, *fork, *job.task, *snap, replay.tracker(), at, seed, ep.length),
             EventsFrom(stepper.tracker(), at));
     } else {
       NoAlarm(o);
@@ -905,9 +905,9 @@ ClosedLoopEpisodes::ClosedLoopEpisodes(const ClosedLoopConfig& config, bool lock
   if (c.max_replans < 1) throw Error("closed-loop: --max-replans must be >= 1");
   if (c.video_per_task < 0 || c.video_size < 16 || c.video_size > 1024)
     throw Error("closed-loop: --video must be >= 0 and --video-size in [16, 1024]");
-  if (c.video_per_task > 0) fs::create_directories(fs::path(c.out) / "videos");
   st.all = sim::SuiteTasks(c.suite);
   st.tasks = SelectTasks(st.all, c.tasks, "closed-loop", c.suite);
+  if (c.video_per_task > 0) fs::create_directories(fs::path(c.out) / "videos");
   policies::PolicyConfig& pc = st.pc;
   pc.embed_dim = policies::DefaultEmbedDim(c.policy);
   pc.weights = c.policy_file;
@@ -942,7 +942,7 @@ ClosedLoopEpisodes::ClosedLoopEpisodes(const ClosedLoopConfig& config, bool lock
   if (!c.sweep_alphas.empty() && c.on_alarm == OnAlarm::kReplan)
     throw Error("closed-loop: the alpha sweep is for stop and takeover (a replan's outcome depends on later alarms)");
   st.det = PrepareDetector(c, probe->EmbedDim());
-  for (const sim::Task* t : st.tasks) st.scenes[t->Id()] = std::make_unique<sim::Scene>(*t);
+  for (const sim::Task* t : st.tasks) st.scenes[t->Id()] = sim::MakeScene(*t);
   for (const sim::Task* t : st.tasks)
     for (int k = 0; k < c.episodes_per_task; ++k) st.jobs.push_back({t, k, t->Id() * c.episodes_per_task + k});
   for (double a : c.sweep_alphas) {

@@ -39,11 +39,9 @@ std::vector<std::string> WriteInitStates(const std::vector<std::string>& suites,
   std::vector<std::string> written;
   for (const std::string& suite : suites) {
     for (const auto& task : sim::SuiteTasks(suite)) {
-      if (task->Engine() != "mujoco") continue;  // the xArm's starts are sampled (sim/bullet/xarm_env.h)
-      const sim::Scene scene(*task);
       std::vector<uint64_t> seeds;
       for (int k = 0; k < count; ++k) seeds.push_back(EpisodeSeed(seed, suite, task->Name(), k));
-      sim::InitStates states = sim::SampleInitStates(scene, seeds);
+      sim::InitStates states = sim::SampleTaskInitStates(*task, seeds);
       states.seed = seed;
       const std::string path = out_dir + "/" + sim::InitStatesFile(*task);
       std::filesystem::create_directories(std::filesystem::path(path).parent_path());

@@ -72,7 +72,7 @@ class WithImages final : public policies::Policy {
 };
 
 struct WorkerState {
-  std::map<int, std::unique_ptr<sim::Env>> envs;
+  std::map<int, std::unique_ptr<sim::Environment>> envs;
   std::map<int, std::unique_ptr<sim::Renderer>> renderers;
   std::unique_ptr<policies::Policy> policy;
 };
@@ -127,7 +127,7 @@ DemosSummary Demos(const DemosConfig& config) {
   }
 
   std::map<int, std::unique_ptr<sim::Scene>> scenes;
-  for (const sim::Task* t : tasks) scenes[t->Id()] = std::make_unique<sim::Scene>(*t);
+  for (const sim::Task* t : tasks) scenes[t->Id()] = sim::MakeScene(*t);  // null on Bullet
 
   core::DatasetInfo info;
   info.suite = config.suite;
@@ -249,11 +249,10 @@ DemosSummary Demos(const DemosConfig& config) {
       TaskState& s = *job.state;
       const sim::Task& task = *s.task;
       WorkerState& ws = workers[w];
-      const sim::Scene& scene = *scenes.at(task.Id());
       auto& env = ws.envs[task.Id()];
-      if (!env) env = std::make_unique<sim::Env>(scene);
+      if (!env) env = sim::MakeEnvironment(task, scenes.at(task.Id()).get());
       auto& renderer = ws.renderers[task.Id()];
-      if (!renderer) renderer = sim::MakeOsMesaRenderer(scene.model(), config.image_size, config.image_size);
+      if (!renderer) renderer = sim::MakeOsMesaRenderer(env->RenderModel(), config.image_size, config.image_size);
       if (!ws.policy) {
         ws.policy = std::make_unique<WithImages>(policies::MakePolicy(kPolicy, pconfig),
                                                  config.image_size);

@@ -28,7 +28,7 @@ using fdb::bench::Args;
 using fdb::bench::OptionSpec;
 
 const std::vector<OptionSpec> kCollectOptions = {
-    {"suite", true, "task suite (libero10)"},
+    {"suite", true, "task suite (libero10, vlabench; cube, kitchen: the xArm on Bullet)"},
     {"task", true, "task ids, comma separated (default: every task)"},
     {"policy", true, "policy (scripted, openvla, pi0, pi05, openvla-bc, pi0-bc, pi05-bc)"},
     {"policy-file", true, "learned policies: a weights file from fdbench train-policy instead of the shipped one"},
@@ -85,7 +85,7 @@ int Collect(int argc, char** argv) {
 }
 
 const std::vector<OptionSpec> kDemosOptions = {
-    {"suite", true, "task suite (libero10, vlabench)"},
+    {"suite", true, "task suite (libero10, vlabench; cube, kitchen: the xArm on Bullet)"},
     {"task", true, "task ids, comma separated (default: every task)"},
     {"per-task", true, "successful demonstrations per task (default 25)"},
     {"seed", true, "demonstration seed (default 0)"},

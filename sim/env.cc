@@ -100,6 +100,18 @@ void Env::Restore(const EnvSnapshot& s) {
   instruction_ = s.instruction;
 }
 
+void Env::Load(const EnvState& s) {
+  const auto* snap = dynamic_cast<const EnvSnapshot*>(&s);
+  FDB_CHECK_MSG(snap != nullptr, "Env::Load: not a MuJoCo snapshot");
+  Restore(*snap);
+}
+
+std::string Env::Difference(const EnvState& s) const {
+  const auto* snap = dynamic_cast<const EnvSnapshot*>(&s);
+  FDB_CHECK_MSG(snap != nullptr && snap->data, "Env::Difference: not a MuJoCo snapshot");
+  return StateDifference(scene_.model(), data_.get(), snap->data.get());
+}
+
 std::string StateDifference(const mjModel* m, const mjData* a, const mjData* b) {
   auto same = [](const mjtNum* x, const mjtNum* y, int n) { return n == 0 || std::memcmp(x, y, sizeof(mjtNum) * n) == 0; };
   if (!same(&a->time, &b->time, 1)) return "time";

@@ -26,7 +26,7 @@ struct EnvConfig {
 
 // Everything an Env carries across control steps (for counterfactual forks): the whole mjData
 // (qpos, qvel, act, ctrl, warm-start, time, ...), the controller's goal and the episode clock.
-struct EnvSnapshot {
+struct EnvSnapshot final : EnvState {
   DataPtr data;
   std::optional<OscController> controller;
   int step = 0;
@@ -66,6 +66,9 @@ class Env final : public Environment {
   // continuing without it (mj_copyData copies every array, warm-start included).
   EnvSnapshot Snapshot() const;
   void Restore(const EnvSnapshot& s);
+  std::unique_ptr<EnvState> Save() const override { return std::make_unique<EnvSnapshot>(Snapshot()); }
+  void Load(const EnvState& s) override;                         // an EnvSnapshot of this scene
+  std::string Difference(const EnvState& s) const override;  // StateDifference against it
 
   const Scene& scene() const { return scene_; }
   const mjModel* model() const { return scene_.model(); }

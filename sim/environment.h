@@ -23,6 +23,11 @@
 
 namespace fdb::sim {
 
+// A copy of an environment's whole state, engine-specific (counterfactual forks).
+struct EnvState {
+  virtual ~EnvState() = default;
+};
+
 class Environment {
  public:
   virtual ~Environment() = default;
@@ -44,6 +49,14 @@ class Environment {
   // a MuJoCo model and its state for drawing the current world (valid until the next Reset)
   virtual const mjModel* RenderModel() const = 0;
   virtual const mjData* RenderData() const = 0;
+  // A copy of the whole state, and back into an environment of the same task: continuing
+  // after Load(*Save()) gives the same bits as continuing without it. MuJoCo copies its mjData;
+  // Bullet, whose restored worlds do not continue bit for bit, keeps the episode's start and
+  // executed actions and Load replays them into a fresh world (its worlds are deterministic).
+  virtual std::unique_ptr<EnvState> Save() const = 0;
+  virtual void Load(const EnvState& state) = 0;
+  // the first quantity in which the current state differs from `state`, "" when byte-identical
+  virtual std::string Difference(const EnvState& state) const = 0;
 };
 
 }  // namespace fdb::sim

@@ -27,6 +27,10 @@ std::optional<InitStates> LoadInitStates(const Scene& scene) {
 }
 
 InitStates InitStatesFromJson(const std::string& text, const Scene& scene, const std::string& name) {
+  return InitStatesFromJson(text, scene.task(), scene.model()->nq, scene.model()->nu, name);
+}
+
+InitStates InitStatesFromJson(const std::string& text, const Task& task, int nq, int nu, const std::string& name) {
   auto fail = [&](const std::string& why) -> void { throw Error("initial states " + name + ": " + why); };
   nlohmann::json j;
   try {
@@ -38,17 +42,16 @@ InitStates InitStatesFromJson(const std::string& text, const Scene& scene, const
   try {
     if (j.at("format_version").get<int>() != kFormatVersion)
       fail("format_version " + j.at("format_version").dump() + ", this build reads " + std::to_string(kFormatVersion));
-    if (j.at("suite").get<std::string>() != scene.task().Suite() || j.at("task").get<std::string>() != scene.task().Name())
+    if (j.at("suite").get<std::string>() != task.Suite() || j.at("task").get<std::string>() != task.Name())
       fail("holds " + j.at("suite").get<std::string>() + "/" + j.at("task").get<std::string>() + ", expected " +
-           scene.task().Suite() + "/" + scene.task().Name());
+           task.Suite() + "/" + task.Name());
     s.seed = j.at("seed").get<uint64_t>();
     s.nq = j.at("nq").get<int>();
-    if (s.nq != scene.model()->nq)
-      fail("nq " + std::to_string(s.nq) + " but the scene's model has " + std::to_string(scene.model()->nq) +
+    if (s.nq != nq)
+      fail("nq " + std::to_string(s.nq) + " but the scene's model has " + std::to_string(nq) +
            " (regenerate with `fdbench init-states`)");
     s.nu = j.at("nu").get<int>();
-    if (s.nu != scene.model()->nu)
-      fail("nu " + std::to_string(s.nu) + " but the scene's model has " + std::to_string(scene.model()->nu));
+    if (s.nu != nu) fail("nu " + std::to_string(s.nu) + " but the scene's model has " + std::to_string(nu));
     s.qpos = j.at("qpos").get<std::vector<std::vector<double>>>();
     s.ctrl = j.at("ctrl").get<std::vector<std::vector<double>>>();
   } catch (const nlohmann::json::exception& e) {

@@ -32,6 +32,8 @@ std::optional<InitStates> LoadInitStates(const Scene& scene);
 // The same from a parsed document (`name` for errors): checks format_version, suite and task,
 // nq and every value finite.
 InitStates InitStatesFromJson(const std::string& json_text, const Scene& scene, const std::string& name);
+// The same for a task on any engine whose states hold nq coordinates and nu controls.
+InitStates InitStatesFromJson(const std::string& json_text, const Task& task, int nq, int nu, const std::string& name);
 std::string InitStatesToJson(const InitStates& states, const Task& task);
 
 // One state per seed, exactly as Env::Reset samples it for that seed (before settling).

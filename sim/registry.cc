@@ -8,17 +8,17 @@
 
 namespace fdb::sim {
 
-std::vector<std::string> Suites() { return {"libero10", "vlabench", "cube"}; }
+std::vector<std::string> Suites() { return {"libero10", "vlabench", "cube", "kitchen"}; }
 
 std::vector<std::unique_ptr<Task>> SuiteTasks(const std::string& suite) {
   if (suite == "libero10") return libero10::Tasks();
   if (suite == "vlabench") return vlabench::Tasks();
-  if (suite == "cube") {
+  if (suite == "cube" || suite == "kitchen") {
     std::vector<std::unique_ptr<Task>> tasks;
-    for (auto& t : bullet::CubeTasks()) tasks.push_back(std::move(t));
+    for (auto& t : suite == "cube" ? bullet::CubeTasks() : bullet::KitchenTasks()) tasks.push_back(std::move(t));
     return tasks;
   }
-  throw Error("unknown suite '" + suite + "' (known: libero10, vlabench, cube)");
+  throw Error("unknown suite '" + suite + "' (known: libero10, vlabench, cube, kitchen)");
 }
 
 std::unique_ptr<Environment> MakeEnvironment(const Task& task, const Scene* scene) {
@@ -27,6 +27,11 @@ std::unique_ptr<Environment> MakeEnvironment(const Task& task, const Scene* scen
   if (scene == nullptr || &scene->task() != &task)
     throw Error("task " + task.Name() + ": a MuJoCo environment needs the task's scene");
   return std::make_unique<Env>(*scene);
+}
+
+InitStates SampleTaskInitStates(const Task& task, const std::vector<uint64_t>& seeds) {
+  if (const auto* xarm = dynamic_cast<const bullet::XArmTask*>(&task)) return bullet::SampleXArmInitStates(*xarm, seeds);
+  return SampleInitStates(Scene(task), seeds);
 }
 
 std::unique_ptr<Scene> MakeScene(const Task& task) {

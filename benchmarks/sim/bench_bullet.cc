@@ -2,14 +2,22 @@
 // resting 5 cm cubes at 500 Hz (50 solver iterations), under a moving delta action, and one
 // 20 Hz control step (25 physics steps, the Cartesian controller included).
 //
-// BM_CubeExpertEpisodes/T: the scripted expert on CUBE task T, 50 starts (seeds 0-49) per
-// iteration: episodes per second and the share solved (the goal held for 0.5 s).
+// BM_ExpertEpisodes/S/T: the scripted expert on task T of suite S (0 CUBE, 1 KITCHEN), 50
+// starts (seeds 0-49) per iteration: episodes per second and the share solved (the goal held
+// for 0.5 s).
+//
+// BM_Collect160/S: `fdbench collect` of the paper's 160 rollouts of a suite (40 per task) by
+// the openvla competence stand-in on 2 jobs, no video: the collection's wall time.
 //
 //   build/benchmarks/sim/bench_bullet
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 
+#include <filesystem>
+#include <unistd.h>
+
+#include "bench/collect.h"
 #include "policies/scripted.h"
 #include "sim/bullet/xarm.h"
 #include "sim/bullet/xarm_env.h"
@@ -51,9 +59,9 @@ void BM_XArmControlStep(benchmark::State& state) {
 }
 BENCHMARK(BM_XArmControlStep)->Unit(benchmark::kMillisecond);
 
-void BM_CubeExpertEpisodes(benchmark::State& state) {
-  const auto tasks = fdb::sim::bullet::CubeTasks();
-  const auto& task = *tasks.at(size_t(state.range(0)));
+void BM_ExpertEpisodes(benchmark::State& state) {
+  const auto tasks = state.range(0) == 0 ? fdb::sim::bullet::CubeTasks() : fdb::sim::bullet::KitchenTasks();
+  const auto& task = *tasks.at(size_t(state.range(1)));
   fdb::sim::bullet::XArmEnv env(task);
   fdb::policies::ScriptedPolicy expert(fdb::policies::PolicyConfig{});
   int episodes = 0, solved = 0;
@@ -77,7 +85,30 @@ void BM_CubeExpertEpisodes(benchmark::State& state) {
   state.SetItemsProcessed(episodes);
   state.SetLabel(task.Name());
 }
-BENCHMARK(BM_CubeExpertEpisodes)->DenseRange(0, 3)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_ExpertEpisodes)->ArgsProduct({{0, 1}, {0, 1, 2, 3}})->Unit(benchmark::kSecond)->Iterations(1);
+
+void BM_Collect160(benchmark::State& state) {
+  namespace fs = std::filesystem;
+  const std::string out = (fs::temp_directory_path() / ("fdb_bench_collect160_" + std::to_string(::getpid()))).string();
+  fdb::bench::CollectConfig c;
+  c.suite = state.range(0) == 0 ? "cube" : "kitchen";
+  c.policy = "openvla";
+  c.episodes_per_task = 40;
+  c.jobs = 2;
+  c.quiet = true;
+  c.out = out;
+  fdb::bench::CollectSummary s;
+  for (auto _ : state) {
+    fs::remove_all(out);
+    s = fdb::bench::Collect(c);
+  }
+  fs::remove_all(out);
+  state.counters["episodes"] = s.episodes;
+  state.counters["success"] = double(s.successes) / std::max(1, s.episodes);
+  state.counters["steps"] = double(s.times.steps);
+  state.SetLabel(c.suite);
+}
+BENCHMARK(BM_Collect160)->DenseRange(0, 1)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace
 

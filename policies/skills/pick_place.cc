@@ -39,9 +39,13 @@ sim::Action PickPlaceSkill::Act(const sim::Observation& obs) {
   // carried, the object reaches this far below the tool-centre point
   const double below_tcp = obj.half_extent.z() + goal_.grasp_offset[2];
   double carry_z = std::max(obs.table_top + kCarryHeight, target_top + below_tcp + 0.05);
-  // and over what already stands at the target (the first of two pots on a burner)
+  // and over what already stands at the target (the first of two pots on a burner), but not
+  // over what rides in the carried object (a carrot in a bowl carried to a plate)
   for (const sim::ObjectState& o : obs.objects) {
     if (o.name == goal_.object || (o.pos - target.pos).head<2>().norm() > 0.2) continue;
+    const bool rides = (o.pos - obj.pos).head<2>().norm() < obj.half_extent.head<2>().minCoeff() &&
+                       o.pos.z() > obj.pos.z() - obj.half_extent.z();
+    if (rides) continue;
     carry_z = std::max(carry_z, o.pos.z() + o.half_extent.z() + below_tcp + 0.03);
   }
   // flat objects are grasped high enough that the fingertips clear the table

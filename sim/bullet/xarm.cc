@@ -540,8 +540,20 @@ std::vector<XArmWorld::Shape> XArmWorld::Shapes() const {
     add(col->getCollisionShape(), col->getWorldTransform(),
         pad ? std::array<float, 4>{0.15f, 0.15f, 0.15f, 1.f} : std::array<float, 4>{0.92f, 0.92f, 0.92f, 1.f}, hand);
   }
-  for (size_t i = 0; i < w.bodies.size(); ++i)
-    add(w.bodies[i]->getCollisionShape(), w.bodies[i]->getWorldTransform(), w.specs[i].rgba, false);
+  for (size_t i = 0; i < w.bodies.size(); ++i) {
+    const BodySpec& spec = w.specs[i];
+    const btCollisionShape* shape = w.bodies[i]->getCollisionShape();
+    const btTransform& tr = w.bodies[i]->getWorldTransform();
+    if (spec.parts.empty()) {
+      add(shape, tr, spec.rgba, false);
+      continue;
+    }
+    const auto* c = static_cast<const btCompoundShape*>(shape);  // one child per part (AddBody)
+    for (int k = 0; k < c->getNumChildShapes(); ++k) {
+      const std::array<float, 4>& part = spec.parts[size_t(k)].rgba;
+      add(c->getChildShape(k), tr * c->getChildTransform(k), part[3] > 0 ? part : spec.rgba, false);
+    }
+  }
   return out;
 }
 

@@ -87,6 +87,7 @@ struct XArmConfig {
 struct BoxPart {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
   Eigen::Vector3d half_extents = Eigen::Vector3d::Constant(0.025);
+  std::array<float, 4> rgba = {0, 0, 0, 0};  // drawn in the body's colour while alpha is 0
 };
 
 // One rigid body of the world: a box, or a compound of boxes (a container's floor and walls).

@@ -1,9 +1,13 @@
 #include "sim/bullet/xarm_env.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "core/random.h"
 #include "sim/env.h"
 
@@ -155,33 +159,31 @@ XArmEnv::XArmEnv(const XArmTask& task, XArmEnvConfig config)
     for (const BodySpec& b : bodies) found = found || b.name == p.body;
     if (!found) throw Error("xarm: task " + task.Name() + " places '" + p.body + "', which is not among its bodies");
   }
+  const std::string path = AssetsDir() + "/" + InitStatesFile(task);
+  if (std::filesystem::exists(path))
+    init_states_ = InitStatesFromJson(core::ReadFile(path), task, XArmStartSize(task), 0, path);
   Reset(0);
   twin_ = LoadModelFromString(TwinMjcf(world_->Shapes()));
   twin_data_ = MakeData(twin_.get());
 }
 
-void XArmEnv::Reset(uint64_t seed, int init_index) {
-  (void)init_index;
-  ++episode_;
-  state_ = {};
-  state_.variant = EpisodeVariant(task_, seed);
-  instruction_ = task_.Instruction(state_.variant);
-  core::Rng rng = InitStateRng(task_, seed);
-  world_ = std::make_unique<XArmWorld>(config_.arm);  // a fresh world: the same bits every time
-  query_ = std::make_unique<BulletSceneQuery>(*world_, sites_);
-  view_.set_world(world_.get(), query_.get());
-  ArmJoints q = kXArmHome;
-  for (double& v : q) v += rng.Uniform(-config_.start_joint_noise, config_.start_joint_noise);
-  world_->SetArm(q);
+int XArmStartSize(const XArmTask& task) { return 6 + 4 * int(task.Bodies().size()); }
+
+std::vector<double> SampleXArmStart(const XArmTask& task, uint64_t seed, const XArmEnvConfig& config) {
+  core::Rng rng = InitStateRng(task, seed);
+  std::vector<double> start;
+  for (double q : kXArmHome) start.push_back(q + rng.Uniform(-config.start_joint_noise, config.start_joint_noise));
   // every body of the scene, in the task's order; the placed ones uniform in their regions,
   // their footprints (circles around their extents) apart
-  const Eigen::Vector2d origin = task_.WorkspaceOrigin();
+  const Eigen::Vector2d origin = task.WorkspaceOrigin();
   std::vector<std::pair<Eigen::Vector2d, double>> taken;
-  const std::vector<Placement> placements = task_.Placements();
-  for (BodySpec b : task_.Bodies()) {
+  const std::vector<Placement> placements = task.Placements();
+  for (const BodySpec& b : task.Bodies()) {
     const Placement* place = nullptr;
     for (const Placement& p : placements)
       if (p.body == b.name) place = &p;
+    Eigen::Vector3d pos = b.pos;
+    double yaw = b.yaw;
     if (place) {
       const double r = b.Extent().head<2>().norm();
       const Region& g = place->region;
@@ -191,12 +193,88 @@ void XArmEnv::Reset(uint64_t seed, int init_index) {
         bool clear = true;
         for (const auto& [c, rc] : taken) clear = clear && (xy - c).norm() > r + rc + 0.005;
         if (clear) break;
-        if (attempt == 200) throw Error("xarm: task " + task_.Name() + ": no room for '" + b.name + "' in its region");
+        if (attempt == 200) throw Error("xarm: task " + task.Name() + ": no room for '" + b.name + "' in its region");
       }
       taken.emplace_back(xy, r);
-      b.pos = Eigen::Vector3d(xy.x(), xy.y(), place->half_height + 1e-4);
-      b.yaw = place->yaw + rng.Uniform(-config_.yaw_noise, config_.yaw_noise);
+      pos = Eigen::Vector3d(xy.x(), xy.y(), place->half_height + 1e-4);
+      yaw = place->yaw + rng.Uniform(-config.yaw_noise, config.yaw_noise);
     }
+    start.insert(start.end(), {pos.x(), pos.y(), pos.z(), yaw});
+  }
+  return start;
+}
+
+InitStates SampleXArmInitStates(const XArmTask& task, const std::vector<uint64_t>& seeds) {
+  InitStates s;
+  s.nq = XArmStartSize(task);
+  for (uint64_t seed : seeds) {
+    s.qpos.push_back(SampleXArmStart(task, seed, {}));
+    s.ctrl.emplace_back();
+  }
+  return s;
+}
+
+// what XArmEnv::Save keeps: the episode's start and actions, and the state they led to
+struct XArmSnapshot final : EnvState {
+  const XArmTask* task = nullptr;
+  uint64_t seed = 0;
+  int init_index = -1;
+  std::vector<Action> executed;
+  std::vector<double> state;  // XArmWorld::StateVector() at the save
+};
+
+std::unique_ptr<EnvState> XArmEnv::Save() const {
+  auto s = std::make_unique<XArmSnapshot>();
+  s->task = &task_;
+  s->seed = seed_;
+  s->init_index = init_index_;
+  s->executed = executed_;
+  s->state = world_->StateVector();
+  return s;
+}
+
+void XArmEnv::Load(const EnvState& state) {
+  const auto* s = dynamic_cast<const XArmSnapshot*>(&state);
+  FDB_CHECK_MSG(s != nullptr && s->task == &task_, "XArmEnv::Load: not a snapshot of this task's environment");
+  Reset(s->seed, s->init_index);
+  for (const Action& a : s->executed) Step(a);
+  FDB_CHECK_MSG(Difference(*s).empty(), "XArmEnv::Load: the replay did not reach the saved state");
+}
+
+std::string XArmEnv::Difference(const EnvState& state) const {
+  const auto* s = dynamic_cast<const XArmSnapshot*>(&state);
+  FDB_CHECK_MSG(s != nullptr, "XArmEnv::Difference: not an xArm snapshot");
+  if (s->executed.size() != executed_.size())
+    return "step (" + std::to_string(executed_.size()) + " against " + std::to_string(s->executed.size()) + ")";
+  const std::vector<double> now = world_->StateVector();
+  if (now.size() != s->state.size()) return "the number of bodies";
+  for (size_t i = 0; i < now.size(); ++i)
+    if (std::memcmp(&now[i], &s->state[i], sizeof(double)) != 0) return "state value " + std::to_string(i);
+  return "";
+}
+
+void XArmEnv::Reset(uint64_t seed, int init_index) {
+  ++episode_;
+  seed_ = seed;
+  init_index_ = init_index;
+  executed_.clear();
+  state_ = {};
+  state_.variant = EpisodeVariant(task_, seed);
+  instruction_ = task_.Instruction(state_.variant);
+  const bool stored = init_states_ && init_index >= 0 && init_index < init_states_->count();
+  const std::vector<double> start =
+      stored ? init_states_->qpos[size_t(init_index)] : SampleXArmStart(task_, seed, config_);
+  world_ = std::make_unique<XArmWorld>(config_.arm);  // a fresh world: the same bits every time
+  query_ = std::make_unique<BulletSceneQuery>(*world_, sites_);
+  view_.set_world(world_.get(), query_.get());
+  ArmJoints q;
+  std::copy(start.begin(), start.begin() + 6, q.begin());
+  world_->SetArm(q);
+  size_t at = 6;
+  for (BodySpec b : task_.Bodies()) {
+    b.pos = Eigen::Vector3d(start[at], start[at + 1], start[at + 2]);
+    b.yaw = start[at + 3];
+    at += 4;
     world_->AddBody(b);
   }
   for (int k = 0; k < config_.settle_steps; ++k) world_->Step({0, 0, 0, 0, 0, 0, -1});
@@ -204,6 +282,7 @@ void XArmEnv::Reset(uint64_t seed, int init_index) {
 }
 
 void XArmEnv::Step(const Action& action) {
+  executed_.push_back(action);
   world_->Step(action);
   ++step_;
   task_.Update(*query_, &state_);

@@ -7,12 +7,14 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "sim/bullet/xarm.h"
 #include "sim/environment.h"
 #include "sim/failure.h"
+#include "sim/init_states.h"
 #include "sim/observation.h"
 #include "sim/task.h"
 #include "sim/world.h"
@@ -38,6 +40,8 @@ class XArmTask : public Task {
 
 // The CUBE suite of the paper's xArm setting (../shared/reference/xarm6_bullet.md): ids 0-3.
 std::vector<std::unique_ptr<XArmTask>> CubeTasks();
+// The KITCHEN suite (duck, carrot, bowl, plate): ids 0-3.
+std::vector<std::unique_ptr<XArmTask>> KitchenTasks();
 
 // SceneQuery over an XArmWorld and its task's sites; "gripper" names the fingers in InContact.
 class BulletSceneQuery final : public SceneQuery {
@@ -106,10 +110,11 @@ class XArmEnv final : public Environment {
   ~XArmEnv() override;
   std::string Engine() const override { return "bullet"; }
   const Task& task() const override { return task_; }
-  // A fresh world with the episode's initial state drawn from (seed, task): the robot's start
-  // and every placement uniform in its region (footprints kept apart), then settled. There are
-  // no stored initial states for these tasks yet: init_index is not used.
+  // A fresh world from stored initial state `init_index` of the task
+  // (assets/init_states/<suite>/<task>.json) or, for init_index < 0, past the stored count or
+  // without a file, from the state SampleXArmStart draws from (seed, task); then settled.
   void Reset(uint64_t seed, int init_index = -1) override;
+  const InitStates* init_states() const { return init_states_ ? &*init_states_ : nullptr; }
   void Step(const Action& action) override;
   Observation Observe() const override;
   bool Success() const override;
@@ -119,6 +124,9 @@ class XArmEnv final : public Environment {
   const FailureView& failure_view() const override { return view_; }
   const mjModel* RenderModel() const override { return twin_.get(); }
   const mjData* RenderData() const override;
+  std::unique_ptr<EnvState> Save() const override;
+  void Load(const EnvState& state) override;  // a fresh world, the saved actions stepped again
+  std::string Difference(const EnvState& state) const override;  // over XArmWorld::StateVector()
   const XArmWorld& world() const { return *world_; }
 
  private:
@@ -131,11 +139,23 @@ class XArmEnv final : public Environment {
   int step_ = 0;
   EpisodeState state_;
   std::string instruction_;
+  uint64_t seed_ = 0;
+  int init_index_ = -1;
+  std::vector<Action> executed_;  // since Reset (what Load replays)
+  std::optional<InitStates> init_states_;
   ModelPtr twin_;
   DataPtr twin_data_;
   mutable int twin_synced_ = -1;  // the step the twin's poses were copied at
   mutable uint64_t twin_episode_ = 0, episode_ = 0;
 };
+
+// An xArm episode's start: the six arm joints, then (x, y, z, yaw) of every body of
+// task.Bodies() in order (the placed ones uniform in their regions with their footprints apart,
+// the others where their spec puts them), drawn from InitStateRng(task, seed).
+int XArmStartSize(const XArmTask& task);
+std::vector<double> SampleXArmStart(const XArmTask& task, uint64_t seed, const XArmEnvConfig& config);
+// One start per seed as stored initial states (nq = XArmStartSize, nu = 0; the default config).
+InitStates SampleXArmInitStates(const XArmTask& task, const std::vector<uint64_t>& seeds);
 
 // The MJCF of the drawing twin of these shapes (exposed for tests).
 std::string TwinMjcf(const std::vector<XArmWorld::Shape>& shapes);

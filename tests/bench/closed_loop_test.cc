@@ -130,6 +130,57 @@ TEST(ClosedLoop, ForkedStateContinuesByteIdentically) {
   EXPECT_EQ(sim::StateDifference(other.model(), other.data(), snap.data.get()), "");
 }
 
+// The same on the xArm (issue 17's seam): Bullet's fork replays the episode's actions into a
+// fresh world, which continues as the uninterrupted episode does; the closed loop runs a CUBE
+// task with takeover and video.
+TEST(ClosedLoop, OnTheXArmTheForkReplaysExactlyAndTakeoverRuns) {
+  auto tasks = sim::SuiteTasks("cube");
+  const uint64_t seed = EpisodeSeed(0, "cube", tasks[2]->Name(), 0);  // two cubes: a long episode
+  auto env = sim::MakeEnvironment(*tasks[2], nullptr), other = sim::MakeEnvironment(*tasks[2], nullptr);
+  auto policy = policies::MakePolicy("pi0", {});
+  const core::Episode plain = RunEpisode(*env, *policy, 0, seed, {}, 0);
+  ASSERT_GT(plain.length, 40);
+  EpisodeStepper a(*env, *policy, 0, seed, {}, 0);
+  for (int t = 0; t < 30; ++t) {
+    a.Act();
+    a.Execute();
+  }
+  const std::unique_ptr<sim::EnvState> snap = env->Save();
+  for (int k = 0; k < 3; ++k) env->Step({1, -1, 1, 0.5, 0, 0, 1});
+  EXPECT_NE(env->Difference(*snap), "");
+  env->Load(*snap);
+  EXPECT_EQ(env->Difference(*snap), "");
+  other->Load(*snap);  // another environment of the task reaches it too
+  EXPECT_EQ(other->Difference(*snap), "");
+  while (!a.done()) {
+    a.Act();
+    a.Execute();
+  }
+  const core::Episode forked = a.Finish();
+  ASSERT_EQ(forked.length, plain.length);
+  EXPECT_EQ(forked.success, plain.success);
+  EXPECT_TRUE(forked.actions == plain.actions);
+  EXPECT_TRUE(*forked.proprio == *plain.proprio);
+  EXPECT_EQ(forked.onset_step, plain.onset_step);
+
+  Dir dir("xarm");
+  ClosedLoopConfig c = Config("scripted", Detector(dir, 64, -1.f, "always.hns"), OnAlarm::kTakeover, dir / "cube");
+  c.suite = "cube";
+  c.tasks = {0};
+  c.video_per_task = 1;
+  c.video_size = 32;
+  const ClosedLoopResult t = RunClosedLoop(c);
+  ASSERT_EQ(t.episodes.size(), 1u);
+  const ClosedLoopEpisode& e = t.episodes[0];
+  EXPECT_EQ(e.alarm_step, 3);
+  EXPECT_TRUE(e.success_continue);
+  EXPECT_TRUE(e.success_monitored);  // the expert taking over from itself
+  EXPECT_EQ(e.verdict, "neutral");
+  EXPECT_GT(e.expert_steps, 0);
+  EXPECT_GT(fs::file_size(dir / ("cube/" + e.video)), 0u);
+  ExpectCountsAddUp(t, OnAlarm::kTakeover);
+}
+
 TEST(ClosedLoop, AlwaysAndNeverAlarmingDetectorsGiveTheKnownExtremes) {
   Dir dir("extremes");
   const std::string always = Detector(dir, 64, -1.f, "always.hns"), never = Detector(dir, 64, 2.f, "never.hns");

@@ -133,11 +133,13 @@ TEST(CollectTest, TheCubeSuiteOnBulletGivesTheSameBytesOnOneAndTwoJobs) {
     EXPECT_EQ(x.length, y.length);
     EXPECT_EQ(x.onset_step, y.onset_step);
     EXPECT_EQ(x.failure_type, y.failure_type);
-    if (!x.success) EXPECT_TRUE(x.onset_step.has_value()) << "a failure without an onset, episode " << x.id;
+    EXPECT_TRUE(x.success || x.onset_step.has_value()) << "a failure without an onset, episode " << x.id;
     for (const auto& f : fs::directory_iterator(a / x.dir))
       EXPECT_EQ(ReadBytes(f.path().string()), ReadBytes(b / (y.dir + "/" + f.path().filename().string())))
           << f.path();
-    if (!x.video.empty()) EXPECT_EQ(ReadBytes(a / x.video), ReadBytes(b / y.video)) << x.video;
+    if (!x.video.empty()) {
+      EXPECT_EQ(ReadBytes(a / x.video), ReadBytes(b / y.video)) << x.video;
+    }
   }
 }
 

@@ -7,6 +7,7 @@
 
 #include "bench/collect.h"
 #include "policies/scripted.h"
+#include "sim/bullet/xarm_env.h"
 #include "sim/env.h"
 #include "sim/init_states.h"
 #include "sim/registry.h"
@@ -122,6 +123,36 @@ TEST_P(TaskSweep, ScriptedExpertReachesAGoalThatHolds) {
     EXPECT_TRUE(env.Success()) << task_->Name() << " episode " << k << " lost its goal";
   }
   EXPECT_GE(successes, 2) << task_->Name();
+}
+
+// the xArm's suites ship 50 starts per task too: seed 0's samples, bit for bit, which Reset(seed,
+// k) starts from whatever the seed (the other checks of the sweep are in tests/bullet/)
+TEST(XArmSweep, FiftyStoredInitialStatesAreSeedZerosSamples) {
+  for (const std::string suite : {"cube", "kitchen"}) {
+    for (const auto& t : sim::SuiteTasks(suite)) {
+      const auto& task = dynamic_cast<const sim::bullet::XArmTask&>(*t);
+      sim::bullet::XArmEnv env(task), env2(task);
+      const sim::InitStates* stored = env.init_states();
+      ASSERT_NE(stored, nullptr) << "no " << sim::InitStatesFile(task);
+      ASSERT_EQ(stored->count(), 50);
+      EXPECT_EQ(stored->seed, 0u);
+      std::vector<uint64_t> seeds;
+      for (int k = 0; k < 50; k += 7) seeds.push_back(EpisodeSeed(0, suite, task.Name(), k));
+      const sim::InitStates fresh = sim::SampleTaskInitStates(task, seeds);
+      for (size_t i = 0; i < seeds.size(); ++i) EXPECT_EQ(fresh.qpos[i], stored->qpos[7 * i]) << task.Name() << " " << 7 * i;
+      env.Reset(12345, 3);
+      env2.Reset(EpisodeSeed(0, suite, task.Name(), 3));
+      EXPECT_EQ(env.world().StateVector(), env2.world().StateVector()) << task.Name();
+      env.Reset(12345, 50);  // past the count: sampled from the seed
+      env2.Reset(12345);
+      EXPECT_EQ(env.world().StateVector(), env2.world().StateVector()) << task.Name();
+      for (int k = 0; k < 50; ++k) {
+        env.Reset(0, k);
+        EXPECT_FALSE(env.Success()) << task.Name() << " stored state " << k;
+        EXPECT_EQ(env.world().Problem(), "") << task.Name() << " stored state " << k;
+      }
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(AllSuites, TaskSweep, ::testing::ValuesIn(AllTasks()),

@@ -1,6 +1,6 @@
-// The CUBE suite on the xArm (issue 17): initial states in their regions with the goal false,
-// the scripted expert (written once, for the Panda's suites) solving every task through the
-// same sim::Observation, and episodes that repeat bit for bit.
+// The CUBE and KITCHEN suites on the xArm (issue 17): initial states in their regions with the
+// goal false, the scripted expert (written once, for the Panda's suites) solving every task
+// through the same sim::Observation, and episodes that repeat bit for bit.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -11,8 +11,14 @@
 namespace fdb::sim::bullet {
 namespace {
 
-TEST(CubeSuite, InitialStatesLieInTheirRegionsWithTheGoalFalse) {
-  const auto tasks = CubeTasks();
+std::vector<std::unique_ptr<XArmTask>> Suite(const std::string& name) {
+  return name == "cube" ? CubeTasks() : KitchenTasks();
+}
+
+class XArmSuite : public testing::TestWithParam<std::string> {};
+
+TEST_P(XArmSuite, InitialStatesLieInTheirRegionsWithTheGoalFalse) {
+  const auto tasks = Suite(GetParam());
   ASSERT_EQ(tasks.size(), 4u);
   for (const auto& t : tasks) {
     XArmEnv env(*t);
@@ -56,8 +62,8 @@ bool ExpertEpisode(const XArmTask& task, uint64_t seed, std::vector<double>* tra
   return false;
 }
 
-TEST(CubeSuite, TheScriptedExpertSolvesEveryTask) {
-  for (const auto& t : CubeTasks()) {
+TEST_P(XArmSuite, TheScriptedExpertSolvesEveryTask) {
+  for (const auto& t : Suite(GetParam())) {
     int solved = 0;
     const int n = 4;
     for (uint64_t seed = 0; seed < uint64_t(n); ++seed) solved += ExpertEpisode(*t, seed);
@@ -65,14 +71,16 @@ TEST(CubeSuite, TheScriptedExpertSolvesEveryTask) {
   }
 }
 
-TEST(CubeSuite, AnEpisodeRepeatsBitForBit) {
-  const auto tasks = CubeTasks();
+TEST_P(XArmSuite, AnEpisodeRepeatsBitForBit) {
+  const auto tasks = Suite(GetParam());
   std::vector<double> a, b;
   ExpertEpisode(*tasks[3], 5, &a);
   ExpertEpisode(*tasks[3], 5, &b);
   ASSERT_EQ(a.size(), b.size());
   EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
 }
+
+INSTANTIATE_TEST_SUITE_P(Suites, XArmSuite, testing::Values("cube", "kitchen"));
 
 }  // namespace
 }  // namespace fdb::sim::bullet

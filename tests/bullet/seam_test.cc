@@ -43,8 +43,10 @@ TEST(XArmRender, TheCamerasShowTheArmAndTheCubesWhereTheyProject) {
     ASSERT_TRUE(ProjectToPixel(env.RenderModel(), env.RenderData(), "agentview", p.data(), size, size, &col, &row));
     ASSERT_TRUE(col >= 0 && col < size && row >= 0 && row < size) << c.body;
     const uint8_t* px = agent.pixel(int(col), int(row));
-    for (int k = 0; k < 3; ++k)
-      if (k != c.channel) EXPECT_GT(px[c.channel], px[k] + 40) << c.body << " at " << col << "," << row;
+    for (int k = 0; k < 3; ++k) {
+      if (k == c.channel) continue;
+      EXPECT_GT(px[c.channel], px[k] + 40) << c.body << " at " << col << "," << row;
+    }
   }
   // an empty twin (no shapes) draws a different picture, and so does the wrist camera
   ModelPtr bare = LoadModelFromString(TwinMjcf({}));
@@ -109,17 +111,20 @@ TEST(XArmFailures, PickingTheGreenCubeForTheYellowTaskIsTheWrongObjectAndASolved
   EXPECT_EQ(right.AchievedPrefix(env.task().Plan()), 1);
 }
 
-TEST(XArmSeam, TheRegistryGivesTheCubeSuiteOnBullet) {
-  const auto tasks = SuiteTasks("cube");
-  ASSERT_EQ(tasks.size(), 4u);
-  for (const auto& t : tasks) {
-    EXPECT_EQ(t->Engine(), "bullet");
-    EXPECT_EQ(MakeScene(*t), nullptr);
-    auto env = MakeEnvironment(*t, nullptr);
-    EXPECT_EQ(env->Engine(), "bullet");
-    env->Reset(0);
-    EXPECT_FALSE(env->Success());
-    EXPECT_EQ(env->instruction(), t->Instruction());
+TEST(XArmSeam, TheRegistryGivesTheCubeAndKitchenSuitesOnBullet) {
+  for (const std::string suite : {"cube", "kitchen"}) {
+    const auto tasks = SuiteTasks(suite);
+    ASSERT_EQ(tasks.size(), 4u);
+    for (const auto& t : tasks) {
+      EXPECT_EQ(t->Suite(), suite);
+      EXPECT_EQ(t->Engine(), "bullet");
+      EXPECT_EQ(MakeScene(*t), nullptr);
+      auto env = MakeEnvironment(*t, nullptr);
+      EXPECT_EQ(env->Engine(), "bullet");
+      env->Reset(0);
+      EXPECT_FALSE(env->Success());
+      EXPECT_EQ(env->instruction(), t->Instruction());
+    }
   }
 }
 

@@ -1,0 +1,51 @@
+// An xArm task written as data (the CUBE and KITCHEN suites): the scene's bodies and sites, the
+// placements, the plan in the skills' vocabulary and the success predicate.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sim/bullet/xarm_env.h"
+
+namespace fdb::sim::bullet {
+
+struct XArmTaskSpec {
+  std::string suite;
+  int id = 0;
+  std::string name, instruction;
+  int max_steps = 300;
+  std::vector<std::string> objects;  // what a policy perceives, in order
+  std::vector<Placement> placements;
+  std::vector<BodySpec> bodies;
+  std::vector<SiteSpec> sites;
+  std::vector<Subgoal> plan;
+  std::function<bool(const SceneQuery&)> success;
+};
+
+class SpecTask final : public XArmTask {
+ public:
+  explicit SpecTask(XArmTaskSpec spec) : s_(std::move(spec)) {}
+  std::string Suite() const override { return s_.suite; }
+  int Id() const override { return s_.id; }
+  std::string Name() const override { return s_.name; }
+  std::string Instruction() const override { return s_.instruction; }
+  int MaxSteps() const override { return s_.max_steps; }
+  std::vector<std::string> Objects() const override { return s_.objects; }
+  std::vector<Placement> Placements() const override { return s_.placements; }
+  std::vector<BodySpec> Bodies() const override { return s_.bodies; }
+  std::vector<SiteSpec> Sites() const override { return s_.sites; }
+  bool Success(const SceneQuery& q) const override { return s_.success(q); }
+  std::vector<Subgoal> Plan() const override { return s_.plan; }
+
+ private:
+  XArmTaskSpec s_;
+};
+
+// an open box of inner half size `inner`: a floor and four walls, named `name`; its origin at
+// the floor's underside (origin_at_bottom) or at the middle of its height
+BodySpec OpenBox(const std::string& name, double inner, double wall, double wall_half_height, double floor,
+                 double mass, std::array<float, 4> rgba, bool origin_at_bottom);
+
+}  // namespace fdb::sim::bullet
