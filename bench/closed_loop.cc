@@ -949,8 +949,23 @@ ClosedLoopEpisodes::ClosedLoopEpisodes(const ClosedLoopConfig& config, bool lock
     if (!(a > 0 && a < 1)) throw Error("closed-loop: sweep alpha " + std::to_string(a) + " is not in (0, 1)");
     st.sweep_bands.push_back(SweepBand(st.det.calib, st.det.band_seed, a));
   }
-  // the records' key: everything an episode's outcome depends on, and the detector's bytes
+  // the records' key: everything an episode's outcome depends on, by content, not by where
+  // the files are (a run folder moved or run elsewhere, as under mpirun, keeps its records):
+  // the detector's bytes, and for --train-data the calibration curves fitted from it
   json key = ConfigJson(c, st.det);
+  key.erase("detector");
+  key.erase("train_data");
+  key["train_data_given"] = !c.train_data.empty();
+  std::string curves;
+  auto add = [&](const std::vector<std::vector<float>>& calib) {
+    curves += std::to_string(calib.size()) + ";";
+    for (const auto& curve : calib)
+      curves += std::to_string(curve.size()) + ":" +
+                std::string(reinterpret_cast<const char*>(curve.data()), curve.size() * sizeof(float));
+  };
+  add(st.det.calib);
+  for (const auto& b : st.det.baselines) add(b.calib);
+  key["calibration_fnv1a"] = core::Fnv1a64(curves.data(), curves.size());
   key["tasks"] = c.tasks;
   key["video_per_task"] = c.video_per_task;
   key["video_size"] = c.video_size;
@@ -959,7 +974,7 @@ ClosedLoopEpisodes::ClosedLoopEpisodes(const ClosedLoopConfig& config, bool lock
   key["detector_fnv1a"] = core::Fnv1a64(bytes.data(), bytes.size());
   if (const auto* lp = dynamic_cast<const policies::learned::LearnedPolicy*>(probe.get()))
     key["policy_weights_hash"] = lp->WeightsHash();  // weights retrained into the same file
-  key["record_version"] = 1;
+  key["record_version"] = 2;
   st.key = core::HashHex(key.dump());
 }
 

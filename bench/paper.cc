@@ -66,6 +66,7 @@ Preset GetPreset(const std::string& name) {
     p.closed_loop_episodes = 1;
     p.closed_loop_tasks = {0, 1};
     p.closed_loop_alphas = {0.1, 0.5};
+    p.xarm_episodes_per_task = 6;
   } else if (name == "quick") {
     // the README's main job: all tables at reduced scale
     p.episodes_per_task = 8;
@@ -83,6 +84,7 @@ Preset GetPreset(const std::string& name) {
     p.video_tasks = {0, 1, 2};
     p.closed_loop_episodes = 2;
     p.closed_loop_alphas = AssistanceAlphas();
+    p.xarm_episodes_per_task = 10;
   } else if (name == "full") {
     // paper scale for Tables 1 and 2; the ablations run one seed (each table says so)
     p.episodes_per_task = 50;
@@ -126,6 +128,13 @@ struct Data {
     return b;
   }
 };
+
+// Table 3: the methods the paper reports on its xArm, the stand-in that drives both suites, and
+// the split (3 seen and 1 unseen of 4 tasks)
+const std::vector<std::string> kTable3Methods = {"hide-and-seek", "mahalanobis", "knn",      "pca-kmeans",
+                                                 "rnd",           "logpzo",      "safe-lstm", "safe-mlp"};
+constexpr const char* kXArmPolicy = "openvla";
+const ProtocolConfig kXArmProtocol = {3, 1};
 
 std::string HnsPresetFor(const std::string& suite, const std::string& name) {
   // a learned stand-in takes the paper's settings for the VLA it stands in for
@@ -972,11 +981,11 @@ Data MakeData(const std::string& suite, const std::string& policy, const std::st
   return d;
 }
 
-void CollectData(const Data& d, const Preset& p, int jobs, bool quiet, uint64_t seed) {
+void CollectData(const Data& d, const Preset& p, int jobs, bool quiet, uint64_t seed, int episodes_per_task) {
   CollectConfig c;
   c.suite = d.suite;
   c.policy = d.policy;
-  c.episodes_per_task = p.episodes_per_task;
+  c.episodes_per_task = episodes_per_task;
   c.seed = seed;
   c.video_per_task = p.videos_per_task;
   c.video_tasks = p.video_tasks;
@@ -1487,24 +1496,45 @@ PaperSummary RunPaper(const PaperConfig& config) {
   std::vector<Data> data;
   for (const auto& [suite, policy] : PaperPolicies(config.policies))
     data.push_back(MakeData(suite, policy, config.run_dir));
-  for (const Data& d : data) CollectData(d, p, config.jobs, config.quiet, config.seed);
+  for (const Data& d : data) CollectData(d, p, config.jobs, config.quiet, config.seed, p.episodes_per_task);
+  // the paper's third setting (Table 3): the xArm on Bullet, both suites by one stand-in
+  for (const char* suite : {"cube", "kitchen"}) {
+    data.push_back(MakeData(suite, kXArmPolicy, config.run_dir));
+    data.back().hns_preset = "real-robot";  // the paper's settings for its xArm
+  }
+  for (size_t k = 3; k < data.size(); ++k)
+    CollectData(data[k], p, config.jobs, config.quiet, config.seed, p.xarm_episodes_per_task);
   const std::string cache_root = (fs::path(config.run_dir) / "cache").string();
-  for (Data& d : data) {
+  for (size_t k = 0; k < data.size(); ++k) {
+    Data& d = data[k];
     LoadData(d, cache_root, config.jobs, config.quiet);
     d.ctx.checkpoint_seconds = config.checkpoint_seconds;
-    d.splits = pl.Splits(d, p.seeds, {});
+    d.splits = pl.Splits(d, p.seeds, k < 3 ? ProtocolConfig{} : kXArmProtocol);
   }
   std::vector<Data*> libero = {&data[0], &data[1]}, vlab = {&data[2]}, all = {&data[0], &data[1], &data[2]};
+  std::vector<Data*> xarm = {&data[3], &data[4]}, every = {&data[0], &data[1], &data[2], &data[3], &data[4]};
 
   // 2. main tables
   auto main_l = pl.RunMain(libero);
   auto main_v = pl.RunMain(vlab);
+  auto main_x = pl.RunMain(xarm, kTable3Methods);
   std::map<std::string, std::vector<VariantResult>> main_all = main_l;
   main_all.insert(main_v.begin(), main_v.end());
-  pl.Publish(StatsTable(all));
-  pl.Publish(SuccessTable(all));
+  pl.Publish(StatsTable(every));
+  pl.Publish(SuccessTable(every));
   pl.Publish(MainTable("table1_libero10", "Table 1: LIBERO-10 with the openvla and pi0 stand-ins", libero, main_l, p, pl.tuning_log));
   pl.Publish(MainTable("table2_vlabench", "Table 2: VLABench with the pi05 stand-in", vlab, main_v, p, pl.tuning_log));
+  {
+    Table t3 = MainTable("table3_xarm",
+                         "Table 3: the xArm 6 on Bullet, CUBE and KITCHEN, with the " + std::string(kXArmPolicy) + " stand-in",
+                         xarm, main_x, p, pl.tuning_log);
+    t3.notes.push_back(
+        "The paper's real xArm ran pi0.5 fine-tuned on 25 demonstrations per task; no learned policy drives these suites "
+        "yet, so the competence stand-in whose success on them is closest to the paper's (CUBE 61.2 %, KITCHEN 63.7 %) "
+        "stands in. Split: 3 seen and 1 unseen task, each seen task's rollouts 60 / 10 / 30 into train / calibration / "
+        "eval-seen (the paper's 72 / 12 / 36 / 40 at 40 rollouts per task).");
+    pl.Publish(t3);
+  }
   pl.Publish(FieldTable(all, main_all, p));
   pl.Publish(RateIntervalTable(all, main_all, p));
   pl.Publish(HorizonTable(all, main_all, p));

@@ -1,6 +1,6 @@
 // `fdbench paper` / `fdbench eval`: the paper's protocol end to end (issue 6). Collects (or
 // reuses) the rollouts of each suite and policy, fits every method per split seed, and writes
-// Tables 1 and 2, the ablations, the latency and statistics tables, the figures, the score
+// Tables 1, 2 and 3, the ablations, the latency and statistics tables, the figures, the score
 // exports and the static HTML report. Every stage is cached on disk, so an interrupted run
 // resumes where it stopped; a method that throws is recorded in its row and the run goes on.
 #pragma once
@@ -40,6 +40,9 @@ struct Preset {
   int closed_loop_episodes = 10;
   std::vector<int> closed_loop_tasks;
   std::vector<double> closed_loop_alphas;
+  // Table 3 (issue 17): the xArm's CUBE and KITCHEN suites on Bullet, this many rollouts per
+  // task (the paper's 160 per suite at 40), 3 seen and 1 unseen task per split
+  int xarm_episodes_per_task = 40;
 };
 Preset GetPreset(const std::string& name);  // tiny, quick, full; fdb::Error otherwise
 std::vector<std::string> PresetNames();

@@ -261,6 +261,14 @@ TEST(ClosedLoop, EpisodesAreKeptResumedAndSharedBetweenRunners) {
   j["episode"]["verdict"] = "tampered";
   core::WriteFileAtomic(rec, j.dump());
   EXPECT_EQ(RunClosedLoop(c).episodes[1].verdict, "tampered");
+  // the key is content, not location: the folder and the detector copied elsewhere (another
+  // node's mount, another run folder) still read the kept record
+  fs::copy(dir / "a", dir / "moved", fs::copy_options::recursive);
+  fs::copy_file(always, dir / "always_copy.hns");
+  ClosedLoopConfig moved = c;
+  moved.out = dir / "moved";
+  moved.detector = dir / "always_copy.hns";
+  EXPECT_EQ(RunClosedLoop(moved).episodes[1].verdict, "tampered");
   // another config is another key: the episode runs again
   ClosedLoopConfig c2 = c;
   c2.takeover_steps = 250;

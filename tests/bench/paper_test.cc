@@ -30,7 +30,7 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 const std::vector<std::string> kTables = {
-    "benchmark_stats",       "success_rates",    "table1_libero10",      "table2_vlabench",
+    "benchmark_stats",       "success_rates",    "table1_libero10",      "table2_vlabench",      "table3_xarm",
     "ablation_architecture", "ablation_loss",    "ablation_uniform",     "ablation_margins",
     "ablation_window",       "ablation_onset_proxy", "ablation_thresholding", "detection_lag",
     "ablation_layers",       "latency",          "field_metrics",        "horizon_auroc",
@@ -68,6 +68,16 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
   // pi0 has no token statistics: those rows say so instead of disappearing
   const std::string t1_text = t1.dump();
   EXPECT_THAT(t1_text, HasSubstr("no token statistics"));
+  // Table 3: the paper's eight methods on the xArm's two suites (Bullet), 3 seen + 1 unseen task
+  const auto t3 = ReadJson(root / "results" / "tables" / "table3_xarm.json");
+  EXPECT_EQ(t3.at("rows").size(), 8u);
+  EXPECT_EQ(t3.at("columns").size(), 2u + 12u);  // method, family, 2 suites x 6
+  EXPECT_EQ(t3.at("rows")[0][0].at("text"), "Hide-and-Seek (ours)");
+  const auto stats = ReadJson(root / "results" / "tables" / "benchmark_stats.json");
+  ASSERT_EQ(stats.at("rows").size(), 5u);
+  EXPECT_EQ(stats.at("rows")[3][0].at("text"), "cube-openvla");
+  EXPECT_EQ(stats.at("rows")[3][1].at("text"), "4");
+  EXPECT_EQ(stats.at("rows")[3][9].at("text").get<std::string>().substr(0, 2), "6 ");  // eval unseen: 1 task
   // detection lag: a row with a measured Delta t has detected some failures, so its share of
   // detected failures is positive and at most 1 (each policy: Delta t, detection time, share)
   const auto lag = ReadJson(root / "results" / "tables" / "detection_lag.json");
