@@ -18,12 +18,7 @@ BodySpec Cube(const std::string& color, std::array<float, 4> rgba) {
 
 // the suite's one scene; a task adds its plan and predicate
 XArmTaskSpec Scene(int id, std::string name, std::string instruction, int max_steps) {
-  XArmTaskSpec s;
-  s.suite = "cube";
-  s.id = id;
-  s.name = std::move(name);
-  s.instruction = std::move(instruction);
-  s.max_steps = max_steps;
+  XArmTaskSpec s = NamedSpec("cube", id, std::move(name), std::move(instruction), max_steps);
   s.objects = {"yellow_cube", "green_cube", "blue_cube", "red_cube", "container"};
   s.placements = {{"container", {-0.05, 0.15, 0.05, 0.20}, 0.0, 0.0},
                   {"yellow_cube", {-0.13, -0.22, -0.05, -0.13}, 0.0, kCube},

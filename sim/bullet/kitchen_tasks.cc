@@ -51,12 +51,7 @@ BodySpec Plate() {
 
 // the suite's one scene; a task adds its plan and predicate
 XArmTaskSpec Scene(int id, std::string name, std::string instruction, int max_steps) {
-  XArmTaskSpec s;
-  s.suite = "kitchen";
-  s.id = id;
-  s.name = std::move(name);
-  s.instruction = std::move(instruction);
-  s.max_steps = max_steps;
+  XArmTaskSpec s = NamedSpec("kitchen", id, std::move(name), std::move(instruction), max_steps);
   s.objects = {"duck", "carrot", "bowl", "plate"};
   s.placements = {{"bowl", {-0.06, 0.18, 0.0, 0.22}, 0.0, kBowlHalfHeight},
                   {"plate", {0.16, -0.02, 0.20, 0.02}, 0.0, kPlateHalfThick},

@@ -24,6 +24,17 @@ struct XArmTaskSpec {
   std::function<bool(const SceneQuery&)> success;
 };
 
+// a spec with its names and step cap; the suite's scene and the task's plan come after
+inline XArmTaskSpec NamedSpec(std::string suite, int id, std::string name, std::string instruction, int max_steps) {
+  XArmTaskSpec s;
+  s.suite = std::move(suite);
+  s.id = id;
+  s.name = std::move(name);
+  s.instruction = std::move(instruction);
+  s.max_steps = max_steps;
+  return s;
+}
+
 class SpecTask final : public XArmTask {
  public:
   explicit SpecTask(XArmTaskSpec spec) : s_(std::move(spec)) {}

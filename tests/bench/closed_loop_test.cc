@@ -87,6 +87,21 @@ void ExpectCountsAddUp(const ClosedLoopResult& r, OnAlarm a) {
   EXPECT_EQ(int(r.episodes.size()), s.episodes);
 }
 
+// runs the stepper to its end and checks that it recorded the uninterrupted episode's arrays
+void ContinuesAs(EpisodeStepper& a, const core::Episode& plain) {
+  while (!a.done()) {
+    a.Act();
+    a.Execute();
+  }
+  const core::Episode forked = a.Finish();
+  ASSERT_EQ(forked.length, plain.length);
+  EXPECT_EQ(forked.success, plain.success);
+  EXPECT_TRUE(forked.embeddings == plain.embeddings);
+  EXPECT_TRUE(forked.actions == plain.actions);
+  EXPECT_TRUE(*forked.proprio == *plain.proprio);
+  EXPECT_EQ(forked.onset_step, plain.onset_step);
+}
+
 // Restore(Snapshot()) is complete: perturbing the state and restoring it gives the same bits as
 // never touching it; and a fresh stepper replaying the prefix from the seed reaches the
 // snapshot byte for byte (the replay that rebuilds a policy's state for `replan`).
@@ -109,17 +124,7 @@ TEST(ClosedLoop, ForkedStateContinuesByteIdentically) {
   EXPECT_NE(sim::StateDifference(env.model(), env.data(), snap.data.get()), "");
   env.Restore(snap);
   EXPECT_EQ(sim::StateDifference(env.model(), env.data(), snap.data.get()), "");
-  while (!a.done()) {
-    a.Act();
-    a.Execute();
-  }
-  const core::Episode forked = a.Finish();
-  ASSERT_EQ(forked.length, plain.length);
-  EXPECT_EQ(forked.success, plain.success);
-  EXPECT_TRUE(forked.embeddings == plain.embeddings);
-  EXPECT_TRUE(forked.actions == plain.actions);
-  EXPECT_TRUE(*forked.proprio == *plain.proprio);
-  EXPECT_EQ(forked.onset_step, plain.onset_step);
+  ContinuesAs(a, plain);
 
   auto fresh = policies::MakePolicy("pi0", {});
   EpisodeStepper b(other, *fresh, 0, seed, {}, 0);
@@ -152,16 +157,7 @@ TEST(ClosedLoop, OnTheXArmTheForkReplaysExactlyAndTakeoverRuns) {
   EXPECT_EQ(env->Difference(*snap), "");
   other->Load(*snap);  // another environment of the task reaches it too
   EXPECT_EQ(other->Difference(*snap), "");
-  while (!a.done()) {
-    a.Act();
-    a.Execute();
-  }
-  const core::Episode forked = a.Finish();
-  ASSERT_EQ(forked.length, plain.length);
-  EXPECT_EQ(forked.success, plain.success);
-  EXPECT_TRUE(forked.actions == plain.actions);
-  EXPECT_TRUE(*forked.proprio == *plain.proprio);
-  EXPECT_EQ(forked.onset_step, plain.onset_step);
+  ContinuesAs(a, plain);
 
   Dir dir("xarm");
   ClosedLoopConfig c = Config("scripted", Detector(dir, 64, -1.f, "always.hns"), OnAlarm::kTakeover, dir / "cube");
