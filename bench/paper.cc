@@ -84,7 +84,9 @@ Preset GetPreset(const std::string& name) {
     p.video_tasks = {0, 1, 2};
     p.closed_loop_episodes = 2;
     p.closed_loop_alphas = AssistanceAlphas();
-    p.xarm_episodes_per_task = 10;
+    // the paper's 40: at 10 the stand-in's KITCHEN successes (80 %) leave split seed 0's
+    // training episodes without a failure
+    p.xarm_episodes_per_task = 40;
   } else if (name == "full") {
     // paper scale for Tables 1 and 2; the ablations run one seed (each table says so)
     p.episodes_per_task = 50;
@@ -898,7 +900,11 @@ struct Pipeline {
 
   std::vector<Split> Splits(const Data& d, int n, const ProtocolConfig& pc) {
     std::vector<Split> out;
-    for (uint64_t s : SplitSeeds(n)) out.push_back(MakeSplit(d.eps, pc, s));
+    try {
+      for (uint64_t s : SplitSeeds(n)) out.push_back(MakeSplit(d.eps, pc, s));
+    } catch (const Error& e) {
+      throw Error("dataset " + d.name + " (" + d.dir + "): " + e.what());
+    }
     return out;
   }
 
