@@ -898,13 +898,23 @@ struct Pipeline {
     figures.dir = (fs::path(results_dir) / "figures").string();
   }
 
-  std::vector<Split> Splits(const Data& d, int n, const ProtocolConfig& pc) {
+  // The dataset's splits for seeds 0..n-1. `dropped`: a seed whose split cannot be made (a
+  // small preset's training share without a failure) is left out and said there, unless no
+  // seed is left; null: any such seed stops the run, naming the dataset.
+  std::vector<Split> Splits(const Data& d, int n, const ProtocolConfig& pc, std::vector<std::string>* dropped = nullptr) {
     std::vector<Split> out;
-    try {
-      for (uint64_t s : SplitSeeds(n)) out.push_back(MakeSplit(d.eps, pc, s));
-    } catch (const Error& e) {
-      throw Error("dataset " + d.name + " (" + d.dir + "): " + e.what());
+    std::string first;
+    for (uint64_t s : SplitSeeds(n)) {
+      try {
+        out.push_back(MakeSplit(d.eps, pc, s));
+      } catch (const Error& e) {
+        const std::string why = "dataset " + d.name + " (" + d.dir + "): " + e.what();
+        if (!dropped) throw Error(why);
+        if (first.empty()) first = why;
+        dropped->push_back(d.name + ": split seed " + std::to_string(s) + " left out (" + e.what() + ")");
+      }
     }
+    if (out.empty()) throw Error(first + "; no split seed of " + std::to_string(n) + " can be made");
     return out;
   }
 
@@ -1511,11 +1521,12 @@ PaperSummary RunPaper(const PaperConfig& config) {
   for (size_t k = 3; k < data.size(); ++k)
     CollectData(data[k], p, config.jobs, config.quiet, config.seed, p.xarm_episodes_per_task);
   const std::string cache_root = (fs::path(config.run_dir) / "cache").string();
+  std::vector<std::string> xarm_dropped;  // Table 3's split seeds that could not be made
   for (size_t k = 0; k < data.size(); ++k) {
     Data& d = data[k];
     LoadData(d, cache_root, config.jobs, config.quiet);
     d.ctx.checkpoint_seconds = config.checkpoint_seconds;
-    d.splits = pl.Splits(d, p.seeds, k < 3 ? ProtocolConfig{} : kXArmProtocol);
+    d.splits = k < 3 ? pl.Splits(d, p.seeds, ProtocolConfig{}) : pl.Splits(d, p.seeds, kXArmProtocol, &xarm_dropped);
   }
   std::vector<Data*> libero = {&data[0], &data[1]}, vlab = {&data[2]}, all = {&data[0], &data[1], &data[2]};
   std::vector<Data*> xarm = {&data[3], &data[4]}, every = {&data[0], &data[1], &data[2], &data[3], &data[4]};
@@ -1539,6 +1550,7 @@ PaperSummary RunPaper(const PaperConfig& config) {
         "yet, so the competence stand-in whose success on them is closest to the paper's (CUBE 61.2 %, KITCHEN 63.7 %) "
         "stands in. Split: 3 seen and 1 unseen task, each seen task's rollouts 60 / 10 / 30 into train / calibration / "
         "eval-seen (the paper's 72 / 12 / 36 / 40 at 40 rollouts per task).");
+    for (const std::string& why : xarm_dropped) t3.notes.push_back(why);
     pl.Publish(t3);
   }
   pl.Publish(FieldTable(all, main_all, p));

@@ -63,8 +63,7 @@ bool MjFailureView::InSite(const Eigen::Vector3d& p, int site, double margin) co
   double hx = s[0], hy = s[1], hz = s[2];
   if (m->site_type[site] == mjGEOM_SPHERE) hy = hz = s[0];
   if (m->site_type[site] == mjGEOM_CYLINDER) hy = s[0], hz = s[1];
-  return std::abs(local.x()) <= hx + margin && std::abs(local.y()) <= hy + margin &&
-         local.z() >= -hz - 0.03 - margin && local.z() <= hz + 0.10 + margin;
+  return InSiteRegion(local, {hx, hy, hz}, margin);
 }
 
 void MjFailureView::RobotContacts(std::vector<Contact>* out) const {

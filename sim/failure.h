@@ -17,6 +17,7 @@
 // step a plan object or fixture joint moved). Successes have no onset.
 #pragma once
 
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -75,6 +76,14 @@ class FailureView {
   // every contact between a robot body and another, in the engine's order
   virtual void RobotContacts(std::vector<Contact>* out) const = 0;
 };
+
+// FailureView::InSite's region test for p in a site's frame (`local`, relative to its centre)
+// with half sizes `half`: within them plus margin sideways, from 3 cm below the bottom to 10 cm
+// above the top.
+inline bool InSiteRegion(const Eigen::Vector3d& local, const Eigen::Vector3d& half, double margin) {
+  return std::abs(local.x()) <= half.x() + margin && std::abs(local.y()) <= half.y() + margin &&
+         local.z() >= -half.z() - 0.03 - margin && local.z() <= half.z() + 0.10 + margin;
+}
 
 // A MuJoCo scene's state d as a FailureView (d may be changed between calls with set_data).
 class MjFailureView final : public FailureView {

@@ -499,17 +499,16 @@ std::vector<XArmWorld::Shape> XArmWorld::Shapes() const {
   const Impl& w = *impl_;
   std::vector<Shape> out;
   // a shape and the compounds' children under it, at tr (the shape's frame in the world)
-  std::function<void(const btCollisionShape*, const btTransform&, const std::array<float, 4>&, bool)> add =
-      [&](const btCollisionShape* shape, const btTransform& tr, const std::array<float, 4>& rgba, bool hand) {
+  std::function<void(const btCollisionShape*, const btTransform&, const std::array<float, 4>&)> add =
+      [&](const btCollisionShape* shape, const btTransform& tr, const std::array<float, 4>& rgba) {
         Shape s;
         s.pose = {Eig(tr.getOrigin()), EigRot(tr.getBasis())};
         s.rgba = rgba;
-        s.hand = hand;
         switch (shape->getShapeType()) {
           case COMPOUND_SHAPE_PROXYTYPE: {
             const auto* c = static_cast<const btCompoundShape*>(shape);
             for (int i = 0; i < c->getNumChildShapes(); ++i)
-              add(c->getChildShape(i), tr * c->getChildTransform(i), rgba, hand);
+              add(c->getChildShape(i), tr * c->getChildTransform(i), rgba);
             return;
           }
           case BOX_SHAPE_PROXYTYPE:
@@ -533,25 +532,24 @@ std::vector<XArmWorld::Shape> XArmWorld::Shapes() const {
         }
         out.push_back(s);
       };
-  add(w.table->getCollisionShape(), w.table->getWorldTransform(), {0.55f, 0.42f, 0.30f, 1.f}, false);
+  add(w.table->getCollisionShape(), w.table->getWorldTransform(), {0.55f, 0.42f, 0.30f, 1.f});
   for (const auto& col : w.colliders) {
-    const bool hand = col->m_link >= kGripperLink;
     const bool pad = col->m_link >= kLeftFinger;
     add(col->getCollisionShape(), col->getWorldTransform(),
-        pad ? std::array<float, 4>{0.15f, 0.15f, 0.15f, 1.f} : std::array<float, 4>{0.92f, 0.92f, 0.92f, 1.f}, hand);
+        pad ? std::array<float, 4>{0.15f, 0.15f, 0.15f, 1.f} : std::array<float, 4>{0.92f, 0.92f, 0.92f, 1.f});
   }
   for (size_t i = 0; i < w.bodies.size(); ++i) {
     const BodySpec& spec = w.specs[i];
     const btCollisionShape* shape = w.bodies[i]->getCollisionShape();
     const btTransform& tr = w.bodies[i]->getWorldTransform();
     if (spec.parts.empty()) {
-      add(shape, tr, spec.rgba, false);
+      add(shape, tr, spec.rgba);
       continue;
     }
     const auto* c = static_cast<const btCompoundShape*>(shape);  // one child per part (AddBody)
     for (int k = 0; k < c->getNumChildShapes(); ++k) {
       const std::array<float, 4>& part = spec.parts[size_t(k)].rgba;
-      add(c->getChildShape(k), tr * c->getChildTransform(k), part[3] > 0 ? part : spec.rgba, false);
+      add(c->getChildShape(k), tr * c->getChildTransform(k), part[3] > 0 ? part : spec.rgba);
     }
   }
   return out;

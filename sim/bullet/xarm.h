@@ -138,7 +138,6 @@ class XArmWorld {
     Eigen::Vector3d size = Eigen::Vector3d::Zero();
     Pose pose;
     std::array<float, 4> rgba = {0.8f, 0.8f, 0.8f, 1.f};
-    bool hand = false;  // part of the gripper
   };
   std::vector<Shape> Shapes() const;
 

@@ -86,9 +86,7 @@ double BulletFailureView::JointPos(int joint) const {
 bool BulletFailureView::InSite(const Eigen::Vector3d& p, int site, double margin) const {
   const SiteSpec& s = sites_.at(size_t(site));
   const Eigen::Vector3d local = q_->SiteRot(s.name).transpose() * (p - q_->SitePos(s.name));
-  const Eigen::Vector3d& h = s.half_extents;
-  return std::abs(local.x()) <= h.x() + margin && std::abs(local.y()) <= h.y() + margin &&
-         local.z() >= -h.z() - 0.03 - margin && local.z() <= h.z() + 0.10 + margin;
+  return InSiteRegion(local, s.half_extents, margin);
 }
 
 void BulletFailureView::RobotContacts(std::vector<Contact>* out) const {

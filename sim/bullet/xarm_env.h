@@ -146,7 +146,8 @@ class XArmEnv final : public Environment {
   ModelPtr twin_;
   DataPtr twin_data_;
   mutable int twin_synced_ = -1;  // the step the twin's poses were copied at
-  mutable uint64_t twin_episode_ = 0, episode_ = 0;
+  mutable uint64_t twin_episode_ = 0;  // the episode (counted by Reset) they were copied in
+  uint64_t episode_ = 0;
 };
 
 // An xArm episode's start: the six arm joints, then (x, y, z, yaw) of every body of
