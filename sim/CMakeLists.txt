@@ -16,7 +16,7 @@ file(GLOB FDB_TASK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tasks/*
 add_library(fdb_sim STATIC
   world.cc controller.cc scene.cc task.cc predicates.cc env.cc init_states.cc registry.cc failure.cc
   render.cc video.cc
-  bullet/xarm.cc bullet/xarm_env.cc bullet/cube_tasks.cc bullet/kitchen_tasks.cc
+  bullet/xarm.cc bullet/xarm_env.cc bullet/cube_tasks.cc bullet/kitchen_tasks.cc bullet/spec_mujoco.cc
   ${FDB_TASK_SOURCES})
 add_library(fdb::sim ALIAS fdb_sim)
 target_include_directories(fdb_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)

@@ -1,14 +1,14 @@
 #include "sim/registry.h"
 
 #include "core/error.h"
-#include "sim/bullet/xarm_env.h"
+#include "sim/bullet/spec_task.h"
 #include "sim/env.h"
 #include "sim/tasks/libero10/registry.h"
 #include "sim/tasks/vlabench/registry.h"
 
 namespace fdb::sim {
 
-std::vector<std::string> Suites() { return {"libero10", "vlabench", "cube", "kitchen"}; }
+std::vector<std::string> Suites() { return {"libero10", "vlabench", "cube", "kitchen", "cube-mujoco"}; }
 
 std::vector<std::unique_ptr<Task>> SuiteTasks(const std::string& suite) {
   if (suite == "libero10") return libero10::Tasks();
@@ -18,7 +18,8 @@ std::vector<std::unique_ptr<Task>> SuiteTasks(const std::string& suite) {
     for (auto& t : suite == "cube" ? bullet::CubeTasks() : bullet::KitchenTasks()) tasks.push_back(std::move(t));
     return tasks;
   }
-  throw Error("unknown suite '" + suite + "' (known: libero10, vlabench, cube, kitchen)");
+  if (suite == "cube-mujoco") return bullet::CubeMujocoTasks();  // the engine shift: CUBE on MuJoCo
+  throw Error("unknown suite '" + suite + "' (known: libero10, vlabench, cube, kitchen, cube-mujoco)");
 }
 
 std::unique_ptr<Environment> MakeEnvironment(const Task& task, const Scene* scene) {

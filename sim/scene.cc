@@ -30,7 +30,19 @@ int Lookup(const std::unordered_map<std::string, int>& map, const std::string& n
 
 }  // namespace
 
-Scene::Scene(const Task& task) : task_(task), model_(LoadModel(AssetPath(task.SceneFile()))) {
+namespace {
+ModelPtr LoadTaskModel(const Task& task) {
+  const std::string xml = task.SceneXml();
+  if (xml.empty()) return LoadModel(AssetPath(task.SceneFile()));
+  try {
+    return LoadModelFromString(xml);
+  } catch (const Error& e) {
+    throw Error("scene " + task.SceneFile() + " of task '" + task.Name() + "': " + e.what());
+  }
+}
+}  // namespace
+
+Scene::Scene(const Task& task) : task_(task), model_(LoadTaskModel(task)) {
   mjModel* m = model_.get();
   panda_ = PandaIndex::Find(m);
   bodies_ = NameMap(m, mjOBJ_BODY, m->nbody);

@@ -96,6 +96,9 @@ class Task {
   virtual std::string Name() const = 0;
   virtual std::string Instruction() const = 0;
   virtual std::string SceneFile() const = 0;  // relative to assets/
+  // a scene written as data: its MJCF text, generated in code (SceneFile() then only names it
+  // in messages); empty for a scene file
+  virtual std::string SceneXml() const { return ""; }
   // the physics engine its scene is built for (sim/environment.h): "mujoco" or "bullet"
   virtual std::string Engine() const { return "mujoco"; }
   virtual int MaxSteps() const = 0;
@@ -153,6 +156,7 @@ class VariantTask final : public Task {
   std::string Name() const override { return task_.Name(); }
   std::string Instruction() const override { return task_.Instruction(variant_); }
   std::string SceneFile() const override { return task_.SceneFile(); }
+  std::string SceneXml() const override { return task_.SceneXml(); }
   std::string Engine() const override { return task_.Engine(); }
   int MaxSteps() const override { return task_.MaxSteps(); }
   int ControlHz() const override { return task_.ControlHz(); }

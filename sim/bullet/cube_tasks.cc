@@ -37,7 +37,7 @@ XArmTaskSpec Scene(int id, std::string name, std::string instruction, int max_st
 
 }  // namespace
 
-std::vector<std::unique_ptr<XArmTask>> CubeTasks() {
+std::vector<XArmTaskSpec> CubeSpecs() {
   std::vector<XArmTaskSpec> specs;
   XArmTaskSpec s = Scene(0, "yellow_cube_in_container", "Place the yellow cube into the container.", 300);
   s.plan = {{Skill::kPickPlace, "yellow_cube", "container_inside"}};
@@ -60,8 +60,21 @@ std::vector<std::unique_ptr<XArmTask>> CubeTasks() {
   s.plan = {{Skill::kPickPlace, "red_cube", "blue_cube_top"}};
   s.success = [](const SceneQuery& q) { return OnObject(q, "red_cube", "blue_cube"); };
   specs.push_back(s);
+  return specs;
+}
+
+std::vector<std::unique_ptr<XArmTask>> CubeTasks() {
   std::vector<std::unique_ptr<XArmTask>> tasks;
-  for (XArmTaskSpec& spec : specs) tasks.push_back(std::make_unique<SpecTask>(std::move(spec)));
+  for (XArmTaskSpec& spec : CubeSpecs()) tasks.push_back(std::make_unique<SpecTask>(std::move(spec)));
+  return tasks;
+}
+
+std::vector<std::unique_ptr<Task>> CubeMujocoTasks() {
+  std::vector<std::unique_ptr<Task>> tasks;
+  for (XArmTaskSpec& spec : CubeSpecs()) {
+    spec.suite = "cube-mujoco";
+    tasks.push_back(std::make_unique<MjSpecTask>(std::move(spec)));
+  }
   return tasks;
 }
 

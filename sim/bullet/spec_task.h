@@ -54,6 +54,39 @@ class SpecTask final : public XArmTask {
   XArmTaskSpec s_;
 };
 
+// The same task on the MuJoCo engine (the engine shift of issue 17): the Panda standing where
+// the xArm stands, on the xArm's tabletop drawn again in MJCF (assets/rooms/xarm_tabletop.xml),
+// the spec's bodies as free bodies of box geoms (mass shared by volume, its friction and colours)
+// and its sites as box sites, in the same world coordinates; placements, plan and predicate
+// are the spec's own. Suite() is the spec's suite.
+class MjSpecTask final : public Task {
+ public:
+  explicit MjSpecTask(XArmTaskSpec spec);
+  std::string Suite() const override { return s_.suite; }
+  int Id() const override { return s_.id; }
+  std::string Name() const override { return s_.name; }
+  std::string Instruction() const override { return s_.instruction; }
+  std::string SceneFile() const override { return s_.suite + "/" + s_.name + " (generated MJCF)"; }
+  std::string SceneXml() const override { return xml_; }
+  int MaxSteps() const override { return s_.max_steps; }
+  std::vector<std::string> Objects() const override { return s_.objects; }
+  std::vector<Placement> Placements() const override { return s_.placements; }
+  bool Success(const SceneQuery& q) const override { return s_.success(q); }
+  std::vector<Subgoal> Plan() const override { return s_.plan; }
+
+ private:
+  XArmTaskSpec s_;
+  std::string xml_;
+};
+
+// The MJCF of a spec's scene for MjSpecTask (exposed for tests).
+std::string SpecMjcf(const XArmTaskSpec& spec);
+
+// The CUBE suite's specs (suite "cube"); CubeTasks() builds them on Bullet.
+std::vector<XArmTaskSpec> CubeSpecs();
+// The CUBE suite on MuJoCo: suite "cube-mujoco", the same four tasks and ids.
+std::vector<std::unique_ptr<Task>> CubeMujocoTasks();
+
 // an open box of inner half size `inner`: a floor and four walls, named `name`; its origin at
 // the floor's underside (origin_at_bottom) or at the middle of its height
 BodySpec OpenBox(const std::string& name, double inner, double wall, double wall_half_height, double floor,

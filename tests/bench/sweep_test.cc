@@ -157,7 +157,10 @@ TEST(XArmSweep, FiftyStoredInitialStatesAreSeedZerosSamples) {
 
 INSTANTIATE_TEST_SUITE_P(AllSuites, TaskSweep, ::testing::ValuesIn(AllTasks()),
                          [](const ::testing::TestParamInfo<SweepCase>& info) {
-                           return info.param.suite + "_" + std::to_string(info.param.id);
+                           std::string name = info.param.suite + "_" + std::to_string(info.param.id);
+                           for (char& c : name)
+                             if (c == '-') c = '_';  // cube-mujoco: gtest names are letters, digits, _
+                           return name;
                          });
 
 }  // namespace
