@@ -123,6 +123,9 @@ struct Data {
   RunContext ctx;
   std::vector<Split> splits;          // the main tables' seeds
   double success_rate = 0;
+  // the engine shift (ShiftData): the dataset a method is fitted on and the one it is evaluated
+  // on, whose episodes this one holds in that order; empty for a collected dataset
+  std::vector<Data*> parts;
   std::string Title() const { return policy + " (SR " + Fmt(100 * success_rate, 1) + "%)"; }
   static std::string Fmt(double v, int digits) {
     char b[32];
@@ -172,6 +175,54 @@ void LoadData(Data& d, const std::string& cache_root, int jobs, bool quiet) {
   d.ctx.cache_dir = (fs::path(cache_root) / d.name).string();
   d.ctx.threads = jobs;
   fs::create_directories(d.ctx.cache_dir);
+}
+
+// The engine shift (issue 17): `train`'s episodes followed by `eval`'s as one dataset, with its
+// own cache; ShiftSplits gives it its splits.
+Data ShiftData(Data& train, Data& eval, const std::string& cache_root) {
+  Data x;
+  x.suite = train.suite + ">" + eval.suite;
+  x.policy = train.policy;
+  x.name = train.suite + "-to-" + eval.suite + "-" + train.policy;
+  x.dir = train.dir + "|" + eval.dir;
+  x.parts = {&train, &eval};
+  x.eps = train.eps;
+  x.eps.insert(x.eps.end(), eval.eps.begin(), eval.eps.end());
+  x.hns_preset = train.hns_preset;
+  x.window = train.window;
+  x.hz = train.hz;
+  x.success_rate = eval.success_rate;
+  x.ctx = train.ctx;
+  x.ctx.dataset_key = DatasetKey(x.eps, x.suite, x.policy);
+  x.ctx.window = x.window;
+  x.ctx.cache_dir = (fs::path(cache_root) / x.name).string();
+  fs::create_directories(x.ctx.cache_dir);
+  return x;
+}
+
+// The combined dataset's splits (x = ShiftData(train, eval, ...)): for every seed both have, the
+// training and calibration episodes of `train`'s split and the evaluation sets of `eval`'s. The
+// two suites list the same tasks in the same order and MakeSplit draws the seen tasks from the
+// seed alone, so a method fitted on one engine's rollouts of the seen tasks is scored on the
+// other engine's rollouts of the same seen tasks and of the same unseen one.
+std::vector<Split> ShiftSplits(const Data& x, const Data& train, const Data& eval) {
+  std::vector<Split> out;
+  const int offset = int(train.eps.size());
+  for (const Split& a : train.splits)
+    for (const Split& b : eval.splits) {
+      if (a.seed != b.seed) continue;
+      if (a.seen_tasks != b.seen_tasks || a.unseen_tasks != b.unseen_tasks)
+        throw Error("engine shift " + x.name + ": split seed " + std::to_string(a.seed) + " draws other tasks on " +
+                    train.name + " than on " + eval.name + "; the suites must list the same tasks");
+      Split c = a;
+      c.eval_seen.clear();
+      c.eval_unseen.clear();
+      for (int i : b.eval_seen) c.eval_seen.push_back(i + offset);
+      for (int i : b.eval_unseen) c.eval_unseen.push_back(i + offset);
+      out.push_back(c);
+    }
+  if (out.empty()) throw Error("engine shift " + x.name + ": " + train.name + " and " + eval.name + " share no split seed");
+  return out;
 }
 
 // ---- methods ---------------------------------------------------------------------------------
@@ -305,7 +356,14 @@ json FitSpec(const Planned& p, const std::string& entry) {
           {"checkpoint_seconds", d.ctx.checkpoint_seconds},
           {"run", {{"label", p.run.label}, {"method", p.run.method}, {"config", p.run.config}, {"layer", p.run.layer}}},
           {"split", SplitToJson(p.split)},
-          {"entry", entry}};
+          {"entry", entry},
+          {"parts", [&] {
+             json parts = json::array();
+             for (const Data* part : d.parts)
+               parts.push_back({{"data", part->dir}, {"suite", part->suite}, {"policy", part->policy},
+                                {"name", part->name}, {"hns_preset", part->hns_preset}});
+             return parts;
+           }()}};
 }
 
 // Runs one planned fit here; its result lands in the cache. A method that fails inside its fit
@@ -701,6 +759,53 @@ Table MainTable(const std::string& id, const std::string& title, const std::vect
   return t;
 }
 
+// The engine shift (issue 17): each Table 3 method fitted on the CUBE rollouts of one engine and
+// evaluated on that engine's and on the other's (`b2m`, `m2b`: ShiftData), bACC seen and unseen.
+Table EngineShiftTable(const Data& bullet, const Data& mujoco, const Data& b2m, const Data& m2b,
+                       const std::map<std::string, std::vector<VariantResult>>& rows, const Preset& p) {
+  Table t;
+  t.id = "engine_shift";
+  t.title = "Engine shift: CUBE detectors trained on one engine's rollouts, evaluated on both";
+  t.caption = Caption(p, {&bullet, &mujoco}, p.seeds, p.epochs,
+                      "Seen: the band from the training engine's calibration successes, evaluated on the other "
+                      "engine's rollouts of the same seen tasks; unseen: the protocol's band from the evaluated "
+                      "rollouts' eval-seen successes, on the unseen task.");
+  const struct {
+    const Data* d;
+    const char* train;
+    const char* eval;
+  } cross[] = {{&bullet, "Bullet (xArm)", "Bullet"},
+               {&b2m, "Bullet (xArm)", "MuJoCo"},
+               {&mujoco, "MuJoCo (Panda)", "MuJoCo"},
+               {&m2b, "MuJoCo (Panda)", "Bullet"}};
+  t.columns = {{{"", "", "Method"}}, {{"", "", "Family"}}};
+  for (const auto& c : cross)
+    for (const char* m : {"bACC seen", "bACC unseen"})
+      t.columns.push_back({{std::string("trained on ") + c.train, std::string("evaluated on ") + c.eval, m}});
+  const auto& first = rows.at(bullet.name);
+  int fallbacks = 0;
+  for (size_t r = 0; r < first.size(); ++r) {
+    std::vector<Cell> row = {TextCell(first[r].label), TextCell(FamilyName(first[r].method))};
+    for (const auto& c : cross) {
+      const VariantResult& v = rows.at(c.d->name).at(r);
+      std::vector<Cell> cells = MetricCells(v, false);  // seen, unseen, average
+      row.insert(row.end(), cells.begin(), cells.begin() + 2);
+      fallbacks += v.fallbacks;
+    }
+    t.rows.push_back(row);
+  }
+  for (const auto& c : cross) AddMethodNotes(t, rows.at(c.d->name));
+  AddFallbackNote(t, fallbacks);
+  t.notes.push_back("The same four CUBE task specs on two engines: Bullet's xArm 6 (suite cube, success " +
+                    Data::Fmt(100 * bullet.success_rate, 1) + " %) and MuJoCo's Panda standing where the xArm stands "
+                    "(suite cube-mujoco, success " + Data::Fmt(100 * mujoco.success_rate, 1) +
+                    " %), both driven by the " + bullet.policy + " stand-in. What shifts is the engine, the arm and its "
+                    "controller together: the contacts, the grasps and the failures they cause (their types are in "
+                    "benchmark_stats), and the embeddings' trajectories; the world coordinates, tasks, instructions and "
+                    "the policy's embedding network are the same.");
+  return t;
+}
+
 // The field's extra metrics (issue 19; detector/field_metrics.h) for every main method: the
 // threshold-free AUROC and PR-AUC of each episode's maximum score, and the 95 % bootstrap
 // interval of bACC (bounds averaged over the split seeds), seen and unseen.
@@ -924,8 +1029,12 @@ struct Pipeline {
     std::vector<std::vector<MethodRun>> runs;
     std::vector<Planned> plan;
     for (Data* d : ds) {
-      const auto tuned = TuneBaselines(*d, p, runner, tuning_log, only);
-      runs.push_back(MainMethods(*d, p, tuned, only));
+      // an engine-shift dataset runs each method as configured on the dataset it is fitted on
+      // (whose own table logs that tuning)
+      Data& fitted_on = d->parts.empty() ? *d : *d->parts.front();
+      std::vector<std::string> again;
+      const auto tuned = TuneBaselines(fitted_on, p, runner, d->parts.empty() ? tuning_log : again, only);
+      runs.push_back(MainMethods(fitted_on, p, tuned, only));
       for (const auto& r : runs.back())
         for (const auto& s : d->splits) plan.push_back({d, r, s, d->ctx.window});
     }
@@ -1461,15 +1570,31 @@ void WriteReport(Pipeline& pl, const json& provenance, const std::string& title,
 void RunFitItem(const json& spec, int jobs) {
   const std::string dir = spec.at("data").get<std::string>(), cache_dir = spec.at("cache_dir").get<std::string>();
   auto& data = WorkerData();
+  const std::string cache_root = fs::path(cache_dir).parent_path().string();
+  auto load = [&](const json& j) -> Data& {  // a collected dataset, loaded once per rank
+    const std::string at = j.at("data").get<std::string>();
+    if (!data.count(at)) {
+      auto d = std::make_unique<Data>();
+      d->suite = j.at("suite").get<std::string>();
+      d->policy = j.at("policy").get<std::string>();
+      d->name = j.at("name").get<std::string>();
+      d->dir = at;
+      d->hns_preset = j.at("hns_preset").get<std::string>();
+      LoadData(*d, cache_root, jobs, true);
+      data[at] = std::move(d);
+    }
+    return *data.at(at);
+  };
   if (!data.count(dir)) {
-    auto d = std::make_unique<Data>();
-    d->suite = spec.at("suite").get<std::string>();
-    d->policy = spec.at("policy").get<std::string>();
-    d->name = spec.at("name").get<std::string>();
-    d->dir = dir;
-    d->hns_preset = spec.at("hns_preset").get<std::string>();
-    LoadData(*d, fs::path(cache_dir).parent_path().string(), jobs, true);
-    data[dir] = std::move(d);
+    const json parts = spec.value("parts", json::array());
+    if (parts.empty()) {
+      load(spec);
+    } else {  // the engine shift: the combined dataset (its splits come with each item)
+      if (parts.size() != 2) throw Error(dir + ": an engine-shift work item names " + std::to_string(parts.size()) + " datasets, not 2");
+      Data& train = load(parts[0]);
+      Data& eval = load(parts[1]);
+      data[dir] = std::make_unique<Data>(ShiftData(train, eval, cache_root));
+    }
   }
   Data& d = *data.at(dir);
   if (d.ctx.dataset_key != spec.at("dataset_key").get<std::string>())
@@ -1514,7 +1639,8 @@ PaperSummary RunPaper(const PaperConfig& config) {
     data.push_back(MakeData(suite, policy, config.run_dir));
   for (const Data& d : data) CollectData(d, p, config.jobs, config.quiet, config.seed, p.episodes_per_task);
   // the paper's third setting (Table 3): the xArm on Bullet, both suites by one stand-in
-  for (const char* suite : {"cube", "kitchen"}) {
+  // and the engine shift: CUBE on MuJoCo too (data[5])
+  for (const char* suite : {"cube", "kitchen", "cube-mujoco"}) {
     data.push_back(MakeData(suite, kXArmPolicy, config.run_dir));
     data.back().hns_preset = "real-robot";  // the paper's settings for its xArm
   }
@@ -1529,12 +1655,27 @@ PaperSummary RunPaper(const PaperConfig& config) {
     d.splits = k < 3 ? pl.Splits(d, p.seeds, ProtocolConfig{}) : pl.Splits(d, p.seeds, kXArmProtocol, &xarm_dropped);
   }
   std::vector<Data*> libero = {&data[0], &data[1]}, vlab = {&data[2]}, all = {&data[0], &data[1], &data[2]};
-  std::vector<Data*> xarm = {&data[3], &data[4]}, every = {&data[0], &data[1], &data[2], &data[3], &data[4]};
+  std::vector<Data*> xarm = {&data[3], &data[4]}, cube_mujoco = {&data[5]};
+  std::vector<Data*> every = {&data[0], &data[1], &data[2], &data[3], &data[4], &data[5]};
+  // the engine shift's combined datasets: fitted on Bullet, scored on MuJoCo, and back
+  std::vector<Data> shift;
+  shift.reserve(2);  // `parts` point into `data`; nothing points into `shift` but `crossed`
+  for (auto [a, b] : {std::pair{&data[3], &data[5]}, std::pair{&data[5], &data[3]}}) {
+    shift.push_back(ShiftData(*a, *b, cache_root));
+    shift.back().splits = ShiftSplits(shift.back(), *a, *b);
+  }
+  std::vector<Data*> crossed = {&shift[0], &shift[1]};
 
   // 2. main tables
   auto main_l = pl.RunMain(libero);
   auto main_v = pl.RunMain(vlab);
   auto main_x = pl.RunMain(xarm, kTable3Methods);
+  auto main_shift = pl.RunMain(cube_mujoco, kTable3Methods);
+  {
+    auto crossed_rows = pl.RunMain(crossed, kTable3Methods);
+    main_shift.insert(crossed_rows.begin(), crossed_rows.end());
+    main_shift[data[3].name] = main_x.at(data[3].name);
+  }
   std::map<std::string, std::vector<VariantResult>> main_all = main_l;
   main_all.insert(main_v.begin(), main_v.end());
   pl.Publish(StatsTable(every));
@@ -1550,8 +1691,15 @@ PaperSummary RunPaper(const PaperConfig& config) {
         "yet, so the competence stand-in whose success on them is closest to the paper's (CUBE 61.2 %, KITCHEN 63.7 %) "
         "stands in. Split: 3 seen and 1 unseen task, each seen task's rollouts 60 / 10 / 30 into train / calibration / "
         "eval-seen (the paper's 72 / 12 / 36 / 40 at 40 rollouts per task).");
-    for (const std::string& why : xarm_dropped) t3.notes.push_back(why);
+    for (const std::string& why : xarm_dropped)
+      if (why.rfind(data[5].name, 0) != 0) t3.notes.push_back(why);
     pl.Publish(t3);
+  }
+  {
+    Table es = EngineShiftTable(data[3], data[5], shift[0], shift[1], main_shift, p);
+    for (const std::string& why : xarm_dropped)
+      if (why.rfind(data[4].name, 0) != 0) es.notes.push_back(why);
+    pl.Publish(es);
   }
   pl.Publish(FieldTable(all, main_all, p));
   pl.Publish(RateIntervalTable(all, main_all, p));

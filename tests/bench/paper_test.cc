@@ -31,6 +31,7 @@ using ::testing::HasSubstr;
 
 const std::vector<std::string> kTables = {
     "benchmark_stats",       "success_rates",    "table1_libero10",      "table2_vlabench",      "table3_xarm",
+    "engine_shift",
     "ablation_architecture", "ablation_loss",    "ablation_uniform",     "ablation_margins",
     "ablation_window",       "ablation_onset_proxy", "ablation_thresholding", "detection_lag",
     "ablation_layers",       "latency",          "field_metrics",        "horizon_auroc",
@@ -73,8 +74,19 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
   EXPECT_EQ(t3.at("rows").size(), 8u);
   EXPECT_EQ(t3.at("columns").size(), 2u + 12u);  // method, family, 2 suites x 6
   EXPECT_EQ(t3.at("rows")[0][0].at("text"), "Hide-and-Seek (ours)");
+  // the engine shift: the same eight methods, fitted on one engine's CUBE rollouts and scored on
+  // both; its Bullet-on-Bullet cells are Table 3's CUBE cells
+  const auto es = ReadJson(root / "results" / "tables" / "engine_shift.json");
+  ASSERT_EQ(es.at("rows").size(), 8u);
+  EXPECT_EQ(es.at("columns").size(), 2u + 8u);  // method, family, 4 directions x (seen, unseen)
+  for (size_t r = 0; r < 8; ++r) {
+    EXPECT_EQ(es.at("rows")[r][0].at("text"), t3.at("rows")[r][0].at("text"));
+    EXPECT_EQ(es.at("rows")[r][2].dump(), t3.at("rows")[r][2].dump()) << r;  // bACC seen
+    EXPECT_EQ(es.at("rows")[r][3].dump(), t3.at("rows")[r][5].dump()) << r;  // bACC unseen
+  }
   const auto stats = ReadJson(root / "results" / "tables" / "benchmark_stats.json");
-  ASSERT_EQ(stats.at("rows").size(), 5u);
+  ASSERT_EQ(stats.at("rows").size(), 6u);
+  EXPECT_EQ(stats.at("rows")[5][0].at("text"), "cube-mujoco-openvla");
   EXPECT_EQ(stats.at("rows")[3][0].at("text"), "cube-openvla");
   EXPECT_EQ(stats.at("rows")[3][1].at("text"), "4");
   EXPECT_EQ(stats.at("rows")[3][9].at("text").get<std::string>().substr(0, 2), "6 ");  // eval unseen: 1 task
