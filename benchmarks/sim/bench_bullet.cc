@@ -6,8 +6,15 @@
 // starts (seeds 0-49) per iteration: episodes per second and the share solved (the goal held
 // for 0.5 s).
 //
-// BM_Collect160/S: `fdbench collect` of the paper's 160 rollouts of a suite (40 per task) by
-// the openvla competence stand-in on 2 jobs, no video: the collection's wall time.
+// BM_CubeScene/E: the engine shift's physics cost: the CUBE scene of task 0 (arm, gripper,
+// four cubes, the container) on engine E (0 Bullet's xArm, 1 MuJoCo's Panda: suites cube and
+// cube-mujoco) through the engine seam, 20 Hz control steps of a moving delta action, each 25
+// physics steps at 500 Hz with the engine's controller; items per second = physics steps per
+// second (resets, every 300 control steps, not timed).
+//
+// BM_Collect160/S: `fdbench collect` of the paper's 160 rollouts of a suite (40 per task; 0
+// CUBE, 1 KITCHEN, 2 CUBE on MuJoCo) by the openvla competence stand-in on 2 jobs, no video:
+// the collection's wall time.
 //
 //   build/benchmarks/sim/bench_bullet
 #include <benchmark/benchmark.h>
@@ -21,6 +28,7 @@
 #include "policies/scripted.h"
 #include "sim/bullet/xarm.h"
 #include "sim/bullet/xarm_env.h"
+#include "sim/registry.h"
 
 namespace {
 
@@ -87,11 +95,33 @@ void BM_ExpertEpisodes(benchmark::State& state) {
 }
 BENCHMARK(BM_ExpertEpisodes)->ArgsProduct({{0, 1}, {0, 1, 2, 3}})->Unit(benchmark::kSecond)->Iterations(1);
 
+void BM_CubeScene(benchmark::State& state) {
+  const auto tasks = fdb::sim::SuiteTasks(state.range(0) == 0 ? "cube" : "cube-mujoco");
+  const auto& task = *tasks.front();
+  const auto scene = fdb::sim::MakeScene(task);
+  const auto env = fdb::sim::MakeEnvironment(task, scene.get());
+  env->Reset(0, 0);
+  int64_t k = 0;
+  for (auto _ : state) {
+    if (env->step() >= 300) {
+      state.PauseTiming();
+      env->Reset(0, 0);
+      state.ResumeTiming();
+    }
+    const double s = 0.05 * double(k++);
+    env->Step({0.5 * std::sin(s), 0.5 * std::cos(s), 0.2 * std::sin(2 * s), 0, 0, 0.1, std::sin(s)});
+  }
+  const int substeps = 500 / task.ControlHz();
+  state.SetItemsProcessed(k * substeps);  // physics steps (the time per iteration: one control step)
+  state.SetLabel(task.Engine());
+}
+BENCHMARK(BM_CubeScene)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
+
 void BM_Collect160(benchmark::State& state) {
   namespace fs = std::filesystem;
   const std::string out = (fs::temp_directory_path() / ("fdb_bench_collect160_" + std::to_string(::getpid()))).string();
   fdb::bench::CollectConfig c;
-  c.suite = state.range(0) == 0 ? "cube" : "kitchen";
+  c.suite = state.range(0) == 0 ? "cube" : state.range(0) == 1 ? "kitchen" : "cube-mujoco";
   c.policy = "openvla";
   c.episodes_per_task = 40;
   c.jobs = 2;
@@ -108,7 +138,7 @@ void BM_Collect160(benchmark::State& state) {
   state.counters["steps"] = double(s.times.steps);
   state.SetLabel(c.suite);
 }
-BENCHMARK(BM_Collect160)->DenseRange(0, 1)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_Collect160)->DenseRange(0, 2)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace
 
