@@ -215,6 +215,7 @@ const std::vector<OptionSpec> kPaperOptions = {
 
 const std::vector<OptionSpec> kEvalOptions = {
     {"data", true, "dataset folder (fdbench collect, or scripts/convert_safe.py output)"},
+    {"eval-data", true, "evaluate on this dataset's rollouts of the same tasks instead (fitted and calibrated on --data: the engine shift)"},
     {"preset", true, "tiny, quick or full: split seeds and epochs (default quick)"},
     {"epochs", true, "Hide-and-Seek epochs (default: the preset's)"},
     {"seen", true, "seen task count (default 7 of 10)"},
@@ -275,6 +276,7 @@ int Eval(int argc, char** argv) {
   if (!args.positional().empty()) throw fdb::Error("eval takes no positional argument '" + args.positional()[0] + "'");
   fdb::bench::EvalConfig c;
   c.data = args.Str("data", "");
+  c.eval_data = args.Str("eval-data", "");
   c.preset = fdb::bench::GetPreset(args.Str("preset", "quick"));
   if (args.Has("epochs")) {
     c.preset.epochs = args.Int("epochs", c.preset.epochs);

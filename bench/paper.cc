@@ -178,12 +178,12 @@ void LoadData(Data& d, const std::string& cache_root, int jobs, bool quiet) {
 }
 
 // The engine shift (issue 17): `train`'s episodes followed by `eval`'s as one dataset, with its
-// own cache; ShiftSplits gives it its splits.
-Data ShiftData(Data& train, Data& eval, const std::string& cache_root) {
+// own cache (named `name`, by default after both suites); ShiftSplits gives it its splits.
+Data ShiftData(Data& train, Data& eval, const std::string& cache_root, const std::string& name = "") {
   Data x;
   x.suite = train.suite + ">" + eval.suite;
   x.policy = train.policy;
-  x.name = train.suite + "-to-" + eval.suite + "-" + train.policy;
+  x.name = name.empty() ? train.suite + "-to-" + eval.suite + "-" + train.policy : name;
   x.dir = train.dir + "|" + eval.dir;
   x.parts = {&train, &eval};
   x.eps = train.eps;
@@ -800,9 +800,18 @@ Table EngineShiftTable(const Data& bullet, const Data& mujoco, const Data& b2m, 
                     Data::Fmt(100 * bullet.success_rate, 1) + " %) and MuJoCo's Panda standing where the xArm stands "
                     "(suite cube-mujoco, success " + Data::Fmt(100 * mujoco.success_rate, 1) +
                     " %), both driven by the " + bullet.policy + " stand-in. What shifts is the engine, the arm and its "
-                    "controller together: the contacts, the grasps and the failures they cause (their types are in "
-                    "benchmark_stats), and the embeddings' trajectories; the world coordinates, tasks, instructions and "
-                    "the policy's embedding network are the same.");
+                    "controller together: the contacts, the grasps and the failures they cause, and the embeddings' "
+                    "trajectories; the world coordinates, tasks, instructions and the policy's embedding network are the "
+                    "same.");
+  for (const Data* d : {&bullet, &mujoco}) {  // the failures each engine's physics produced
+    std::map<std::string, int> types;
+    for (const core::Episode* e : d->eps)
+      if (!e->success) ++types[core::FailureTypeName(e->failure_type)];
+    std::string line = d->name + " failures by type:";
+    for (const auto& [type, n] : types) line += " " + type + " " + std::to_string(n) + ",";
+    line.back() = '.';
+    t.notes.push_back(line);
+  }
   return t;
 }
 
@@ -1593,7 +1602,7 @@ void RunFitItem(const json& spec, int jobs) {
       if (parts.size() != 2) throw Error(dir + ": an engine-shift work item names " + std::to_string(parts.size()) + " datasets, not 2");
       Data& train = load(parts[0]);
       Data& eval = load(parts[1]);
-      data[dir] = std::make_unique<Data>(ShiftData(train, eval, cache_root));
+      data[dir] = std::make_unique<Data>(ShiftData(train, eval, cache_root, spec.at("name").get<std::string>()));
     }
   }
   Data& d = *data.at(dir);
@@ -2135,6 +2144,8 @@ PaperSummary RunEval(const EvalConfig& config) {
   const Preset& p = config.preset;
   const bool builtin = config.methods != std::vector<std::string>{"none"};
   if (!builtin && config.scores.empty()) throw Error("eval: --methods none leaves nothing to evaluate without --scores");
+  if (!config.eval_data.empty() && !config.scores.empty()) throw Error("eval: --scores cannot be combined with --eval-data");
+  if (!config.eval_data.empty() && !builtin) throw Error("eval: --eval-data needs built-in methods, not --methods none");
   for (const auto& m : config.methods)
     if (builtin && m != "hide-and-seek") baselines::FindMethod(m);  // unknown names fail before any work
   const core::DirLock lock(config.run_dir, "run folder");
@@ -2150,10 +2161,35 @@ PaperSummary RunEval(const EvalConfig& config) {
   std::vector<OutsideMethod> outside;
   for (const std::string& path : config.scores) outside.push_back(LoadOutsideScores(path, d.eps, d.splits, d.window));
   std::vector<Data*> ds = {&d};
+  // --eval-data: the same tasks rolled out elsewhere, scored by what was fitted on --data
+  Data e, x;
+  if (!config.eval_data.empty()) {
+    e.dir = config.eval_data;
+    e.hns_preset = d.hns_preset;
+    e.name = DataName(config.eval_data);
+    LoadData(e, (fs::path(config.run_dir) / "cache").string(), config.jobs, config.quiet);
+    const core::DatasetInfo &a = d.rd.dataset.info, &b = e.rd.dataset.info;
+    if (a.embed_dim != b.embed_dim)
+      throw Error("eval: " + e.dir + " has embeddings of dimension " + std::to_string(b.embed_dim) + ", " + d.dir +
+                  " of " + std::to_string(a.embed_dim));
+    if (a.tasks.size() != b.tasks.size())
+      throw Error("eval: " + e.dir + " covers " + std::to_string(b.tasks.size()) + " tasks, " + d.dir + " " +
+                  std::to_string(a.tasks.size()) + "; --eval-data must hold the same tasks");
+    for (size_t k = 0; k < a.tasks.size(); ++k)
+      if (a.tasks[k].name != b.tasks[k].name)
+        throw Error("eval: task " + std::to_string(k) + " is '" + b.tasks[k].name + "' in " + e.dir + " but '" +
+                    a.tasks[k].name + "' in " + d.dir + "; --eval-data must hold the same tasks in the same order");
+    e.splits = pl.Splits(e, p.seeds, EvalProtocol(e.rd.dataset, config.protocol));
+    x = ShiftData(d, e, (fs::path(config.run_dir) / "cache").string(), d.name + "-to-" + e.name);
+    x.splits = ShiftSplits(x, d, e);
+    ds = {&x};
+  }
+  Data& shown = ds.front() == &d ? d : x;
   std::map<std::string, std::vector<VariantResult>> rows;
   if (builtin) rows = pl.RunMain(ds, config.methods);
   AddOutsideRows(d, std::move(outside), rows[d.name]);
-  for (Table& t : EvalTables(d, rows, p, pl.tuning_log)) pl.Publish(std::move(t));
+  if (&shown != &d) rows.erase(d.name);
+  for (Table& t : EvalTables(shown, rows, p, pl.tuning_log)) pl.Publish(std::move(t));
   PaperSummary s;
   s.tables = int(pl.tables.size());
   s.errors = pl.runner.errors;

@@ -74,6 +74,9 @@ PaperSummary RunPaper(const PaperConfig& config);
 // score exports (run_dir/scores/).
 struct EvalConfig {
   std::string data;
+  // the engine shift: fit on `data`'s training and calibration episodes, evaluate on this
+  // dataset's rollouts of the same tasks (another engine or robot); "" = on `data` itself
+  std::string eval_data;
   Preset preset;
   std::optional<ProtocolConfig> protocol;  // seen / unseen counts (default 7 / 3 for 10 tasks)
   std::vector<std::string> methods;        // empty = Hide-and-Seek and every baseline; {"none"} = only `scores`

@@ -272,6 +272,57 @@ TEST(Eval, RunsTheProtocolOnAUserDatasetWithExplicitTaskCounts) {
   fs::remove_all(root);
 }
 
+// `eval --eval-data` (the engine shift): fitted on --data, scored on another dataset of the same
+// tasks. On an exact copy of --data every cell is the plain evaluation's; a dataset of other
+// tasks or another embedding width is refused, naming it.
+TEST(Eval, EvalDataScoresAnotherDatasetOfTheSameTasks) {
+  const fs::path root = fs::temp_directory_path() / ("fdb_evaldata_" + core::TempSuffix());
+  WriteUserDataset(root / "data");
+  fs::copy(root / "data", root / "copy", fs::copy_options::recursive);
+  EvalConfig c;
+  c.data = (root / "data").string();
+  c.preset = GetPreset("tiny");
+  c.protocol = ProtocolConfig{6, 2};
+  c.methods = {"mahalanobis", "knn"};
+  c.run_dir = (root / "run").string();
+  c.results_dir = (root / "results").string();
+  c.quiet = true;
+  ASSERT_EQ(RunEval(c).errors, 0);
+  const auto plain = ReadJson(root / "results" / "tables" / "eval_data.json");
+  c.eval_data = (root / "copy").string();
+  c.run_dir = (root / "run_shift").string();
+  c.results_dir = (root / "results_shift").string();
+  ASSERT_EQ(RunEval(c).errors, 0);
+  const auto shifted = ReadJson(root / "results_shift" / "tables" / "eval_data-to-copy.json");
+  ASSERT_EQ(shifted.at("rows").size(), 2u);
+  EXPECT_EQ(shifted.at("rows").dump(), plain.at("rows").dump());
+  // another dataset's tasks, or another width
+  {
+    detector::SyntheticOptions o;
+    o.episodes = 8 * 12;
+    o.dim = 8;
+    auto eps = detector::MakeSyntheticEpisodes(o);
+    core::DatasetInfo info;
+    info.suite = "user";
+    info.policy = "replay";
+    info.embed_dim = 8;
+    info.action_dim = 7;
+    for (int t = 0; t < 8; ++t) info.tasks.push_back({t, "task" + std::to_string(t), "do task " + std::to_string(t)});
+    core::DatasetWriter w((root / "narrow").string(), info);
+    for (size_t i = 0; i < eps.size(); ++i) {
+      eps[i].task = int(i) % 8;
+      eps[i].actions = core::MatrixF::Zero(eps[i].length, 7);
+      w.Write(eps[i]);
+    }
+  }
+  c.eval_data = (root / "narrow").string();
+  c.run_dir = (root / "run_narrow").string();
+  EXPECT_THAT([&] { RunEval(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("dimension 8")));
+  c.scores = {"x.csv"};
+  EXPECT_THAT([&] { RunEval(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("--scores cannot be combined")));
+  fs::remove_all(root);
+}
+
 // Outside methods' scores (`eval --scores`): fdbench's own export of a baseline, read back, gives
 // exactly the built-in row; a CSV detector joins every table; bad files fail naming the file and
 // the episode, before any fit.

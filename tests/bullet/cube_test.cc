@@ -3,7 +3,11 @@
 // through the same sim::Observation, and episodes that repeat bit for bit.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <cstdio>
 #include <cstring>
+#include <string>
 
 #include "policies/scripted.h"
 #include "sim/bullet/xarm_env.h"
@@ -62,13 +66,55 @@ bool ExpertEpisode(const XArmTask& task, uint64_t seed, std::vector<double>* tra
   return false;
 }
 
-TEST_P(XArmSuite, TheScriptedExpertSolvesEveryTask) {
+// What the process writes to stdout and stderr (file descriptors 1 and 2) while it lives:
+// Bullet reports its warnings with printf, which no hook of Debian's build intercepts.
+class CapturedOutput {
+ public:
+  CapturedOutput() : file_(std::tmpfile()) {
+    std::fflush(stdout), std::fflush(stderr);
+    saved_[0] = ::dup(1), saved_[1] = ::dup(2);
+    ::dup2(::fileno(file_), 1), ::dup2(::fileno(file_), 2);
+  }
+  ~CapturedOutput() { Release(); }
+  // restores the descriptors and returns what was written meanwhile
+  std::string Release() {
+    if (saved_[0] < 0) return text_;
+    std::fflush(stdout), std::fflush(stderr);
+    ::dup2(saved_[0], 1), ::dup2(saved_[1], 2);
+    ::close(saved_[0]), ::close(saved_[1]);
+    saved_[0] = saved_[1] = -1;
+    std::rewind(file_);
+    char buf[4096];
+    for (size_t n; (n = std::fread(buf, 1, sizeof(buf), file_)) > 0;) text_.append(buf, n);
+    std::fclose(file_);
+    return text_;
+  }
+
+ private:
+  std::FILE* file_;
+  int saved_[2] = {-1, -1};
+  std::string text_;
+};
+
+TEST_P(XArmSuite, TheScriptedExpertSolvesEveryTaskWithoutABulletWarning) {
   for (const auto& t : Suite(GetParam())) {
     int solved = 0;
     const int n = 4;
+    CapturedOutput output;
     for (uint64_t seed = 0; seed < uint64_t(n); ++seed) solved += ExpertEpisode(*t, seed);
+    EXPECT_EQ(output.Release(), "") << t->Name() << ": Bullet (or a failed check) printed this";
     EXPECT_GE(solved, n - 1) << t->Name() << ": " << solved << " of " << n;
   }
+}
+
+TEST(CapturedOutput, CatchesWhatPrintfWrites) {  // the check above can fail
+  CapturedOutput output;
+  std::printf("btMultiBody: a warning\n");
+  std::fprintf(stderr, "and an error\n");
+  const std::string text = output.Release();  // in either order: stdout is buffered, stderr not
+  EXPECT_NE(text.find("btMultiBody: a warning\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("and an error\n"), std::string::npos) << text;
+  EXPECT_EQ(text.size(), 36u) << text;
 }
 
 TEST_P(XArmSuite, AnEpisodeRepeatsBitForBit) {
