@@ -206,20 +206,21 @@ namespace {
 // `fdbench eval --data DIR` on a dataset of 8 synthetic tasks (as a converted real dataset
 // would be): the task count needs explicit seen / unseen counts, and the run writes its table
 // and the score exports.
-// a dataset of 8 synthetic tasks (as a converted real dataset would be), 12 episodes each
-void WriteUserDataset(const fs::path& dir) {
+// a dataset of 8 synthetic tasks (as a converted real dataset would be), 12 episodes each, of
+// embedding width `dim`, its tasks named <task>0..<task>7
+void WriteUserDataset(const fs::path& dir, int dim = 16, const std::string& task = "task") {
   detector::SyntheticOptions o;
   o.episodes = 8 * 12;
-  o.dim = 16;
+  o.dim = dim;
   o.seed = 5;
   auto eps = detector::MakeSyntheticEpisodes(o);
   core::DatasetInfo info;
   info.suite = "user";
   info.policy = "replay";
-  info.embed_dim = 16;
+  info.embed_dim = dim;
   info.action_dim = 7;
   info.control_hz = 10;
-  for (int t = 0; t < 8; ++t) info.tasks.push_back({t, "task" + std::to_string(t), "do task " + std::to_string(t)});
+  for (int t = 0; t < 8; ++t) info.tasks.push_back({t, task + std::to_string(t), "do task " + std::to_string(t)});
   // no raw action samples, but the recorder's per-step cluster entropy (as real OpenVLA data)
   info.sample_stat_names = {"action/total_var", "action/entropy_linkage.05"};
   core::DatasetWriter w(dir.string(), info);
@@ -297,24 +298,11 @@ TEST(Eval, EvalDataScoresAnotherDatasetOfTheSameTasks) {
   ASSERT_EQ(shifted.at("rows").size(), 2u);
   EXPECT_EQ(shifted.at("rows").dump(), plain.at("rows").dump());
   // another dataset's tasks, or another width
-  {
-    detector::SyntheticOptions o;
-    o.episodes = 8 * 12;
-    o.dim = 8;
-    auto eps = detector::MakeSyntheticEpisodes(o);
-    core::DatasetInfo info;
-    info.suite = "user";
-    info.policy = "replay";
-    info.embed_dim = 8;
-    info.action_dim = 7;
-    for (int t = 0; t < 8; ++t) info.tasks.push_back({t, "task" + std::to_string(t), "do task " + std::to_string(t)});
-    core::DatasetWriter w((root / "narrow").string(), info);
-    for (size_t i = 0; i < eps.size(); ++i) {
-      eps[i].task = int(i) % 8;
-      eps[i].actions = core::MatrixF::Zero(eps[i].length, 7);
-      w.Write(eps[i]);
-    }
-  }
+  WriteUserDataset(root / "narrow", 8);
+  WriteUserDataset(root / "renamed", 16, "job");
+  c.eval_data = (root / "renamed").string();
+  c.run_dir = (root / "run_renamed").string();
+  EXPECT_THAT([&] { RunEval(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("task 0 is 'job0'")));
   c.eval_data = (root / "narrow").string();
   c.run_dir = (root / "run_narrow").string();
   EXPECT_THAT([&] { RunEval(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("dimension 8")));
