@@ -16,12 +16,15 @@ struct Learned {
   const char* name;
   const char* arch;
   const char* suite;
+  const char* stands_for;  // the VLA
 };
-// the learned stand-ins of OpenVLA (LIBERO-10), pi0 (LIBERO-10) and pi0.5 (VLABench)
+// the learned stand-ins of OpenVLA (LIBERO-10), pi0 (LIBERO-10) and pi0.5 (VLABench), and pi0.5
+// on the xArm's CUBE suite (the paper's real-robot setting: Table 3)
 constexpr Learned kLearned[] = {
-    {"openvla-bc", "openvla", "libero10"},
-    {"pi0-bc", "flow", "libero10"},
-    {"pi05-bc", "flow", "vlabench"},
+    {"openvla-bc", "openvla", "libero10", "openvla"},
+    {"pi0-bc", "flow", "libero10", "pi0"},
+    {"pi05-bc", "flow", "vlabench", "pi05"},
+    {"pi05-cube-bc", "flow", "cube", "pi05"},
 };
 
 const Learned* FindLearned(const std::string& name) {
@@ -50,8 +53,8 @@ int DefaultEmbedDim(const std::string& name) {
 }
 
 std::string StandsFor(const std::string& name) {
-  static const std::string kSuffix = "-bc";
-  return IsLearnedPolicy(name) ? name.substr(0, name.size() - kSuffix.size()) : name;
+  const Learned* l = FindLearned(name);
+  return l ? l->stands_for : name;
 }
 
 bool IsLearnedPolicy(const std::string& name) { return FindLearned(name) != nullptr; }

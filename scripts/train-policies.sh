@@ -5,7 +5,7 @@
 #
 #   scripts/train-policies.sh [--check] [--jobs J] [--work DIR] [NAME ...]
 #
-# NAME: openvla-bc, pi0-bc, pi05-bc (default: all three). The demonstrations are made once per
+# NAME: openvla-bc, pi0-bc, pi05-bc, pi05-cube-bc (default: all four). The demonstrations are made once per
 # recipe in DIR (default build/train-policies) and reused; a killed run resumes (fdbench demos
 # skips complete demonstrations, train-policy resumes from its checkpoint with the same bits).
 # Times on the 2-core development machine are in docs/learned-policies.md.
@@ -28,7 +28,7 @@ while [ $# -gt 0 ]; do
   esac
   shift
 done
-[ ${#names[@]} -gt 0 ] || names=(openvla-bc pi0-bc pi05-bc)
+[ ${#names[@]} -gt 0 ] || names=(openvla-bc pi0-bc pi05-bc pi05-cube-bc)
 [ -x "$fdbench" ] || { echo "train-policies: $fdbench is not built (cmake --build build)" >&2; exit 2; }
 
 # The recipes, in the canonical form fdbench train-policy records (DEMOS and OUT are
@@ -39,7 +39,8 @@ demos_recipe() {
   case "$1" in
     openvla-bc|pi0-bc) echo "fdbench demos --suite libero10 --per-task 25 --seed 0 --noise 0.2 --image-size 64 --out DEMOS" ;;
     pi05-bc) echo "fdbench demos --suite vlabench --per-task 25 --seed 0 --noise 0.2 --image-size 64 --out DEMOS" ;;
-    *) echo "train-policies: unknown policy '$1' (known: openvla-bc, pi0-bc, pi05-bc)" >&2; return 2 ;;
+    pi05-cube-bc) echo "fdbench demos --suite cube --per-task 25 --seed 0 --noise 0.2 --image-size 64 --out DEMOS" ;;
+    *) echo "train-policies: unknown policy '$1' (known: openvla-bc, pi0-bc, pi05-bc, pi05-cube-bc)" >&2; return 2 ;;
   esac
 }
 train_recipe() {
@@ -47,6 +48,7 @@ train_recipe() {
     openvla-bc) echo "fdbench train-policy --arch openvla --suite libero10 --demos DEMOS --epochs 20 --batch 64 --width 256 --trunk-layers 4 --lr 0.0003 --weight-decay 0.0001 --warmup 100 --shift 4 --seed 0 --out OUT" ;;
     pi0-bc) echo "fdbench train-policy --arch flow --suite libero10 --demos DEMOS --epochs 20 --batch 64 --width 256 --trunk-layers 4 --horizon 50 --execute-steps 5 --lr 0.0003 --weight-decay 0.0001 --warmup 100 --shift 4 --seed 0 --out OUT" ;;
     pi05-bc) echo "fdbench train-policy --arch flow --suite vlabench --demos DEMOS --epochs 100 --batch 64 --width 256 --trunk-layers 4 --horizon 10 --execute-steps 5 --lr 0.0003 --weight-decay 0.0001 --warmup 100 --shift 4 --seed 0 --out OUT" ;;
+    pi05-cube-bc) echo "fdbench train-policy --arch flow --suite cube --demos DEMOS --epochs 100 --batch 64 --width 256 --trunk-layers 4 --horizon 10 --execute-steps 5 --lr 0.0003 --weight-decay 0.0001 --warmup 100 --shift 4 --seed 0 --out OUT" ;;
     *) return 2 ;;
   esac
 }

@@ -100,7 +100,8 @@ void CheckEpisodes(const core::Dataset& ds, const std::string& policy, int* succ
 
 TEST(StandinTest, RegistryNamesTheStandins) {
   EXPECT_THAT(policies::PolicyNames(),
-              ::testing::ElementsAre("scripted", "openvla", "pi0", "pi05", "openvla-bc", "pi0-bc", "pi05-bc"));
+              ::testing::ElementsAre("scripted", "openvla", "pi0", "pi05", "openvla-bc", "pi0-bc", "pi05-bc",
+                                     "pi05-cube-bc"));
   for (const char* name : {"openvla", "pi0", "pi05"}) {
     EXPECT_EQ(policies::MakePolicy(name, {256, false, ""})->Name(), name);
     EXPECT_EQ(policies::DefaultEmbedDim(name), 256);
@@ -112,6 +113,8 @@ TEST(StandinTest, RegistryNamesTheStandins) {
   EXPECT_EQ(policies::StandsFor("openvla-bc"), "openvla");
   EXPECT_EQ(policies::StandsFor("pi0-bc"), "pi0");
   EXPECT_EQ(policies::StandsFor("pi05-bc"), "pi05");
+  EXPECT_EQ(policies::StandsFor("pi05-cube-bc"), "pi05");
+  EXPECT_EQ(policies::PolicySuite("pi05-cube-bc"), "cube");
 }
 
 // same seed, same bytes, with one or two workers; layers average to the embedding
