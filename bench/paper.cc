@@ -126,6 +126,7 @@ struct Data {
   // the engine shift (ShiftData): the dataset a method is fitted on and the one it is evaluated
   // on, whose episodes this one holds in that order; empty for a collected dataset
   std::vector<Data*> parts;
+  std::vector<std::string> dropped_splits;  // split seeds Pipeline::Splits left out, and why
   std::string Title() const { return policy + " (SR " + Fmt(100 * success_rate, 1) + "%)"; }
   static std::string Fmt(double v, int digits) {
     char b[32];
@@ -1015,7 +1016,7 @@ struct Pipeline {
   // The dataset's splits for seeds 0..n-1. `dropped`: a seed whose split cannot be made (a
   // small preset's training share without a failure) is left out and said there, unless no
   // seed is left; null: any such seed stops the run, naming the dataset.
-  std::vector<Split> Splits(const Data& d, int n, const ProtocolConfig& pc, std::vector<std::string>* dropped = nullptr) {
+  std::vector<Split> Splits(const Data& d, int n, const ProtocolConfig& pc, std::vector<std::string>* dropped = nullptr) const {
     std::vector<Split> out;
     std::string first;
     for (uint64_t s : SplitSeeds(n)) {
@@ -1656,12 +1657,11 @@ PaperSummary RunPaper(const PaperConfig& config) {
   for (size_t k = 3; k < data.size(); ++k)
     CollectData(data[k], p, config.jobs, config.quiet, config.seed, p.xarm_episodes_per_task);
   const std::string cache_root = (fs::path(config.run_dir) / "cache").string();
-  std::vector<std::string> xarm_dropped;  // Table 3's split seeds that could not be made
   for (size_t k = 0; k < data.size(); ++k) {
     Data& d = data[k];
     LoadData(d, cache_root, config.jobs, config.quiet);
     d.ctx.checkpoint_seconds = config.checkpoint_seconds;
-    d.splits = k < 3 ? pl.Splits(d, p.seeds, ProtocolConfig{}) : pl.Splits(d, p.seeds, kXArmProtocol, &xarm_dropped);
+    d.splits = k < 3 ? pl.Splits(d, p.seeds, ProtocolConfig{}) : pl.Splits(d, p.seeds, kXArmProtocol, &d.dropped_splits);
   }
   std::vector<Data*> libero = {&data[0], &data[1]}, vlab = {&data[2]}, all = {&data[0], &data[1], &data[2]};
   std::vector<Data*> xarm = {&data[3], &data[4]}, cube_mujoco = {&data[5]};
@@ -1700,14 +1700,13 @@ PaperSummary RunPaper(const PaperConfig& config) {
         "yet, so the competence stand-in whose success on them is closest to the paper's (CUBE 61.2 %, KITCHEN 63.7 %) "
         "stands in. Split: 3 seen and 1 unseen task, each seen task's rollouts 60 / 10 / 30 into train / calibration / "
         "eval-seen (the paper's 72 / 12 / 36 / 40 at 40 rollouts per task).");
-    for (const std::string& why : xarm_dropped)
-      if (why.rfind(data[5].name, 0) != 0) t3.notes.push_back(why);
+    for (const Data* d : xarm) t3.notes.insert(t3.notes.end(), d->dropped_splits.begin(), d->dropped_splits.end());
     pl.Publish(t3);
   }
   {
     Table es = EngineShiftTable(data[3], data[5], shift[0], shift[1], main_shift, p);
-    for (const std::string& why : xarm_dropped)
-      if (why.rfind(data[4].name, 0) != 0) es.notes.push_back(why);
+    for (const Data* d : {&data[3], &data[5]})
+      es.notes.insert(es.notes.end(), d->dropped_splits.begin(), d->dropped_splits.end());
     pl.Publish(es);
   }
   pl.Publish(FieldTable(all, main_all, p));
@@ -2184,11 +2183,10 @@ PaperSummary RunEval(const EvalConfig& config) {
     x.splits = ShiftSplits(x, d, e);
     ds = {&x};
   }
-  Data& shown = ds.front() == &d ? d : x;
+  Data& shown = *ds.front();
   std::map<std::string, std::vector<VariantResult>> rows;
   if (builtin) rows = pl.RunMain(ds, config.methods);
-  AddOutsideRows(d, std::move(outside), rows[d.name]);
-  if (&shown != &d) rows.erase(d.name);
+  AddOutsideRows(shown, std::move(outside), rows[shown.name]);  // none with --eval-data
   for (Table& t : EvalTables(shown, rows, p, pl.tuning_log)) pl.Publish(std::move(t));
   PaperSummary s;
   s.tables = int(pl.tables.size());

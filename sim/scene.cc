@@ -28,9 +28,6 @@ int Lookup(const std::unordered_map<std::string, int>& map, const std::string& n
   return it->second;
 }
 
-}  // namespace
-
-namespace {
 ModelPtr LoadTaskModel(const Task& task) {
   const std::string xml = task.SceneXml();
   if (xml.empty()) return LoadModel(AssetPath(task.SceneFile()));
@@ -40,6 +37,7 @@ ModelPtr LoadTaskModel(const Task& task) {
     throw Error("scene " + task.SceneFile() + " of task '" + task.Name() + "': " + e.what());
   }
 }
+
 }  // namespace
 
 Scene::Scene(const Task& task) : task_(task), model_(LoadTaskModel(task)) {

@@ -63,6 +63,6 @@ std::string SpecMjcf(const XArmTaskSpec& spec) {
   return x.str();
 }
 
-MjSpecTask::MjSpecTask(XArmTaskSpec spec) : s_(std::move(spec)), xml_(SpecMjcf(s_)) {}
+MjSpecTask::MjSpecTask(XArmTaskSpec spec) : SpecTaskOf(std::move(spec)), xml_(SpecMjcf(s_)) {}
 
 }  // namespace fdb::sim::bullet

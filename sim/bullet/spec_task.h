@@ -35,9 +35,12 @@ inline XArmTaskSpec NamedSpec(std::string suite, int id, std::string name, std::
   return s;
 }
 
-class SpecTask final : public XArmTask {
+// A task answered from its spec, on either engine's task interface (Base: XArmTask for Bullet,
+// Task for MuJoCo): everything but the scene.
+template <class Base>
+class SpecTaskOf : public Base {
  public:
-  explicit SpecTask(XArmTaskSpec spec) : s_(std::move(spec)) {}
+  explicit SpecTaskOf(XArmTaskSpec spec) : s_(std::move(spec)) {}
   std::string Suite() const override { return s_.suite; }
   int Id() const override { return s_.id; }
   std::string Name() const override { return s_.name; }
@@ -45,13 +48,19 @@ class SpecTask final : public XArmTask {
   int MaxSteps() const override { return s_.max_steps; }
   std::vector<std::string> Objects() const override { return s_.objects; }
   std::vector<Placement> Placements() const override { return s_.placements; }
-  std::vector<BodySpec> Bodies() const override { return s_.bodies; }
-  std::vector<SiteSpec> Sites() const override { return s_.sites; }
   bool Success(const SceneQuery& q) const override { return s_.success(q); }
   std::vector<Subgoal> Plan() const override { return s_.plan; }
 
- private:
+ protected:
   XArmTaskSpec s_;
+};
+
+// On Bullet: the world is built from the spec's bodies and sites.
+class SpecTask final : public SpecTaskOf<XArmTask> {
+ public:
+  using SpecTaskOf::SpecTaskOf;
+  std::vector<BodySpec> Bodies() const override { return s_.bodies; }
+  std::vector<SiteSpec> Sites() const override { return s_.sites; }
 };
 
 // The same task on the MuJoCo engine (the engine shift of issue 17): the Panda standing where
@@ -59,23 +68,13 @@ class SpecTask final : public XArmTask {
 // the spec's bodies as free bodies of box geoms (mass shared by volume, its friction and colours)
 // and its sites as box sites, in the same world coordinates; placements, plan and predicate
 // are the spec's own. Suite() is the spec's suite.
-class MjSpecTask final : public Task {
+class MjSpecTask final : public SpecTaskOf<Task> {
  public:
   explicit MjSpecTask(XArmTaskSpec spec);
-  std::string Suite() const override { return s_.suite; }
-  int Id() const override { return s_.id; }
-  std::string Name() const override { return s_.name; }
-  std::string Instruction() const override { return s_.instruction; }
   std::string SceneFile() const override { return s_.suite + "/" + s_.name + " (generated MJCF)"; }
   std::string SceneXml() const override { return xml_; }
-  int MaxSteps() const override { return s_.max_steps; }
-  std::vector<std::string> Objects() const override { return s_.objects; }
-  std::vector<Placement> Placements() const override { return s_.placements; }
-  bool Success(const SceneQuery& q) const override { return s_.success(q); }
-  std::vector<Subgoal> Plan() const override { return s_.plan; }
 
  private:
-  XArmTaskSpec s_;
   std::string xml_;
 };
 
