@@ -24,6 +24,7 @@ const char* PickPlaceSkill::PhaseName() const {
 void PickPlaceSkill::Start(const sim::Subgoal& goal, const SkillContext& context) {
   goal_ = goal;
   ctx_ = context;
+  settled_ = 0;
   Advance(kApproach);
 }
 
@@ -92,8 +93,14 @@ sim::Action PickPlaceSkill::Act(const sim::Observation& obs) {
       break;
     }
     case kLower:
-      a = MoveToward(obs, release, rot, 1);
-      if (obs.ee_pos.z() < release.z() + 0.01 || steps_ > 60) Advance(kRelease);
+      if (goal_.settle == 0) {
+        a = MoveToward(obs, release, rot, 1);
+        if (obs.ee_pos.z() < release.z() + 0.01 || steps_ > 60) Advance(kRelease);
+        break;
+      }
+      a = MoveToward(obs, release, rot, 1, 0.5);
+      if (settled_ == 0 && (obs.ee_pos.z() < release.z() + 0.005 || steps_ > 80)) settled_ = 1;
+      if (settled_ > 0 && settled_++ > goal_.settle) Advance(kRelease);
       break;
     case kRelease:
       a = MoveToward(obs, obs.ee_pos, rot, -1);

@@ -25,6 +25,7 @@ class PickPlaceSkill final : public SkillController {
   SkillContext ctx_;
   enum Phase phase_ = kApproach;
   int steps_ = 0;
+  int settled_ = 0;  // steps held at the release point (Subgoal::settle)
 };
 
 }  // namespace fdb::policies

@@ -58,6 +58,7 @@ std::vector<XArmTaskSpec> CubeSpecs() {
   specs.push_back(s);
   s = Scene(3, "red_cube_on_blue_cube", "Stack the red cube on top of the blue cube.", 300);
   s.plan = {{Skill::kPickPlace, "red_cube", "blue_cube_top"}};
+  s.plan[0].settle = 10;
   s.success = [](const SceneQuery& q) { return OnObject(q, "red_cube", "blue_cube"); };
   specs.push_back(s);
   return specs;

@@ -107,6 +107,38 @@ TEST_P(XArmSuite, TheScriptedExpertSolvesEveryTaskWithoutABulletWarning) {
   }
 }
 
+// The stack (red on blue) is let go only once the tool is still: released while the xArm
+// still sprang back from its descent, the red cube landed off-centre and tipped (37 of 50 seeds
+// before Subgoal::settle). Over ten seeds every stack holds, and at the step the fingers are
+// told to open the tool has moved less than 2 mm (0.04 m/s) since the step before.
+TEST(XArmStack, TheExpertLetsGoOfTheRedCubeOnlyWhenTheToolIsStill) {
+  const auto tasks = CubeTasks();
+  const XArmTask& stack = *tasks[3];
+  ASSERT_EQ(stack.Name(), "red_cube_on_blue_cube");
+  ASSERT_GT(stack.Plan().at(0).settle, 0);
+  for (uint64_t seed = 0; seed < 10; ++seed) {
+    EXPECT_TRUE(ExpertEpisode(stack, seed)) << "seed " << seed;
+    XArmEnv env(stack);
+    env.Reset(seed);
+    policies::PolicyConfig pc;
+    policies::ScriptedPolicy expert(pc);
+    expert.Reset(stack, seed);
+    Eigen::Vector3d last = env.Observe().ee_pos;
+    double closed_steps = 0, moved_at_open = -1;
+    while (!env.Done() && moved_at_open < 0) {
+      const Observation obs = env.Observe();
+      const double moved = (obs.ee_pos - last).norm();
+      last = obs.ee_pos;
+      const sim::Action a = expert.Act(obs).action;
+      if (a[6] > 0) ++closed_steps;
+      else if (closed_steps > 0) moved_at_open = moved;
+      env.Step(a);
+    }
+    ASSERT_GE(moved_at_open, 0) << "seed " << seed << ": the fingers never opened after the grasp";
+    EXPECT_LT(moved_at_open, 0.002) << "seed " << seed;
+  }
+}
+
 TEST(CapturedOutput, CatchesWhatPrintfWrites) {  // the check above can fail
   CapturedOutput output;
   std::printf("btMultiBody: a warning\n");
