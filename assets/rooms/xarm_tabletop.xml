@@ -8,7 +8,7 @@
   <size nconmax="300" njmax="1000"/>
   <visual>
     <global offwidth="640" offheight="640"/>
-    <quality shadowsize="2048"/>
+    <quality shadowsize="1024"/>
   </visual>
   <custom>
     <numeric name="robot_base" data="0 0 0 0"/>
@@ -16,8 +16,8 @@
     <numeric name="workspace_origin" data="0.40 0"/>
   </custom>
   <worldbody>
-    <light pos="0.4 -0.4 1.6" dir="0 0.25 -1" directional="true" diffuse="0.7 0.7 0.7"/>
-    <light pos="1.0 0.5 1.2" dir="-0.6 -0.3 -1" diffuse="0.3 0.3 0.3"/>
+    <light pos="0.4 -0.4 1.6" dir="0 0.25 -1" directional="true" diffuse="0.7 0.7 0.7" castshadow="false"/>
+    <light pos="1.0 0.5 1.2" dir="-0.6 -0.3 -1" diffuse="0.3 0.3 0.3" castshadow="false"/>
     <geom name="floor" type="plane" size="3 3 0.1" pos="0 0 -0.75" rgba="0.35 0.35 0.38 1" contype="0" conaffinity="0"/>
     <body name="table" pos="0 0 -0.05">
       <geom name="table_top" type="box" size="1 1 0.05" rgba="0.55 0.42 0.30 1" contype="1" conaffinity="1"

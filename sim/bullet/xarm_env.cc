@@ -100,10 +100,10 @@ std::string TwinMjcf(const std::vector<XArmWorld::Shape>& shapes) {
   std::ostringstream x;
   x.precision(9);
   x << "<mujoco model=\"xarm_twin\">\n"
-    << "  <visual><global offwidth=\"640\" offheight=\"640\"/><quality shadowsize=\"2048\"/></visual>\n"
+    << "  <visual><global offwidth=\"640\" offheight=\"640\"/><quality shadowsize=\"1024\"/></visual>\n"
     << "  <worldbody>\n"
-    << "    <light pos=\"0.4 -0.4 1.6\" dir=\"0 0.25 -1\" directional=\"true\" diffuse=\"0.7 0.7 0.7\"/>\n"
-    << "    <light pos=\"1.0 0.5 1.2\" dir=\"-0.6 -0.3 -1\" diffuse=\"0.3 0.3 0.3\"/>\n"
+    << "    <light pos=\"0.4 -0.4 1.6\" dir=\"0 0.25 -1\" directional=\"true\" diffuse=\"0.7 0.7 0.7\" castshadow=\"false\"/>\n"
+    << "    <light pos=\"1.0 0.5 1.2\" dir=\"-0.6 -0.3 -1\" diffuse=\"0.3 0.3 0.3\" castshadow=\"false\"/>\n"
     << "    <geom type=\"plane\" size=\"3 3 0.1\" pos=\"0 0 -0.75\" rgba=\"0.35 0.35 0.38 1\" contype=\"0\" conaffinity=\"0\"/>\n"
     // in front of the table, looking back at the arm over the workspace
     << "    <camera name=\"agentview\" pos=\"1.25 0 0.75\" xyaxes=\"0 1 0 -0.6 0 0.8\" fovy=\"45\"/>\n";
