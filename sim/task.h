@@ -57,9 +57,9 @@ struct Subgoal {
   // door's arc, pushing `target` (a site in the door's frame: x along the door away from
   // the axis, -y out of the face to push). Empty: a straight push by place_offset.
   std::string pivot;
-  // pick-place: lower at this fraction of full speed and hold the object still at the release
-  // point for `settle` steps before opening (a stack, where a release while still moving drops
-  // the cube off-centre and it tips). 0: release on arrival.
+  // pick-place: steps to hold the object still at the release point before opening, lowering
+  // to it at half speed (a stack, where a release while the tool still moves drops the cube
+  // off-centre and it tips). 0: lower at full speed and release on arrival.
   int settle = 0;
 };
 

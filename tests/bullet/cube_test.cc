@@ -124,7 +124,8 @@ TEST(XArmStack, TheExpertLetsGoOfTheRedCubeOnlyWhenTheToolIsStill) {
     policies::ScriptedPolicy expert(pc);
     expert.Reset(stack, seed);
     Eigen::Vector3d last = env.Observe().ee_pos;
-    double closed_steps = 0, moved_at_open = -1;
+    int closed_steps = 0;
+    double moved_at_open = -1;
     while (!env.Done() && moved_at_open < 0) {
       const Observation obs = env.Observe();
       const double moved = (obs.ee_pos - last).norm();
