@@ -7,6 +7,8 @@
 
 #include <cstdio>
 #include <cstring>
+#include <functional>
+#include <optional>
 #include <string>
 
 #include "policies/scripted.h"
@@ -43,9 +45,13 @@ TEST_P(XArmSuite, InitialStatesLieInTheirRegionsWithTheGoalFalse) {
   }
 }
 
+// what the expert saw and did at one step
+using StepObserver = std::function<void(const Observation&, const sim::Action&)>;
+
 // runs the scripted expert on one episode; returns whether the goal held for 0.5 s after it was
 // first reached
-bool ExpertEpisode(const XArmTask& task, uint64_t seed, std::vector<double>* trace = nullptr) {
+bool ExpertEpisode(const XArmTask& task, uint64_t seed, std::vector<double>* trace = nullptr,
+                   const StepObserver& observe = nullptr) {
   XArmEnv env(task);
   env.Reset(seed);
   policies::PolicyConfig pc;
@@ -54,7 +60,9 @@ bool ExpertEpisode(const XArmTask& task, uint64_t seed, std::vector<double>* tra
   int held = 0;
   while (!env.Done()) {
     const Observation obs = env.Observe();
-    env.Step(expert.Act(obs).action);
+    const sim::Action a = expert.Act(obs).action;
+    if (observe) observe(obs, a);
+    env.Step(a);
     if (trace) {
       const std::vector<double> s = env.world().StateVector();
       trace->insert(trace->end(), s.begin(), s.end());
@@ -117,24 +125,16 @@ TEST(XArmStack, TheExpertLetsGoOfTheRedCubeOnlyWhenTheToolIsStill) {
   ASSERT_EQ(stack.Name(), "red_cube_on_blue_cube");
   ASSERT_GT(stack.Plan().at(0).settle, 0);
   for (uint64_t seed = 0; seed < 10; ++seed) {
-    EXPECT_TRUE(ExpertEpisode(stack, seed)) << "seed " << seed;
-    XArmEnv env(stack);
-    env.Reset(seed);
-    policies::PolicyConfig pc;
-    policies::ScriptedPolicy expert(pc);
-    expert.Reset(stack, seed);
-    Eigen::Vector3d last = env.Observe().ee_pos;
+    std::optional<Eigen::Vector3d> last;
     int closed_steps = 0;
-    double moved_at_open = -1;
-    while (!env.Done() && moved_at_open < 0) {
-      const Observation obs = env.Observe();
-      const double moved = (obs.ee_pos - last).norm();
+    double moved_at_open = -1;  // the tool's travel over the step before the first opening
+    const auto observe = [&](const Observation& obs, const sim::Action& a) {
+      const double moved = last ? (obs.ee_pos - *last).norm() : 0.0;
       last = obs.ee_pos;
-      const sim::Action a = expert.Act(obs).action;
       if (a[6] > 0) ++closed_steps;
-      else if (closed_steps > 0) moved_at_open = moved;
-      env.Step(a);
-    }
+      else if (closed_steps > 0 && moved_at_open < 0) moved_at_open = moved;
+    };
+    EXPECT_TRUE(ExpertEpisode(stack, seed, nullptr, observe)) << "seed " << seed;
     ASSERT_GE(moved_at_open, 0) << "seed " << seed << ": the fingers never opened after the grasp";
     EXPECT_LT(moved_at_open, 0.002) << "seed " << seed;
   }
