@@ -375,6 +375,7 @@ struct EpisodeRecord {
   std::optional<ClosedLoopEpisode> oracle;
   double monitor_seconds = 0, policy_seconds = 0;
   int64_t monitor_steps = 0, steps = 0;
+  double seconds = 0;  // the episode's wall time in its worker, both branches (fdbench plan)
 };
 
 fs::path RecordPath(const ClosedLoopConfig& c, int id) {
@@ -395,7 +396,8 @@ json RecordJson(const EpisodeRecord& r, const std::string& key) {
           {"monitor_seconds", r.monitor_seconds},
           {"monitor_steps", r.monitor_steps},
           {"policy_seconds", r.policy_seconds},
-          {"steps", r.steps}};
+          {"steps", r.steps},
+          {"seconds", r.seconds}};
 }
 
 // The record of job i when one is kept under this run's key; nullopt when none is (missing,
@@ -417,6 +419,7 @@ std::optional<EpisodeRecord> LoadRecord(const ClosedLoopEpisodes::State& st, siz
     r.monitor_steps = j.at("monitor_steps").get<int64_t>();
     r.policy_seconds = j.at("policy_seconds").get<double>();
     r.steps = j.at("steps").get<int64_t>();
+    r.seconds = j.value("seconds", 0.0);  // records before it was kept: 0
     if (r.e.id != st.jobs[i].id || r.sweep.size() != 1 + st.det.baselines.size()) return std::nullopt;
     for (const auto& row : r.sweep)
       if (row.size() != st.sweep_bands.size()) return std::nullopt;
@@ -467,6 +470,7 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
   const std::vector<detector::Band>& sweep_bands = st.sweep_bands;
   const ClosedLoopEpisodes::State::Job& job = st.jobs[i];
   const auto& scenes = st.scenes;
+  const auto start = Clock::now();
   EpisodeRecord rec;
   rec.sweep.assign(1 + det.baselines.size(), std::vector<ClosedLoopEpisode>(sweep_bands.size()));
   const double mon0 = ws.monitor_seconds, pol0 = ws.times.policy;
@@ -676,6 +680,7 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
   rec.monitor_steps = ws.monitor_steps - mon_steps0;
   rec.policy_seconds = ws.times.policy - pol0;
   rec.steps = ws.times.steps - steps0;
+  rec.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return rec;
 }
 
@@ -791,7 +796,8 @@ json SummaryJson(const ClosedLoopSummary& s) {
           {"lead_count", s.lead_count},
           {"monitor_us_per_step", s.monitor_us_per_step},
           {"policy_ms_per_step", s.policy_ms_per_step},
-          {"seconds", s.seconds}};
+          {"seconds", s.seconds},
+          {"prepare_seconds", s.prepare_seconds}};
 }
 
 std::string Stem(const ClosedLoopConfig& c) { return c.name.empty() ? c.suite : c.name; }
@@ -1027,6 +1033,7 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& config) {
   } else {
     runner = std::make_unique<ClosedLoopEpisodes>(config, true);
   }
+  const double prepare_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   const ClosedLoopEpisodes::State& st = runner->state();
   const ClosedLoopConfig& c = st.c;
   const DetectorChoice& det = st.det;
@@ -1060,6 +1067,7 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopConfig& config) {
   result.summary.monitor_us_per_step = mon_steps ? 1e6 * mon / double(mon_steps) : kNaN;
   result.summary.policy_ms_per_step = steps ? 1e3 * pol / double(steps) : kNaN;
   result.summary.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  result.summary.prepare_seconds = prepare_seconds;
 
   json prov = MakeProvenance("closed-loop", c.seed);
   result.table = MakeTable(c, result, CpuModel());

@@ -123,6 +123,9 @@ struct ClosedLoopSummary {
   double monitor_us_per_step = 0;  // Monitor::Step inside the loop
   double policy_ms_per_step = 0;   // Policy::Act, for scale
   double seconds = 0;
+  // of `seconds`, the part before any episode ran: the detector and the baselines' refits
+  // (0 where another rank prepared the run)
+  double prepare_seconds = 0;
 };
 
 struct SweepPoint {

@@ -1500,8 +1500,13 @@ StageResult StampedStage(const ClosedLoopConfig& c, const json& key) {
 StageResult RunStage(const ClosedLoopConfig& c, const json& key) {
   const ClosedLoopResult cl = RunClosedLoop(c);
   const StageResult r{{cl.table, *cl.sweep_table}, cl.summary.seconds, !cl.figure.empty()};
+  // prepare_seconds: the stage's part before its episodes (fdbench plan adds it to the
+  // episodes' own records)
   core::WriteFileAtomic((fs::path(c.out) / "paper_stage.json").string(),
-                        json{{"key", key}, {"seconds", r.seconds}, {"figure", r.figure}}.dump(1) + "\n");
+                        json{{"key", key}, {"seconds", r.seconds}, {"prepare_seconds", cl.summary.prepare_seconds},
+                             {"figure", r.figure}}
+                                .dump(1) +
+                            "\n");
   return r;
 }
 

@@ -43,25 +43,62 @@ std::vector<PlanItem> ReadPlanItems(const std::string& run_dir) {
       }
     }
   }
-  // the paper's closed-loop stages, one work item per dataset (their stamps record the seconds)
+  // the paper's closed-loop stages: each episode is a work item (as under MPI) with the seconds
+  // its record keeps, plus the stage's preparation (detector and baseline refits) from its stamp;
+  // a stage whose records predate their seconds is one item with the stamp's seconds
   const fs::path loops = fs::path(run_dir) / "closed_loop";
   if (fs::is_directory(loops)) {
-    std::vector<fs::path> stamps;
+    std::vector<fs::path> stages;
     for (const auto& d : fs::directory_iterator(loops))
-      if (fs::is_regular_file(d.path() / "paper_stage.json")) stamps.push_back(d.path() / "paper_stage.json");
-    std::sort(stamps.begin(), stamps.end());
-    for (const fs::path& f : stamps) {
-      try {
-        const nlohmann::json j = nlohmann::json::parse(core::ReadFile(f.string()));
+      if (d.is_directory()) stages.push_back(d.path());
+    std::sort(stages.begin(), stages.end());
+    for (const fs::path& dir : stages) {
+      const std::string dataset = dir.filename().string();
+      auto item = [&](const std::string& label, double seconds) {
+        if (!(seconds >= 0)) throw Error("negative or NaN seconds");
         PlanItem it;
-        it.dataset = f.parent_path().filename().string();
-        it.label = "closed loop";
+        it.dataset = dataset;
+        it.label = label;
         it.method = "closed-loop";
-        it.seconds = j.at("seconds").get<double>();
-        if (!(it.seconds >= 0)) throw Error("negative or NaN seconds");
-        items.push_back(it);
+        it.seconds = seconds;
+        return it;
+      };
+      std::vector<fs::path> records;
+      if (fs::is_directory(dir / "episodes"))
+        for (const auto& f : fs::directory_iterator(dir / "episodes"))
+          if (f.is_regular_file() && f.path().extension() == ".json") records.push_back(f.path());
+      std::sort(records.begin(), records.end());
+      std::vector<PlanItem> episodes;
+      bool timed = !records.empty();
+      for (const fs::path& f : records) {
+        try {
+          const nlohmann::json j = nlohmann::json::parse(core::ReadFile(f.string()));
+          if (!j.contains("seconds")) {
+            timed = false;
+            break;
+          }
+          episodes.push_back(item("closed loop episode " + std::to_string(j.at("episode").at("id").get<int>()),
+                                  j.at("seconds").get<double>()));
+        } catch (const std::exception& e) {
+          throw Error("plan: " + f.string() + ": " + e.what());
+        }
+      }
+      const fs::path stamp = dir / "paper_stage.json";
+      if (!timed && !fs::is_regular_file(stamp)) continue;
+      try {
+        if (timed) {
+          items.insert(items.end(), episodes.begin(), episodes.end());
+          if (fs::is_regular_file(stamp)) {
+            const nlohmann::json j = nlohmann::json::parse(core::ReadFile(stamp.string()));
+            if (j.contains("prepare_seconds"))
+              items.push_back(item("closed loop preparation", j.at("prepare_seconds").get<double>()));
+          }
+        } else {
+          const nlohmann::json j = nlohmann::json::parse(core::ReadFile(stamp.string()));
+          items.push_back(item("closed loop", j.at("seconds").get<double>()));
+        }
       } catch (const std::exception& e) {
-        throw Error("plan: " + f.string() + ": " + e.what());
+        throw Error("plan: " + stamp.string() + ": " + e.what());
       }
     }
   }

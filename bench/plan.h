@@ -1,7 +1,9 @@
 // `fdbench plan --run RUN_DIR --nodes 1,2,8,32,128` (issue 20, "Measured"): what a cluster
 // would buy for a finished (or partly finished) paper run. Every cached method fit of the run
 // is a work item with its recorded fit + score seconds (RUN_DIR/cache/<dataset>/*.json), and so
-// is each closed-loop stage of a paper run (RUN_DIR/closed_loop/<dataset>/paper_stage.json); the
+// is each episode of a paper run's closed-loop stages (RUN_DIR/closed_loop/<dataset>/episodes/
+// ep_<id>.json, as the MPI pipeline hands them out) with the stage's preparation from its stamp
+// (paper_stage.json; a stage whose records predate their seconds is one item of the stamp's); the
 // predicted makespan on K nodes of this machine's size is that of longest-processing-time-first
 // list scheduling (each node runs one item at a time with its own threads, as a rank of the
 // MPI pipeline would), beside the lower bound max(longest item, total / K). Collection is not

@@ -67,7 +67,7 @@ import json, os, sys
 a, b = sys.argv[1], sys.argv[2]
 ja, jb = (json.load(open(os.path.join(d, "closed_loop.json"))) for d in (a, b))
 assert ja["episodes"] == jb["episodes"], "closed-loop episodes differ between one process and 2 ranks"
-timing = {"monitor_seconds", "monitor_steps", "policy_seconds", "steps", "key"}  # the key hashes the folder's path
+timing = {"monitor_seconds", "monitor_steps", "policy_seconds", "steps", "seconds", "key"}  # the key hashes the folder's path
 for name in sorted(os.listdir(os.path.join(a, "episodes"))):
     ra, rb = (json.load(open(os.path.join(d, "episodes", name))) for d in (a, b))
     assert {k: v for k, v in ra.items() if k not in timing} == {k: v for k, v in rb.items() if k not in timing}, name

@@ -56,6 +56,30 @@ TEST(Plan, ReadsTheRunsCacheAndPredictsEachNodeCount) {
   EXPECT_EQ(with_loop.back().dataset, "libero10-pi0");
   EXPECT_EQ(MakePlan(with_loop, {1}).longest.label, "closed loop");
   EXPECT_DOUBLE_EQ(MakePlan(with_loop, {1}).total, 25.5);
+  // records without their seconds (older runs) leave the stage one item
+  const fs::path eps = run / "closed_loop" / "libero10-pi0" / "episodes";
+  core::WriteFileAtomic((eps / "ep_0.json").string(), nlohmann::json{{"episode", {{"id", 0}}}, {"steps", 9}}.dump());
+  EXPECT_EQ(ReadPlanItems(run.string()).size(), 6u);
+  // with them, each episode is an item, and the stamp's preparation one more
+  core::WriteFileAtomic((run / "closed_loop" / "libero10-pi0" / "paper_stage.json").string(),
+                        nlohmann::json{{"key", {{"seed", 1}}}, {"seconds", 7.5}, {"prepare_seconds", 1.5}, {"figure", true}}.dump());
+  for (int id : {0, 3, 12})
+    core::WriteFileAtomic((eps / ("ep_" + std::to_string(id) + ".json")).string(),
+                          nlohmann::json{{"episode", {{"id", id}}}, {"seconds", 1.0 + id}}.dump());
+  const auto per_episode = ReadPlanItems(run.string());
+  ASSERT_EQ(per_episode.size(), 9u);
+  double loop_total = 0;
+  for (size_t i = 5; i < per_episode.size(); ++i) {
+    EXPECT_EQ(per_episode[i].method, "closed-loop");
+    EXPECT_EQ(per_episode[i].dataset, "libero10-pi0");
+    loop_total += per_episode[i].seconds;
+  }
+  EXPECT_DOUBLE_EQ(loop_total, 1.5 + 1 + 4 + 13);
+  const Plan pe = MakePlan(per_episode, {1});
+  EXPECT_EQ(pe.longest.label, "closed loop episode 12");
+  EXPECT_DOUBLE_EQ(pe.total, 18.0 + 19.5);
+  core::WriteFileAtomic((eps / "ep_4.json").string(), "{\"seconds\": ");
+  EXPECT_THAT([&] { ReadPlanItems(run.string()); }, ::testing::ThrowsMessage<Error>(HasSubstr("ep_4.json")));
   fs::remove_all(run / "closed_loop");
 
   core::WriteFileAtomic((run / "cache" / "vlabench-pi05" / "bad.json").string(), "{\"fit_seconds\": ");
