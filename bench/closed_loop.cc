@@ -238,7 +238,7 @@ struct Worker {
   std::map<int, std::unique_ptr<sim::Environment>> envs, forks;  // per task
   std::map<int, std::unique_ptr<sim::Renderer>> renderers;  // per task, for videos
   std::unique_ptr<policies::Policy> policy, replay_policy, expert;
-  std::unique_ptr<detector::Monitor> monitor, replay_monitor;
+  std::unique_ptr<detector::Monitor> monitor, replay_monitor, sweep_monitor;
   double monitor_seconds = 0;
   int64_t monitor_steps = 0;
   RolloutTimes times;
@@ -570,7 +570,7 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
       if (!forks.count(base_alarm[m][k])) need.insert(base_alarm[m][k]);
     }
   }
-  if (!need.empty()) {
+  if (!need.empty() && c.on_alarm != OnAlarm::kReplan) {  // replan's points replay from the start
     if (!ws.replay_policy) ws.replay_policy = policies::MakePolicy(c.policy, pc);
     EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, {}, job.k);
     while (!replay.done() && replay.step() <= *need.rbegin()) {
@@ -635,6 +635,75 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
       for (int i = 0; i < 10; ++i) frame(*env, "no alarm, failure");
     video->Close();
   }
+  // replan on the curve: a point's outcome depends on its method's later alarms too, so each
+  // sequence of replan steps is its own run, replayed from the start with Replan() after each
+  // of them (kept by sequence: the methods and alphas share their prefixes)
+  struct Replanned {
+    core::Episode ep;
+    Branch b;
+  };
+  std::map<std::vector<int>, Replanned> replanned;
+  auto replan_run = [&](const std::vector<int>& at) -> const Replanned& {
+    if (auto it = replanned.find(at); it != replanned.end()) return it->second;
+    if (!ws.replay_policy) ws.replay_policy = policies::MakePolicy(c.policy, pc);
+    EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, {}, job.k);
+    size_t next = 0;
+    while (!replay.done()) {
+      const int t = replay.step();
+      replay.Act();
+      replay.Execute();
+      if (next < at.size() && at[next] == t) {
+        ws.replay_policy->Replan();
+        ++next;
+      }
+    }
+    Replanned r;
+    r.b.success = replay.success();
+    r.b.length = replay.step();
+    r.b.events = EventsFrom(replay.tracker(), at.front());
+    r.ep = replay.Finish();
+    return replanned.emplace(at, std::move(r)).first->second;
+  };
+  // method m's first alarm at sweep alpha k after step `after` on a run, before its last step
+  // (a replan there would come too late); -1 when none. Hide-and-Seek's comes from a Monitor
+  // over the run's embeddings, a baseline's from its causal curve on the run.
+  auto next_alarm = [&](size_t m, size_t k, const core::Episode& run, int after) -> int {
+    if (m == 0) {
+      if (!ws.sweep_monitor) ws.sweep_monitor = std::make_unique<detector::Monitor>(detector::Monitor::Load(det.path));
+      ws.sweep_monitor->Reset();
+      for (int t = 0; t + 1 < run.length; ++t) {
+        const detector::MonitorOutput mo =
+            ws.sweep_monitor->Step({run.embeddings.row(t).data(), size_t(run.embeddings.cols())});
+        if (t > after && mo.updated && sweep_bands[k].Alarm(size_t(mo.window_index), mo.score)) return t;
+      }
+      return -1;
+    }
+    const DetectorChoice::Baseline& b = det.baselines[m - 1];
+    std::vector<float> curve;
+    {
+      const std::lock_guard<std::mutex> hold(*b.mu);
+      curve = b.scorer->Score(run);
+    }
+    for (size_t w = 0; w < curve.size(); ++w) {
+      const int t = std::min(run.length, int(w + 1) * det.window) - 1;
+      if (t > after && t + 1 < run.length && b.bands[k].Alarm(w, curve[w])) return t;
+    }
+    return -1;
+  };
+  // x alarmed first at x.alarm_step under method m at alpha k: replans until no further alarm
+  // or max_replans
+  auto judge_replan = [&](ClosedLoopEpisode& x, size_t m, size_t k) {
+    std::vector<int> at = {x.alarm_step};
+    const Replanned* r = &replan_run(at);
+    while (int(at.size()) < c.max_replans) {
+      const int t = next_alarm(m, k, r->ep, at.back());
+      if (t < 0) break;
+      at.push_back(t);
+      r = &replan_run(at);
+    }
+    x.interventions = int(at.size());
+    Judge(x, c.on_alarm, r->b, EventsFrom(stepper.tracker(), x.alarm_step));
+  };
   // the assistance curve: the same episode under each method's band at each alpha
   for (size_t m = 0; m <= nb; ++m) {
     if (m > 0 && !det.baselines[m - 1].skipped.empty()) continue;
@@ -646,6 +715,8 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
       x.interventions = x.alarm_step >= 0;
       if (x.alarm_step < 0) {
         NoAlarm(x);
+      } else if (c.on_alarm == OnAlarm::kReplan) {
+        judge_replan(x, m, k);
       } else {
         Judge(x, c.on_alarm, branch_at(x.alarm_step), EventsFrom(stepper.tracker(), x.alarm_step));
       }
@@ -659,7 +730,12 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
     o.alarm_window = -1;
     o.interventions = 0;
     o.alarm_step = -1;
-    if (!e.success_continue && e.onset_step) {
+    if (!e.success_continue && e.onset_step && c.on_alarm == OnAlarm::kReplan) {
+      // one replan at the onset, no monitor after it
+      o.alarm_step = std::max(*e.onset_step - 1, 0);
+      o.interventions = 1;
+      Judge(o, c.on_alarm, replan_run({o.alarm_step}).b, EventsFrom(stepper.tracker(), o.alarm_step));
+    } else if (!e.success_continue && e.onset_step) {
       const int at = std::max(*e.onset_step - 1, 0);
       if (!ws.replay_policy) ws.replay_policy = policies::MakePolicy(c.policy, pc);
       EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, {}, job.k);
@@ -835,13 +911,18 @@ Table MakeTable(const ClosedLoopConfig& c, const ClosedLoopResult& r, const std:
 Table SweepTable(const ClosedLoopConfig& c, const ClosedLoopResult& r) {
   Table t;
   t.id = "assistance_" + Stem(c);
-  t.title = "Assistance curve on " + c.suite + ": " + c.policy + ", " + OnAlarmName(c.on_alarm) + " on the first alarm";
+  const bool replan = c.on_alarm == OnAlarm::kReplan;
+  t.title = "Assistance curve on " + c.suite + ": " + c.policy + ", " + OnAlarmName(c.on_alarm) +
+            (replan ? " on every alarm (at most " + std::to_string(c.max_replans) + ")" : " on the first alarm");
   t.caption = "The same " + std::to_string(r.summary.episodes) +
               " episodes under each method's functional band at each alpha (fitted on the training data's split-seed-0 "
               "training episodes, calibrated on every other success; baselines at " +
               std::string(c.sweep_configs.empty() ? "their default configs" : "the configs chosen on seen tasks") +
-              ", their first alarms from their causal curves on the run without a monitor); no monitor and an oracle "
-              "intervening at the simulator's onset as references.";
+              ", their first alarms from their causal curves on the run without a monitor" +
+              (replan ? "; after each replan the method watches the replanned run, and each sequence of replans is its "
+                        "own run replayed from the start" : "") +
+              "); no monitor and an oracle intervening at the simulator's onset" + (replan ? " (one replan there)" : "") +
+              " as references.";
   t.columns = {{{"Monitor"}}, {{"alpha"}}, {{"Interventions / episode"}}, {{"Success rate"}}, {{"Unnecessary rate"}},
                {{"Rescue rate"}}, {{"Lead time (s)"}}};
   auto row = [&](const std::string& name, double alpha, const ClosedLoopSummary& s) {
@@ -867,7 +948,8 @@ Table SweepTable(const ClosedLoopConfig& c, const ClosedLoopResult& r) {
 
 Figure AssistanceFigure(const ClosedLoopConfig& c, const ClosedLoopResult& r) {
   LinePlot p;
-  p.title = c.policy + " on " + c.suite + ", " + OnAlarmName(c.on_alarm) + " on the first alarm (alpha " +
+  p.title = c.policy + " on " + c.suite + ", " + OnAlarmName(c.on_alarm) +
+            (c.on_alarm == OnAlarm::kReplan ? " on every alarm" : " on the first alarm") + " (alpha " +
             std::to_string(c.sweep_alphas.front()).substr(0, 4) + " to " + std::to_string(c.sweep_alphas.back()).substr(0, 4) + ")";
   p.xlabel = "interventions per episode";
   p.ylabel = "success rate (%)";
@@ -945,8 +1027,6 @@ ClosedLoopEpisodes::ClosedLoopEpisodes(const ClosedLoopConfig& config, bool lock
   }
   if (!c.sweep_alphas.empty() && c.train_data.empty())
     throw Error("closed-loop: the alpha sweep calibrates a band per alpha: give --train-data DIR");
-  if (!c.sweep_alphas.empty() && c.on_alarm == OnAlarm::kReplan)
-    throw Error("closed-loop: the alpha sweep is for stop and takeover (a replan's outcome depends on later alarms)");
   st.det = PrepareDetector(c, probe->EmbedDim());
   for (const sim::Task* t : st.tasks) st.scenes[t->Id()] = sim::MakeScene(*t);
   for (const sim::Task* t : st.tasks)

@@ -334,7 +334,7 @@ const std::vector<OptionSpec> kClosedLoopOptions = {
     {"takeover-steps", true, "the operator's step budget (default 300)"},
     {"sweep-methods", true, "baselines on the assistance curve beside Hide-and-Seek, comma separated (e.g. mahalanobis,safe-mlp)"},
     {"sweep-configs", true, "a JSON file {method: config} with the sweep baselines' configs (default: each one's defaults)"},
-    {"sweep", false, "also the assistance curve: the same episodes at alpha 0.01 .. 0.5, with no monitor and an oracle at the onset (stop, takeover; needs --train-data)"},
+    {"sweep", false, "also the assistance curve: the same episodes at alpha 0.01 .. 0.5, with no monitor and an oracle at the onset (needs --train-data; with replan each alpha replays its replans)"},
     {"max-replans", true, "replans per episode at most (default 3)"},
     {"video", true, "render the first K episodes of each task: the monitored branch with the score and band (default 0)"},
     {"video-size", true, "video frame size in pixels (default 256)"},

@@ -11,6 +11,10 @@
 #      (timings apart).
 # --paper: `fdbench paper --preset tiny`, one process with --jobs 2 against mpirun -n 2 with
 #   --jobs 1 each, timed; every dataset array, score export, table and figure compared.
+# --paper-against DIR (ctest mpi.paper): only the 2-rank run, against the one-process tiny run
+#   that the Paper.Tiny test kept in DIR (DIR/run, DIR/results). The 2-rank run first fails on
+#   purpose at one Hide-and-Seek fit (FDB_FAULT_ITEM): the error names the item and its rank
+#   and no table is published; the rerun resumes and must give DIR's bytes.
 # Exits 77 (ctest: skipped) when there is no mpirun or fdbench was built without MPI.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -22,6 +26,7 @@ while [ $# -gt 0 ]; do
     --build) build="$2"; shift 2 ;;
     --work) work="$2"; shift 2 ;;
     --paper) mode=paper; shift ;;
+    --paper-against) mode=against; against="$2"; shift 2 ;;
     *) echo "mpi_check.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -38,6 +43,22 @@ if [ "$mode" = paper ]; then
   /usr/bin/time -f "%e" -o "$work/two.time" "${mpi[@]}" "$fdb" paper --preset tiny --out "$work/two" --jobs 1 --quiet > "$work/two.log" 2>&1
   echo "paper --preset tiny: one process --jobs 2 $(cat "$work/one.time") s; mpirun -n 2, --jobs 1 each: $(cat "$work/two.time") s"
   compare "$work/one" "$work/two"
+  exit
+fi
+
+if [ "$mode" = against ]; then
+  test -d "$against/run" && test -d "$against/results" || { echo "mpi_check.sh: $against holds no tiny paper run (run/, results/)"; exit 1; }
+  two=(paper --preset tiny --out "$work/two/run" --results "$work/two/results" --jobs 1 --quiet)
+  if FDB_FAULT_ITEM="Hide-and-Seek (ours) (hide-and-seek, split seed 0" "${mpi[@]}" "$fdb" "${two[@]}" > "$work/fault.log" 2>&1; then
+    echo "mpi_check.sh: the 2-rank paper run with a failing item succeeded"; exit 1
+  fi
+  grep -q "error: work item .*Hide-and-Seek (ours) (hide-and-seek, split seed 0.* failed on rank [01]: fault injected" "$work/fault.log" ||
+    { echo "mpi_check.sh: the failure does not name the item and its rank:"; tail -20 "$work/fault.log"; exit 1; }
+  test ! -e "$work/two/results/tables" || { echo "mpi_check.sh: the failed paper run published tables"; exit 1; }
+  /usr/bin/time -f "%e" -o "$work/two.time" "${mpi[@]}" "$fdb" "${two[@]}" > "$work/two.log" 2>&1 || { tail -40 "$work/two.log"; exit 1; }
+  echo "paper --preset tiny on mpirun -n 2 (--jobs 1 each), resumed after the failed item: $(cat "$work/two.time") s"
+  compare "$against" "$work/two"
+  echo "mpi_check.sh: the tiny paper on 2 ranks gives the one-process run's bytes; a failing item names itself and its rank"
   exit
 fi
 

@@ -10,3 +10,12 @@ target_compile_definitions(bench_test PRIVATE FDBENCH_BINARY="$<TARGET_FILE:fdbe
 add_dependencies(bench_test fdbench)
 gtest_discover_tests(bench_test DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "FDB_ASSETS=${FDB_SOURCE_ASSETS}" TIMEOUT 1800)
+# The tiny paper run keeps its folder for mpi.paper (tests/mpi: the same preset on 2 MPI ranks
+# against it, byte for byte) and starts first, since mpi.paper waits for it. Its name exists
+# only once the tests are discovered, so the properties are set by a file ctest reads after
+# the discovered tests' own.
+set(paper_tiny "Paper.TinyPresetWritesEveryTableFigureAndACheckedReport")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/paper_tiny_fixture.cmake
+  "set_tests_properties(${paper_tiny} PROPERTIES FIXTURES_SETUP paper_tiny COST 100000\n"
+  "  ENVIRONMENT \"FDB_ASSETS=${FDB_SOURCE_ASSETS};FDB_KEEP_PAPER_TINY=${PROJECT_BINARY_DIR}/paper_tiny\")\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/paper_tiny_fixture.cmake)

@@ -378,6 +378,7 @@ TEST(ClosedLoop, SweepAtTheRunsAlphaIsTheRunWithItsReferences) {
     core::DatasetWriter w(dir / "train", info);
     for (core::Episode& e : detector::MakeSyntheticEpisodes(so)) {
       e.task = e.id % 10;
+      e.embeddings = (e.embeddings.array() * 0.01f + 1.f).matrix();  // far from the stand-in's: the monitors alarm
       e.actions = core::MatrixF::Zero(e.length, 7);
       if (!e.success) e.failure_type = core::FailureType::kOther;
       w.Write(e);
@@ -388,11 +389,11 @@ TEST(ClosedLoop, SweepAtTheRunsAlphaIsTheRunWithItsReferences) {
   c.train_epochs = 2;
   c.alpha = 0.5;
   c.sweep_alphas = {0.05, 0.5};
-  c.sweep_methods = {"mahalanobis", "max-nll"};  // pi0 has no token statistics: max-nll is skipped
+  c.sweep_methods = {"knn", "max-nll"};  // pi0 has no token statistics: max-nll is skipped
   const ClosedLoopResult r = RunClosedLoop(c);
   ASSERT_EQ(r.sweep.size(), 3u);
   EXPECT_EQ(r.sweep[0].method, "hide-and-seek");
-  EXPECT_EQ(r.sweep[1].method, "mahalanobis");
+  EXPECT_EQ(r.sweep[1].method, "knn");
   EXPECT_THAT(r.sweep[2].skipped, HasSubstr("token"));
   ASSERT_TRUE(r.oracle.has_value());
   const ClosedLoopSummary& same = r.sweep[0].points[1].summary;  // Hide-and-Seek at alpha 0.5 = the run's
@@ -415,9 +416,31 @@ TEST(ClosedLoop, SweepAtTheRunsAlphaIsTheRunWithItsReferences) {
   if (GnuplotAvailable()) {
     EXPECT_TRUE(fs::exists(r.figure));
   }
+  // replan on the curve: each point replays its own replans; at the run's alpha Hide-and-Seek's
+  // point is the run itself (its replans, interventions and outcomes), for every method the
+  // interventions stay within the budget, and the counts add up
   c.out = dir / "replan";
   c.on_alarm = OnAlarm::kReplan;
-  EXPECT_THAT([&] { RunClosedLoop(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("the alpha sweep is for stop and takeover")));
+  c.max_replans = 2;
+  const ClosedLoopResult rp = RunClosedLoop(c);
+  ASSERT_EQ(rp.sweep.size(), 3u);
+  const ClosedLoopSummary& own = rp.sweep[0].points[1].summary;
+  EXPECT_EQ(own.alarms, rp.summary.alarms);
+  EXPECT_EQ(own.interventions_per_episode, rp.summary.interventions_per_episode);
+  EXPECT_EQ(own.success_with_monitor, rp.summary.success_with_monitor);
+  EXPECT_EQ(own.rescued, rp.summary.rescued);
+  EXPECT_EQ(own.harmful, rp.summary.harmful);
+  EXPECT_GT(rp.summary.alarms, 0);  // so that the replans were compared at all
+  // later alarms replanned again (more interventions than first alarms), and the baseline alarmed
+  EXPECT_GT(rp.summary.interventions_per_episode * rp.summary.episodes, double(rp.summary.alarms));
+  EXPECT_GT(rp.sweep[1].points[1].summary.alarms, 0);
+  for (size_t m = 0; m < 2; ++m)
+    for (const SweepPoint& p : rp.sweep[m].points) {
+      EXPECT_LE(p.summary.interventions_per_episode, 2.0);
+      EXPECT_EQ(p.summary.rescued + p.summary.harmful + p.summary.neutral, p.summary.alarms);
+      EXPECT_EQ(p.summary.success_no_monitor, rp.summary.success_no_monitor);
+    }
+  EXPECT_THAT(rp.sweep_table->title, HasSubstr("replan on every alarm (at most 2)"));
   c.on_alarm = OnAlarm::kTakeover;
   c.sweep_methods = {"telepathy"};
   EXPECT_THAT([&] { RunClosedLoop(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("telepathy")));

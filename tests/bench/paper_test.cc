@@ -49,8 +49,55 @@ TEST(Paper, PresetsAndUnknownNames) {
   EXPECT_THAT([] { GetPreset("huge"); }, ::testing::ThrowsMessage<Error>(HasSubstr("tiny, quick, full")));
 }
 
+// The tiny preset's tables as the native Release build on AMD EPYC Zen 5 wrote them
+// (tests/bench/paper_tiny_tables/; issue 21: other builds must agree within a stated
+// tolerance). Every numeric cell within `tol` and every row's method and family the same; the
+// latency table and the closed-loop tables (their monitor latency column) are measured time
+// and not compared. A change that moves the tiny tables on purpose regenerates the folder:
+//   build/fdbench paper --preset tiny --jobs 2 --out RUN && cp RUN/results/tables/*.json tests/bench/paper_tiny_tables/
+// (then delete latency.json and closed_loop_*.json there).
+void ExpectTablesNearTheNativeRecording(const fs::path& tables, double tol) {
+  const fs::path ref = fs::path(FDB_SOURCE_DIR) / "tests" / "bench" / "paper_tiny_tables";
+  ASSERT_TRUE(fs::is_directory(ref)) << ref;
+  size_t files = 0, cells = 0;
+  double worst = 0;
+  std::string worst_at;
+  for (const auto& f : fs::directory_iterator(ref)) {
+    if (f.path().extension() != ".json") continue;
+    ++files;
+    const std::string id = f.path().stem().string();
+    ASSERT_TRUE(fs::exists(tables / f.path().filename())) << id << " was not written";
+    const auto want = ReadJson(f.path()).at("rows"), got = ReadJson(tables / f.path().filename()).at("rows");
+    ASSERT_EQ(got.size(), want.size()) << id;
+    for (size_t r = 0; r < want.size(); ++r) {
+      ASSERT_EQ(got[r].size(), want[r].size()) << id << " row " << r;
+      for (size_t k = 0; k < want[r].size(); ++k) {
+        const auto &w = want[r][k], g = got[r][k];
+        if (w.at("mean").is_null() || g.at("mean").is_null()) {
+          EXPECT_EQ(g.at("mean").is_null(), w.at("mean").is_null()) << id << " row " << r << " column " << k;
+          if (k < 2) {  // method, family
+            EXPECT_EQ(g.at("text"), w.at("text")) << id << " row " << r;
+          }
+          continue;
+        }
+        ++cells;
+        const double d = std::abs(g.at("mean").get<double>() - w.at("mean").get<double>());
+        if (d > worst) worst = d, worst_at = id + " row " + std::to_string(r) + " column " + std::to_string(k);
+      }
+    }
+  }
+  EXPECT_GE(files, 20u);
+  EXPECT_LE(worst, tol) << "of " << cells << " numeric cells in " << files << " tables the farthest from the native recording is "
+                        << worst_at << " (" << worst << "); if the change meant to move the tiny tables, regenerate "
+                        << ref << " (see ExpectTablesNearTheNativeRecording)";
+}
+
 TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
-  const fs::path root = fs::temp_directory_path() / ("fdb_paper_" + core::TempSuffix());
+  // FDB_KEEP_PAPER_TINY (set by ctest): the run happens there and is kept for mpi.paper, which
+  // runs the same preset on 2 MPI ranks and compares every file with this one's
+  const char* keep = std::getenv("FDB_KEEP_PAPER_TINY");
+  const fs::path root = keep && *keep ? fs::path(keep) : fs::temp_directory_path() / ("fdb_paper_" + core::TempSuffix());
+  fs::remove_all(root);
   PaperConfig c;
   c.preset = GetPreset("tiny");
   c.run_dir = (root / "run").string();
@@ -168,9 +215,11 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
   EXPECT_TRUE(fs::exists(root / "run" / "scores" / "libero10-openvla" / "seed0" / "hide-and-seek.json"));
   std::string cmd = std::string(FDB_SOURCE_DIR) + "/scripts/check-report.sh " + (root / "results" / "index.html").string();
   for (const auto& id : kTables) cmd += " " + id;
-  cmd += " > " + (root / "check.log").string() + " 2>&1";
+  const fs::path check_log = root.string() + ".check.log";  // beside the run, not in it
+  cmd += " > " + check_log.string() + " 2>&1";
   const int rc = std::system(cmd.c_str());
-  EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << core::ReadFile((root / "check.log").string());
+  EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << core::ReadFile(check_log.string());
+  fs::remove(check_log);
 
   // a rerun resumes: nothing is collected or fitted again (no new cache entry, episode arrays
   // untouched), and the tables are the same
@@ -194,7 +243,7 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
   EXPECT_EQ(fs::last_write_time(manifest), manifest_time);
   EXPECT_EQ(fs::last_write_time(closed_loop), closed_loop_time);  // the closed loop is not run again
   EXPECT_EQ(ReadJson(root / "results" / "tables" / "table1_libero10.json").at("rows"), t1.at("rows"));
-  fs::remove_all(root);
+  if (!(keep && *keep)) fs::remove_all(root);
 }
 
 }  // namespace
