@@ -3,6 +3,7 @@
 another build against the native build's).
 
     scripts/compare_tables.py A/tables B/tables [--skip latency] [--max-diff X]
+    scripts/compare_tables.py --write-reference RUN/results/tables tests/bench/paper_tiny_tables
 
 For every table JSON in A (B must hold the same ones): the same rows and columns, the same text
 in every non-numeric cell, and for every numeric cell |mean_A - mean_B|. Prints, per table, the
@@ -10,6 +11,10 @@ cells compared, how many differ, the largest difference and where, and the large
 over the cell's own seed-to-seed sd where the cell has one. Exits 1 when a table is missing or
 shaped differently, or when --max-diff is given and a difference exceeds it; 2 on bad usage.
 Tables of measured time (latency) are skipped by default.
+
+--write-reference SRC DST keeps, of every table in SRC but the measured-time ones (latency and
+the closed-loop tables with their monitor latency column), its id and its rows' means and texts
+in DST: the tiny preset's reference that the Paper.Tiny test compares its tables with.
 """
 import argparse
 import json
@@ -26,7 +31,32 @@ def load(path):
         sys.exit(f"compare_tables.py: {path}: {e}")
 
 
+def write_reference(src, dst):
+    if not os.path.isdir(src):
+        sys.exit(f"compare_tables.py: {src} is not a folder")
+    names = sorted(n for n in os.listdir(src) if n.endswith(".json") and n != "latency.json"
+                   and not n.startswith("closed_loop_"))
+    if not names:
+        sys.exit(f"compare_tables.py: {src} holds no table JSON")
+    os.makedirs(dst, exist_ok=True)
+    for old in os.listdir(dst):
+        if old.endswith(".json"):
+            os.remove(os.path.join(dst, old))
+    for name in names:
+        t = load(os.path.join(src, name))
+        rows = [[{"mean": c.get("mean"), "text": c.get("text")} for c in row] for row in t["rows"]]
+        tmp = os.path.join(dst, "." + name + ".tmp")
+        with open(tmp, "w") as f:
+            json.dump({"id": t["id"], "rows": rows}, f, separators=(",", ":"))
+            f.write("\n")
+        os.replace(tmp, os.path.join(dst, name))
+    print(f"compare_tables.py: {len(names)} tables written to {dst}")
+
+
 def main():
+    if len(sys.argv) == 4 and sys.argv[1] == "--write-reference":
+        write_reference(sys.argv[2], sys.argv[3])
+        return
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("a")
     ap.add_argument("b")

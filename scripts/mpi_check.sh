@@ -34,7 +34,10 @@ fdb="$build/fdbench"
 if ! command -v mpirun > /dev/null; then echo "mpi_check.sh: skipped: no mpirun (apt install openmpi-bin)"; exit 77; fi
 if ! "$fdb" --version | grep -q '^MPI: .*mpirun'; then echo "mpi_check.sh: skipped: $fdb was built without MPI"; exit 77; fi
 if [ "$(id -u)" -eq 0 ]; then export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1; fi
-mpi=(mpirun -n 2 --oversubscribe)
+# OpenMPI does not free what it (and the components it loads) allocates by MPI_Finalize, so in a
+# sanitizer build (FDB_SANITIZE) the ranks run without LeakSanitizer; every one-process run
+# here keeps it, and AddressSanitizer's other checks stay on in the ranks (no effect otherwise)
+mpi=(env "LSAN_OPTIONS=${LSAN_OPTIONS:+$LSAN_OPTIONS:}detect_leaks=0" mpirun -n 2 --oversubscribe)
 if [ -z "$work" ]; then work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT; else mkdir -p "$work"; fi
 compare() { /usr/bin/python3 "$here/chaos_check.py" compare "$1" "$2"; }
 

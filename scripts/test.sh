@@ -18,7 +18,8 @@ else
   cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DFDB_BUILD_TESTS=ON -DFDB_BUILD_BENCHMARKS=ON
 fi
 cmake --build "$dir" -j"$(nproc)"
-ctest --test-dir "$dir" --output-on-failure -j"$(nproc)"
+# tests without a timeout of their own: ctest's 1500 s, ten times that under the sanitizers
+ctest --test-dir "$dir" --output-on-failure -j"$(nproc)" --timeout "$([ "$dir" = build-asan ] && echo 15000 || echo 1500)"
 # the fast modules once more under AddressSanitizer + UndefinedBehaviorSanitizer, every time
 # (issue 21): their test binaries run straight from build-asan/ (FDB_ASAN_MODULES=0 skips this;
 # FDB_SANITIZE=1 above runs the whole suite that way instead)

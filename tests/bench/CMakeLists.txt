@@ -8,14 +8,19 @@ target_include_directories(bench_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(bench_test PRIVATE FDBENCH_BINARY="$<TARGET_FILE:fdbench>"
   FDB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bench_test fdbench)
+# the tiny paper's tables are compared whole with the native recording only in native builds
+if(FDB_NATIVE AND NOT FDB_SANITIZE)
+  target_compile_definitions(bench_test PRIVATE FDB_NATIVE_BUILD)
+endif()
+fdb_timeout(bench_timeout 1800)
 gtest_discover_tests(bench_test DISCOVERY_TIMEOUT 60
-  PROPERTIES ENVIRONMENT "FDB_ASSETS=${FDB_SOURCE_ASSETS}" TIMEOUT 1800)
+  PROPERTIES ENVIRONMENT "FDB_ASSETS=${FDB_SOURCE_ASSETS}" TIMEOUT ${bench_timeout})
 # The tiny paper run keeps its folder for mpi.paper (tests/mpi: the same preset on 2 MPI ranks
 # against it, byte for byte) and starts first, since mpi.paper waits for it. Its name exists
 # only once the tests are discovered, so the properties are set by a file ctest reads after
 # the discovered tests' own.
 set(paper_tiny "Paper.TinyPresetWritesEveryTableFigureAndACheckedReport")
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/paper_tiny_fixture.cmake
-  "set_tests_properties(${paper_tiny} PROPERTIES FIXTURES_SETUP paper_tiny COST 100000\n"
+  "set_tests_properties(${paper_tiny} PROPERTIES FIXTURES_SETUP paper_tiny COST 100000 TIMEOUT ${bench_timeout}\n"
   "  ENVIRONMENT \"FDB_ASSETS=${FDB_SOURCE_ASSETS};FDB_KEEP_PAPER_TINY=${PROJECT_BINARY_DIR}/paper_tiny\")\n")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/paper_tiny_fixture.cmake)

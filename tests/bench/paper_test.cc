@@ -50,46 +50,54 @@ TEST(Paper, PresetsAndUnknownNames) {
 }
 
 // The tiny preset's tables as the native Release build on AMD EPYC Zen 5 wrote them
-// (tests/bench/paper_tiny_tables/; issue 21: other builds must agree within a stated
-// tolerance). Every numeric cell within `tol` and every row's method and family the same; the
-// latency table and the closed-loop tables (their monitor latency column) are measured time
-// and not compared. A change that moves the tiny tables on purpose regenerates the folder:
-//   build/fdbench paper --preset tiny --jobs 2 --out RUN && cp RUN/results/tables/*.json tests/bench/paper_tiny_tables/
-// (then delete latency.json and closed_loop_*.json there).
-void ExpectTablesNearTheNativeRecording(const fs::path& tables, double tol) {
+// (tests/bench/paper_tiny_tables/, issue 21), compared cell for cell: every numeric cell equal,
+// every row's method and family the same. The latency table and the closed-loop tables (their
+// monitor latency column) are measured time and are not kept. In a build that is not native on
+// an AVX-512 CPU (FDB_NATIVE off, the sanitizers, or an AVX2 machine) the xArm's rows (Table 3, the engine shift, the cube and
+// kitchen rows of the statistics) are left out, and the test says so: the Bullet suites' rollouts
+// depend on the vector width there (README, "The same bytes on other builds and machines"); the
+// MuJoCo suites' tables must still be the native ones exactly. A change that moves the tiny
+// tables on purpose regenerates the folder:
+//   build/fdbench paper --preset tiny --jobs 2 --out RUN &&
+//   scripts/compare_tables.py --write-reference RUN/results/tables tests/bench/paper_tiny_tables
+void ExpectTablesAreTheNativeRecording(const fs::path& tables) {
+#if defined(FDB_NATIVE_BUILD) && defined(__AVX512F__)
+  const bool xarm = true;
+#else
+  const bool xarm = false;
+  std::printf("[ NOTE     ] not a native AVX-512 build: the xArm rows of the tiny tables are not compared with the native recording\n");
+#endif
   const fs::path ref = fs::path(FDB_SOURCE_DIR) / "tests" / "bench" / "paper_tiny_tables";
   ASSERT_TRUE(fs::is_directory(ref)) << ref;
   size_t files = 0, cells = 0;
-  double worst = 0;
-  std::string worst_at;
   for (const auto& f : fs::directory_iterator(ref)) {
     if (f.path().extension() != ".json") continue;
-    ++files;
     const std::string id = f.path().stem().string();
+    if (!xarm && (id == "table3_xarm" || id == "engine_shift")) continue;
+    ++files;
     ASSERT_TRUE(fs::exists(tables / f.path().filename())) << id << " was not written";
     const auto want = ReadJson(f.path()).at("rows"), got = ReadJson(tables / f.path().filename()).at("rows");
     ASSERT_EQ(got.size(), want.size()) << id;
     for (size_t r = 0; r < want.size(); ++r) {
       ASSERT_EQ(got[r].size(), want[r].size()) << id << " row " << r;
+      const std::string label = want[r][0].at("text").get<std::string>();
+      const bool bullet = label.rfind("kitchen", 0) == 0 || (label.rfind("cube-", 0) == 0 && label.rfind("cube-mujoco", 0) != 0);
+      if (!xarm && bullet) continue;
       for (size_t k = 0; k < want[r].size(); ++k) {
         const auto &w = want[r][k], g = got[r][k];
-        if (w.at("mean").is_null() || g.at("mean").is_null()) {
-          EXPECT_EQ(g.at("mean").is_null(), w.at("mean").is_null()) << id << " row " << r << " column " << k;
-          if (k < 2) {  // method, family
-            EXPECT_EQ(g.at("text"), w.at("text")) << id << " row " << r;
-          }
+        if (k < 2 || w.at("mean").is_null()) {  // method and family; text-only cells
+          EXPECT_EQ(g.at("text"), w.at("text")) << id << " row " << r << " column " << k;
           continue;
         }
         ++cells;
-        const double d = std::abs(g.at("mean").get<double>() - w.at("mean").get<double>());
-        if (d > worst) worst = d, worst_at = id + " row " + std::to_string(r) + " column " + std::to_string(k);
+        EXPECT_EQ(g.at("mean"), w.at("mean"))
+            << id << " row " << r << " (" << label << ") column " << k << " differs from the native recording in " << ref
+            << "; if the change meant to move the tiny tables, regenerate it (see ExpectTablesAreTheNativeRecording)";
       }
     }
   }
   EXPECT_GE(files, 20u);
-  EXPECT_LE(worst, tol) << "of " << cells << " numeric cells in " << files << " tables the farthest from the native recording is "
-                        << worst_at << " (" << worst << "); if the change meant to move the tiny tables, regenerate "
-                        << ref << " (see ExpectTablesNearTheNativeRecording)";
+  EXPECT_GT(cells, 1000u);
 }
 
 TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
@@ -107,6 +115,7 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
   const PaperSummary s = RunPaper(c);
   EXPECT_EQ(s.errors, 0);
   EXPECT_EQ(s.tables, int(kTables.size()));
+  ExpectTablesAreTheNativeRecording(root / "results" / "tables");
   for (const auto& id : kTables)
     for (const char* ext : {".md", ".tex", ".csv", ".json"})
       EXPECT_TRUE(fs::exists(root / "results" / "tables" / (id + ext))) << id << ext;

@@ -7,5 +7,6 @@ add_test(NAME chaos.kill_collect
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/chaos.sh --build ${PROJECT_BINARY_DIR} --jobs collect-small --kills 3 --seed 7)
 add_test(NAME chaos.diskfull_collect
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/chaos.sh --mode diskfull --build ${PROJECT_BINARY_DIR} --jobs collect-small)
-set_tests_properties(chaos.kill_collect chaos.diskfull_collect PROPERTIES TIMEOUT 600 RUN_SERIAL FALSE)
+fdb_timeout(chaos_timeout 600)
+set_tests_properties(chaos.kill_collect chaos.diskfull_collect PROPERTIES TIMEOUT ${chaos_timeout} RUN_SERIAL FALSE)
 set_tests_properties(chaos.diskfull_collect PROPERTIES SKIP_RETURN_CODE 77)

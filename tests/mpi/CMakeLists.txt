@@ -3,12 +3,13 @@
 # mpi.small: a collection, an eval and a closed loop on 2 ranks against one process, byte for
 # byte, and a failing item on a rank.
 add_test(NAME mpi.small COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/mpi_check.sh --build ${PROJECT_BINARY_DIR})
-set_tests_properties(mpi.small PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+fdb_timeout(mpi_timeout 900)
+set_tests_properties(mpi.small PROPERTIES TIMEOUT ${mpi_timeout} SKIP_RETURN_CODE 77)
 # mpi.paper: the tiny paper preset on 2 ranks (a failing item first, then the resumed run)
 # against the one-process run that the Paper.Tiny test keeps (the paper_tiny fixture,
 # tests/bench/CMakeLists.txt): every dataset array, score export, table and figure.
 if(FDB_BUILD_TESTS)
   add_test(NAME mpi.paper COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/mpi_check.sh --build ${PROJECT_BINARY_DIR}
            --paper-against ${PROJECT_BINARY_DIR}/paper_tiny)
-  set_tests_properties(mpi.paper PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77 FIXTURES_REQUIRED paper_tiny COST 90000)
+  set_tests_properties(mpi.paper PROPERTIES TIMEOUT ${mpi_timeout} SKIP_RETURN_CODE 77 FIXTURES_REQUIRED paper_tiny COST 90000)
 endif()
