@@ -2,9 +2,7 @@
 # The MPI pipeline against one process (issue 20; docs/cluster.md). Default (ctest mpi.small):
 #   1. a collection of 4 tasks x 5 episodes with videos and layers, in one process and by
 #      `mpirun -n 2`: the same files and bytes (manifest provenance apart);
-#   2. `fdbench eval` on it (tiny preset) in one process and on 2 ranks, the 2-rank run first
-#      failing on purpose (FDB_FAULT_ITEM): the error names the item and its rank, exits non-zero
-#      and publishes no table; its rerun resumes and gives the one-process run's bytes (timings,
+#   2. `fdbench eval` on it (tiny preset) in one process and on 2 ranks: the same bytes (timings,
 #      the latency table and provenance apart: scripts/chaos_check.py compare);
 #   3. `fdbench closed-loop` with takeover on 2 episodes, its detector fitted on that collection,
 #      in one process and with its episodes over 2 ranks: the same episodes, records and videos
@@ -71,14 +69,9 @@ collect=(collect --suite libero10 --policy openvla --task 0,1,2,3 --episodes 5 -
 compare "$work/one" "$work/two"
 test ! -e "$work/two.shards" || { echo "mpi_check.sh: the shard folders were left behind"; exit 1; }
 
+# the eval on 2 ranks (a failing item and the resume are mpi.paper's, --paper-against)
 eval_args=(eval --data "$work/one" --preset tiny --epochs 10 --seen 3 --unseen 1 --quiet)
 "$fdb" "${eval_args[@]}" --out "$work/e1" > /dev/null
-if FDB_FAULT_ITEM="Hide-and-Seek" "${mpi[@]}" "$fdb" "${eval_args[@]}" --out "$work/e2" > "$work/fault.log" 2>&1; then
-  echo "mpi_check.sh: the run with a failing item exited 0"; exit 1
-fi
-grep -q "error: work item one Hide-and-Seek (ours) (hide-and-seek, split seed [0-9]*, window [0-9]*) failed on rank [01]: fault injected" \
-  "$work/fault.log" || { echo "mpi_check.sh: the failure does not name the item and its rank:"; cat "$work/fault.log"; exit 1; }
-test ! -e "$work/e2/results/tables" || { echo "mpi_check.sh: the failed run published tables"; exit 1; }
 "${mpi[@]}" "$fdb" "${eval_args[@]}" --out "$work/e2" > "$work/eval.log" 2>&1 || { cat "$work/eval.log"; exit 1; }
 compare "$work/e1" "$work/e2"
 
@@ -101,4 +94,4 @@ for e in ja["episodes"]:
         assert va == vb, e["video"] + " differs"
 print("closed-loop: %d episodes, their records and videos identical on 2 ranks" % len(ja["episodes"]))
 EOF
-echo "mpi_check.sh: collect, eval and closed-loop on 2 ranks give the one-process bytes; a failing item names itself and its rank"
+echo "mpi_check.sh: collect, eval and closed-loop on 2 ranks give the one-process bytes"
