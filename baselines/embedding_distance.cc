@@ -375,7 +375,9 @@ Pca FitPca(const core::MatrixF& x, int p, const std::string& solver, core::Rng& 
       q = Orthonormal((xc * z.cast<float>()).cast<double>());
     }
     const Eigen::MatrixXd b = (q.cast<float>().transpose() * xc).cast<double>();  // [l, d]
-    Eigen::BDCSVD<Eigen::MatrixXd> svd(b, Eigen::ComputeThinV);
+    // l is at most p + 10 rows: Jacobi on that small side is exact enough and fast, and half
+    // this file's compile time lighter than BDCSVD (86 against 47 s)
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(b, Eigen::ComputeThinV);
     pca.components = svd.matrixV().leftCols(p).cast<float>();
   }
   FixSigns(pca.components);

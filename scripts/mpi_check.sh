@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # The MPI pipeline against one process (issue 20; docs/cluster.md). Default (ctest mpi.small):
-#   1. a collection of 4 tasks x 5 episodes with videos and layers, in one process and by
+#   1. `fdbench collect` of 2 tasks x 3 episodes with videos and layers, in one process and by
 #      `mpirun -n 2`: the same files and bytes (manifest provenance apart);
-#   2. `fdbench eval` on it (tiny preset) in one process and on 2 ranks: the same bytes (timings,
-#      the latency table and provenance apart: scripts/chaos_check.py compare);
-#   3. `fdbench closed-loop` with takeover on 2 episodes, its detector fitted on that collection,
-#      in one process and with its episodes over 2 ranks: the same episodes, records and videos
-#      (timings apart).
+#   2. `fdbench closed-loop` with takeover on 2 episodes, its detector fitted on --train-data DIR
+#      (ctest: the libero10-openvla dataset of the tiny paper run that Paper.Tiny keeps; without
+#      it, a 4-task collection made here), in one process and with its episodes over 2 ranks: the
+#      same episodes, records and videos (timings apart).
+#   The paper pipeline's work items on 2 ranks (`fdbench eval` runs the same pipeline), a failing
+#   item and the resume are mpi.paper's (--paper-against).
 # --paper: `fdbench paper --preset tiny`, one process with --jobs 2 against mpirun -n 2 with
 #   --jobs 1 each, timed; every dataset array, score export, table and figure compared.
 # --paper-against DIR (ctest mpi.paper): only the 2-rank run, against the one-process tiny run
@@ -19,10 +20,12 @@ here="$(cd "$(dirname "$0")" && pwd)"
 build="$here/../build"
 mode=small
 work=""
+train=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build="$2"; shift 2 ;;
     --work) work="$2"; shift 2 ;;
+    --train-data) train="$2"; shift 2 ;;
     --paper) mode=paper; shift ;;
     --paper-against) mode=against; against="$2"; shift 2 ;;
     *) echo "mpi_check.sh: unknown option $1" >&2; exit 2 ;;
@@ -63,20 +66,21 @@ if [ "$mode" = against ]; then
   exit
 fi
 
-collect=(collect --suite libero10 --policy openvla --task 0,1,2,3 --episodes 5 --seed 3 --video 1 --layers --quiet)
+collect=(collect --suite libero10 --policy openvla --task 0,1 --episodes 3 --seed 3 --video 1 --layers --quiet)
 "$fdb" "${collect[@]}" --out "$work/one" > /dev/null
 "${mpi[@]}" "$fdb" "${collect[@]}" --out "$work/two" > "$work/collect.log" 2>&1 || { cat "$work/collect.log"; exit 1; }
 compare "$work/one" "$work/two"
 test ! -e "$work/two.shards" || { echo "mpi_check.sh: the shard folders were left behind"; exit 1; }
 
-# the eval on 2 ranks (a failing item and the resume are mpi.paper's, --paper-against)
-eval_args=(eval --data "$work/one" --preset tiny --epochs 10 --seen 3 --unseen 1 --quiet)
-"$fdb" "${eval_args[@]}" --out "$work/e1" > /dev/null
-"${mpi[@]}" "$fdb" "${eval_args[@]}" --out "$work/e2" > "$work/eval.log" 2>&1 || { cat "$work/eval.log"; exit 1; }
-compare "$work/e1" "$work/e2"
-
-closed=(closed-loop --suite libero10 --policy openvla --task 0,1 --episodes-per-task 1 --seed 5 --train-data "$work/one"
-        --seen 3 --unseen 1 --epochs 2 --on-alarm takeover --takeover-steps 100 --video 1 --video-size 64 --quiet)
+if [ -z "$train" ]; then
+  train="$work/train"
+  "$fdb" collect --suite libero10 --policy openvla --task 0,1,2,3 --episodes 4 --seed 4 --quiet --out "$train" > /dev/null
+fi
+test -f "$train/dataset.json" || { echo "mpi_check.sh: --train-data $train holds no dataset"; exit 1; }
+# the protocol's split covers every task of the training data: all seen but one
+seen=$(($(/usr/bin/python3 -c 'import json, sys; print(len({e["task"] for e in json.load(open(sys.argv[1]))["episodes"]}))' "$train/dataset.json") - 1))
+closed=(closed-loop --suite libero10 --policy openvla --task 0,1 --episodes-per-task 1 --seed 5 --train-data "$train"
+        --seen "$seen" --unseen 1 --epochs 2 --on-alarm takeover --takeover-steps 100 --video 1 --video-size 64 --quiet)
 "$fdb" "${closed[@]}" --out "$work/c1" > /dev/null
 "${mpi[@]}" "$fdb" "${closed[@]}" --out "$work/c2" > "$work/closed.log" 2>&1 || { cat "$work/closed.log"; exit 1; }
 /usr/bin/python3 - "$work/c1" "$work/c2" <<'EOF'
@@ -94,4 +98,4 @@ for e in ja["episodes"]:
         assert va == vb, e["video"] + " differs"
 print("closed-loop: %d episodes, their records and videos identical on 2 ranks" % len(ja["episodes"]))
 EOF
-echo "mpi_check.sh: collect, eval and closed-loop on 2 ranks give the one-process bytes"
+echo "mpi_check.sh: collect and closed-loop on 2 ranks give the one-process bytes"

@@ -4,6 +4,7 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 add_executable(bench_test cluster_test.cc collect_test.cc closed_loop_test.cc demos_test.cc latent_test.cc learned_standins_test.cc learned_rollout_test.cc shard_test.cc plan_test.cc export_hdf5_test.cc cli_test.cc sweep_test.cc standin_test.cc
   table_test.cc plot_test.cc report_test.cc protocol_test.cc paper_test.cc)
 target_link_libraries(bench_test PRIVATE fdb::bench GTest::gtest_main GTest::gmock ${OpenCV_LIBS} HDF5::HDF5)
+fdb_test_pch(bench_test)
 target_include_directories(bench_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(bench_test PRIVATE FDBENCH_BINARY="$<TARGET_FILE:fdbench>"
   FDB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

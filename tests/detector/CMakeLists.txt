@@ -7,4 +7,5 @@ add_executable(detector_test
   synthetic_validation_test.cc
 )
 target_link_libraries(detector_test PRIVATE fdb::detector GTest::gtest_main)
+fdb_test_pch(detector_test)
 gtest_discover_tests(detector_test DISCOVERY_TIMEOUT 60)
