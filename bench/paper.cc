@@ -62,7 +62,9 @@ Preset GetPreset(const std::string& name) {
     p.windows = {4, 8};
     p.layers = {0, -1};
     p.videos_per_task = 1;
-    p.video_tasks = {0, 1};
+    // one task's: the report's strips and videos are of task 1's (task 0's first episode is a
+    // training episode of split seed 0); a second task's videos cost CI 6 renders a run
+    p.video_tasks = {1};
     p.closed_loop_episodes = 1;
     p.closed_loop_tasks = {0, 1};
     p.closed_loop_alphas = {0.1, 0.5};
