@@ -1,19 +1,23 @@
-# The headers nearly every test file includes (gtest, gmock, Eigen, nlohmann/json and the standard
-# library's), parsed once into a precompiled header instead of in each of the ~75 test files: a
-# third of the suite's compile time (CI build, AMD Zen 5). fdb_test_pch(TARGET) gives a test
-# binary the shared one; fdb_test_pch(TARGET OWN) a copy of its own, for binaries built without
-# OpenMP (Eigen's headers read _OPENMP, so the two kinds cannot share one).
+# Test binaries compile in unity batches of 4 files (each batch parses gtest, gmock, Eigen and
+# nlohmann/json once, and instantiates their templates once: 40-50 % of the tests' compile time)
+# on top of one precompiled header of those headers (the CI build and its sanitizer module
+# build, AMD Zen 5). fdb_test_pch(TARGET) gives a test binary both with the shared header;
+# fdb_test_pch(TARGET OWN) with a copy of its own, for binaries built without OpenMP (Eigen's
+# headers read _OPENMP, so the two kinds cannot share one); fdb_test_pch(TARGET NONE) unity
+# batches only. Helpers that test files share live in the modules' test_util.h (a batch is one
+# translation unit: two files' same-named helpers in anonymous namespaces would collide).
 set(FDB_TEST_PCH_HEADERS <gtest/gtest.h> <gmock/gmock.h> <Eigen/Core> <Eigen/Geometry> <nlohmann/json.hpp>
     <algorithm> <cmath> <filesystem> <fstream> <functional> <map> <set> <sstream> <string> <vector>)
-# its host is an executable (a main() alone), so that it is compiled as the test binaries are (-fPIE)
+# the shared header's host is an executable (a main() alone), compiled as test binaries are (-fPIE)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cc "int main() { return 0; }  // hosts the tests' shared precompiled header\n")
 add_executable(fdb_test_pch ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cc)
 target_link_libraries(fdb_test_pch PRIVATE fdb::nn GTest::gtest GTest::gmock nlohmann_json::nlohmann_json)
 target_precompile_headers(fdb_test_pch PRIVATE ${FDB_TEST_PCH_HEADERS})
 function(fdb_test_pch target)
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
   if(ARGN STREQUAL "OWN")
     target_precompile_headers(${target} PRIVATE ${FDB_TEST_PCH_HEADERS})
-  else()
+  elseif(NOT ARGN STREQUAL "NONE")
     target_precompile_headers(${target} REUSE_FROM fdb_test_pch)
   endif()
 endfunction()

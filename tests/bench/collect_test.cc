@@ -14,31 +14,15 @@
 #include "policies/scripted.h"
 #include "sim/registry.h"
 #include "sim/video.h"
+#include "tests/bench/test_util.h"
 
 namespace fdb::bench {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  explicit TempDir(const std::string& name)
-      : path_(fs::temp_directory_path() / ("fdb_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  std::string str() const { return path_.string(); }
-  std::string operator/(const std::string& s) const { return (path_ / s).string(); }
-
- private:
-  fs::path path_;
-};
-
-std::string ReadBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  EXPECT_TRUE(in.good()) << path;
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
+using testutil::ReadBytes;
+using testutil::TempDir;
 
 CollectConfig Tiny(const std::string& out, int episodes, int jobs) {
   CollectConfig c;

@@ -16,6 +16,7 @@
 #include "policies/scripted.h"
 #include "sim/init_states.h"
 #include "sim/registry.h"
+#include "tests/bench/test_util.h"
 
 namespace fdb::bench {
 namespace {
@@ -23,25 +24,8 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-class TempDir {
- public:
-  explicit TempDir(const std::string& name)
-      : path_(fs::temp_directory_path() / ("fdb_demos_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  std::string str() const { return path_.string(); }
-  std::string operator/(const std::string& s) const { return (path_ / s).string(); }
-
- private:
-  fs::path path_;
-};
-
-std::string ReadBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  EXPECT_TRUE(in.good()) << path;
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
+using testutil::ReadBytes;
+using testutil::TempDir;
 
 // the scripted expert, asking for images of `size` and remembering what it saw and said
 class Spy final : public policies::Policy {

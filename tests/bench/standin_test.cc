@@ -13,31 +13,15 @@
 #include "core/dataset.h"
 #include "policies/registry.h"
 #include "policies/policy.h"
+#include "tests/bench/test_util.h"
 
 namespace fdb::bench {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  explicit TempDir(const std::string& name)
-      : path_(fs::temp_directory_path() / ("fdb_standin_" + name + "_" +
-                                           std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  std::string str() const { return path_.string(); }
-
- private:
-  fs::path path_;
-};
-
-std::string ReadBytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  EXPECT_TRUE(in.good()) << path;
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
+using testutil::ReadBytes;
+using testutil::TempDir;
 
 CollectConfig Config(const std::string& policy, const std::string& suite, std::vector<int> tasks,
                      int episodes, const std::string& out) {

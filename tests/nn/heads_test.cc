@@ -18,18 +18,15 @@
 #include "nn/gradcheck.h"
 #include "nn/heads.h"
 #include "nn/threads.h"
+#include "tests/nn/test_util.h"
 
 namespace fdb::nn {
 namespace {
 
-constexpr double kTol = 1e-2;
+using testutil::kTol;
 
-Mat RandomMat(int r, int c, uint64_t seed, float scale = 1.f) {
-  core::Rng rng(seed, "heads-test-mat");
-  Mat m(r, c);
-  for (int j = 0; j < c; ++j)
-    for (int i = 0; i < r; ++i) m(i, j) = float(rng.Normal()) * scale;
-  return m;
+Mat HeadsMat(int r, int c, uint64_t seed, float scale = 1.f) {
+  return testutil::RandomMat(r, c, seed, scale, "heads-test-mat");
 }
 
 std::vector<float> ToVector(const Mat& m) { return std::vector<float>(m.data(), m.data() + m.size()); }
@@ -79,7 +76,7 @@ std::vector<double> Softmax(const Mat& logits, int64_t col) {
 TEST(CategoricalHeadTest, LossGradientMatchesFiniteDifferences) {
   CatFixture f(TinyCat());
   const int B = 3;
-  const Mat h = RandomMat(f.cfg.in_dim, B, 1);
+  const Mat h = HeadsMat(f.cfg.in_dim, B, 1);
   const auto targets = RandomTokens(B * f.cfg.tokens, f.cfg.bins, 2);
   CategoricalHead::Cache cache;
   std::vector<float> grad(f.p.size(), 0.f);
@@ -115,7 +112,7 @@ TEST(CategoricalHeadTest, LossGradientMatchesFiniteDifferences) {
 
 TEST(CategoricalHeadTest, GradientAccumulates) {
   CatFixture f(TinyCat());
-  const Mat h = RandomMat(f.cfg.in_dim, 2, 3);
+  const Mat h = HeadsMat(f.cfg.in_dim, 2, 3);
   const auto targets = RandomTokens(2 * f.cfg.tokens, f.cfg.bins, 4);
   CategoricalHead::Cache cache;
   std::vector<float> g1(f.p.size(), 0.f), g2(f.p.size(), 0.f);
@@ -128,7 +125,7 @@ TEST(CategoricalHeadTest, GradientAccumulates) {
 TEST(CategoricalHeadTest, DecodedProbabilitiesEntropyAndStatesMatchTheTeacherForcedDistribution) {
   CatFixture f(TinyCat());
   const int B = 6;
-  const Mat h = RandomMat(f.cfg.in_dim, B, 5, 2.f);
+  const Mat h = HeadsMat(f.cfg.in_dim, B, 5, 2.f);
   CategoricalHead::Cache cache;
   for (float temperature : {0.f, 1.f, 2.f}) {
     CategoricalHead::Decoded d;
@@ -155,7 +152,7 @@ TEST(CategoricalHeadTest, DecodedProbabilitiesEntropyAndStatesMatchTheTeacherFor
 TEST(CategoricalHeadTest, GreedyIsTheArgmaxOfTheTeacherForcedLogits) {
   CatFixture f(TinyCat());
   const int B = 8;
-  const Mat h = RandomMat(f.cfg.in_dim, B, 6, 3.f);
+  const Mat h = HeadsMat(f.cfg.in_dim, B, 6, 3.f);
   CategoricalHead::Cache cache;
   CategoricalHead::Decoded d;
   f.head.Decode(f.p.data(), h, 0.f, nullptr, cache, &d);
@@ -176,7 +173,7 @@ TEST(CategoricalHeadTest, GreedyIsTheArgmaxOfTheTeacherForcedLogits) {
 TEST(CategoricalHeadTest, SamplingIsDeterministicForASeedAndFollowsTheTemperature) {
   CatFixture f(TinyCat());
   const int B = 4000;
-  const Mat h = RandomMat(f.cfg.in_dim, 1, 7).replicate(1, B);  // one state, many draws
+  const Mat h = HeadsMat(f.cfg.in_dim, 1, 7).replicate(1, B);  // one state, many draws
   CategoricalHead::Cache cache;
   CategoricalHead::Decoded a, b, c;
   core::Rng r1(11, "sample"), r2(11, "sample"), r3(12, "sample");
@@ -207,7 +204,7 @@ TEST(CategoricalHeadTest, SamplingIsDeterministicForASeedAndFollowsTheTemperatur
 TEST(CategoricalHeadTest, TokenStatesAreCausal) {
   CatFixture f(TinyCat());
   const int K = f.cfg.tokens;
-  const Mat h = RandomMat(f.cfg.in_dim, 1, 8);
+  const Mat h = HeadsMat(f.cfg.in_dim, 1, 8);
   CategoricalHead::Cache cache;
   const std::vector<int32_t> base = {1, 3, 2};
   Mat l0, s0;
@@ -256,16 +253,16 @@ FlowHeadConfig TinyFlow(bool tokens = false) {
 // the tokens network starts with no mixing between steps; a gradient check needs some
 struct TokensFixture : FlowFixture {
   TokensFixture() : FlowFixture(TinyFlow(true)) {
-    const Mat jitter = RandomMat(int(p.size()), 1, 31, 0.2f);
+    const Mat jitter = HeadsMat(int(p.size()), 1, 31, 0.2f);
     for (size_t i = 0; i < p.size(); ++i) p[i] += jitter(int64_t(i), 0);
   }
 };
 
 void CheckFlowGradients(FlowFixture& f) {
   const int B = 3, C = f.head.chunk_size();
-  const Mat h = RandomMat(f.cfg.in_dim, B, 21);
-  const Mat a = RandomMat(C, B, 22);
-  const Mat eps = RandomMat(C, B, 23);
+  const Mat h = HeadsMat(f.cfg.in_dim, B, 21);
+  const Mat a = HeadsMat(C, B, 22);
+  const Mat eps = HeadsMat(C, B, 23);
   Vec t(B);
   t << 0.9f, 0.35f, 0.05f;
   FlowHead::Cache cache;
@@ -310,8 +307,8 @@ TEST(FlowHeadTest, TokensLossGradientMatchesFiniteDifferences) {
 TEST(FlowHeadTest, LossDrawsTimeThenNoiseColumnByColumn) {
   FlowFixture f(TinyFlow());
   const int B = 4, C = f.head.chunk_size();
-  const Mat h = RandomMat(f.cfg.in_dim, B, 24);
-  const Mat a = RandomMat(C, B, 25);
+  const Mat h = HeadsMat(f.cfg.in_dim, B, 24);
+  const Mat a = HeadsMat(C, B, 25);
   core::Rng rng(3, "flow-loss"), replay(3, "flow-loss");
   Mat eps(C, B);
   Vec t(B);
@@ -345,8 +342,8 @@ TEST(FlowHeadTest, SampleTimeFollowsTheScaledBeta) {
 
 void CheckBroadcastAndHidden(FlowFixture& f) {
   const int N = 5, C = f.head.chunk_size();
-  const Mat h1 = RandomMat(f.cfg.in_dim, 1, 26);
-  const Mat noise = RandomMat(C, N, 27);
+  const Mat h1 = HeadsMat(f.cfg.in_dim, 1, 26);
+  const Mat noise = HeadsMat(C, N, 27);
   FlowHead::Cache cache;
   Mat a, b, ha, hb;
   f.head.Sample(f.p.data(), h1, noise, cache, a, &ha);
@@ -380,8 +377,8 @@ TEST(FlowHeadTest, TokensSharedConditioningBroadcastsAndHiddenIsTheTokenMean) {
   FlowHead one_step(c1);
   ParamLayout layout;
   one_step.Register(layout, "flow");
-  const Mat h1 = RandomMat(f.cfg.in_dim, 1, 32);
-  const Mat noise = RandomMat(one_step.chunk_size(), 2, 33);
+  const Mat h1 = HeadsMat(f.cfg.in_dim, 1, 32);
+  const Mat noise = HeadsMat(one_step.chunk_size(), 2, 33);
   FlowHead::Cache cache;
   Mat x, hid;
   one_step.Sample(f.p.data(), h1, noise, cache, x, &hid);
@@ -460,7 +457,7 @@ TEST(FlowHeadTest, TrainedFlowReproducesATwoComponentMixture) {
     f.head.Loss(f.p.data(), h, a, noise, cache, grad.data(), nullptr);
     adam->Step(f.p.data(), grad.data());
   }
-  const Mat z = RandomMat(1, 2000, 99);
+  const Mat z = HeadsMat(1, 2000, 99);
   for (int euler : {10, 50}) {
     FlowHeadConfig c2 = cfg;
     c2.euler_steps = euler;
@@ -530,7 +527,7 @@ TEST(FlowHeadTest, TokensFitAChunkWiderThanTheNetworkWhereTheMlpCannot) {
       Mat hc = Mat::Zero(contexts, 1);
       hc(ctx, 0) = 1.f;
       Mat x;
-      f.head.Sample(f.p.data(), hc, RandomMat(H * A, 50, 40 + uint64_t(ctx)), cache, x, nullptr);
+      f.head.Sample(f.p.data(), hc, HeadsMat(H * A, 50, 40 + uint64_t(ctx)), cache, x, nullptr);
       for (int n = 0; n < x.cols(); ++n)
         for (int k = 0; k < H; ++k)
           for (int j = 0; j < A; ++j, ++count) sum += std::abs(x(k * A + j, n) - target(ctx, k, j));

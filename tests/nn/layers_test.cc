@@ -15,17 +15,15 @@
 #include "nn/gradcheck.h"
 #include "nn/layers.h"
 #include "nn/threads.h"
+#include "tests/nn/test_util.h"
 
 namespace fdb::nn {
 namespace {
 
-constexpr double kTol = 1e-2;
+using testutil::kTol;
 
 Mat Random(int64_t r, int64_t c, uint64_t seed, float scale = 1.f) {
-  core::Rng rng(seed, "layers-test");
-  Mat m(r, c);
-  for (int64_t i = 0; i < m.size(); ++i) m.data()[i] = float(rng.Normal()) * scale;
-  return m;
+  return testutil::RandomMat(r, c, seed, scale, "layers-test");
 }
 
 double Dot(const Mat& y, const Mat& w) {

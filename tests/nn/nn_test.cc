@@ -15,19 +15,13 @@
 #include "nn/sequence.h"
 #include "nn/threads.h"
 #include "nn/transformer.h"
+#include "tests/nn/test_util.h"
 
 namespace fdb::nn {
 namespace {
 
-constexpr double kTol = 1e-2;
-
-Mat RandomMat(int r, int c, uint64_t seed, float scale = 1.f) {
-  core::Rng rng(seed, "test-mat");
-  Mat m(r, c);
-  for (int j = 0; j < c; ++j)
-    for (int i = 0; i < r; ++i) m(i, j) = float(rng.Normal()) * scale;
-  return m;
-}
+using testutil::kTol;
+using testutil::RandomMat;
 
 // A sequence problem with variable lengths: padded columns carry zero input and zero weight.
 struct SeqProblem {
