@@ -176,7 +176,7 @@ int Plan(int argc, char** argv) {
   const std::string what = p.longest.method == "closed-loop"
                                ? p.longest.dataset
                                : p.longest.method + ", " + p.longest.dataset + ", split seed " + std::to_string(p.longest.split_seed);
-  std::printf("plan: %d work items (%d method fits with scoring, %d of closed-loop stages), %.1f s in all; the longest: %s (%s) %.1f s\n",
+  std::printf("plan: %d work items (%d method fits with scoring, %d closed-loop items), %.1f s in all; the longest: %s (%s) %.1f s\n",
               p.items, p.items - loops, loops, p.total, p.longest.label.c_str(), what.c_str(), p.longest.seconds);
   std::printf("%8s %16s %16s %10s\n", "nodes", "makespan (s)", "lower bound (s)", "speed-up");
   for (const auto& r : p.rows)

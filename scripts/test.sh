@@ -5,9 +5,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-# sanitizer builds compile at -O1 with line tables only: half the compile time of -O2 -g (44 s
-# against 22 s for tests/nn/nn_test.cc on the AMD Zen 5 machine), reports still name lines
-asan_flags="-O1 -g1 -DNDEBUG"
+# sanitizer builds compile at -Og with line tables only: a third less compile time than -O1
+# (44.1 against 29.1 s for nn/heads.cc under ASan on the AMD Zen 5 machine; -O1 was itself half
+# of -O2 -g), reports still name lines; the CI step's five module binaries then run in 69 s
+# (nn_test in two shards; 50 s at -O1), the sanitizer build in 267 s instead of about 370 s
+asan_flags="-Og -g1 -DNDEBUG"
 if [ "${FDB_SANITIZE:-0}" = "1" ]; then
   dir=build-asan
   export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
@@ -24,7 +26,7 @@ ctest --test-dir "$dir" --output-on-failure -j"$(nproc)" --timeout "$([ "$dir" =
 # (issue 21): their test binaries run straight from build-asan/ (FDB_ASAN_MODULES=0 skips this;
 # FDB_SANITIZE=1 above runs the whole suite that way instead)
 if [ "$dir" = build ] && [ "${FDB_ASAN_MODULES:-1}" = "1" ]; then
-  modules="nn detector replay baselines core"  # the longest first: xargs starts them in this order
+  modules="nn detector replay baselines core"
   export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$asan_flags" -DFDB_SANITIZE=ON -DFDB_BUILD_BENCHMARKS=OFF > /dev/null
@@ -36,8 +38,12 @@ if [ "$dir" = build ] && [ "${FDB_ASAN_MODULES:-1}" = "1" ]; then
   # tests already take through every shape
   mkdir -p build-asan/logs
   export GTEST_FILTER="-FlowHeadTest.TrainedFlowReproducesATwoComponentMixture:FlowHeadTest.TokensFitAChunkWiderThanTheNetworkWhereTheMlpCannot"
-  printf '%s\n' $modules | FDB_ASSETS="$PWD/assets" xargs -P "$(nproc)" -I{} sh -c \
-    'build-asan/tests/{}/{}_test --gtest_brief=1 > build-asan/logs/{}.log 2>&1; rc=$?; echo "sanitizer build: {}_test (exit $rc)"; cat build-asan/logs/{}.log; exit $rc'
+  # nn_test, the longest, runs as two gtest shards; the items start longest first
+  printf '%s\n' nn:0 nn:1 detector replay baselines core | FDB_ASSETS="$PWD/assets" xargs -P "$(nproc)" -I{} sh -c \
+    'm=${1%:*}; s=${1#*:}; [ "$s" = "$1" ] && s=""; log=build-asan/logs/$m${s:+_$s}.log
+     if [ -n "$s" ]; then export GTEST_TOTAL_SHARDS=2 GTEST_SHARD_INDEX=$s; fi
+     build-asan/tests/$m/${m}_test --gtest_brief=1 > "$log" 2>&1; rc=$?
+     echo "sanitizer build: ${m}_test${s:+ (shard $s of 2)} (exit $rc)"; cat "$log"; exit $rc' _ {}
 fi
 # an outside project builds against the installed package (issue 4), when that part exists
 if [ -x scripts/ci-example.sh ] && [ "$dir" = build ]; then
