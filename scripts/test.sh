@@ -33,8 +33,8 @@ if [ "$dir" = build ] && [ "${FDB_ASAN_MODULES:-1}" = "1" ]; then
   cmake --build build-asan -j"$(nproc)" --target $(for m in $modules; do printf '%s_test ' "$m"; done)
   # the binaries run side by side, nproc at a time, each one's output kept together; the step
   # fails if any of them does. Left out here, not in the normal build or under FDB_SANITIZE=1: the
-  # two flow-head training runs (FlowHeadTest.Trained*, .TokensFit*; 74 of the step's 184 s on the
-  # AMD Zen 5 machine), thousands of steps through the kernels that nn_test's gradient and GEMM
+  # two flow-head training runs (FlowHeadTest.Trained*, .TokensFit*; 74 of the step's 184 s at -O1
+  # on the AMD Zen 5 machine), thousands of steps through the kernels that nn_test's gradient and GEMM
   # tests already take through every shape
   mkdir -p build-asan/logs
   export GTEST_FILTER="-FlowHeadTest.TrainedFlowReproducesATwoComponentMixture:FlowHeadTest.TokensFitAChunkWiderThanTheNetworkWhereTheMlpCannot"

@@ -1,7 +1,8 @@
 # Test binaries compile in unity batches of 4 files (each batch parses gtest, gmock, Eigen and
-# nlohmann/json once, and instantiates their templates once: 40-50 % of the tests' compile time)
-# on top of one precompiled header of those headers (the CI build and its sanitizer module
-# build, AMD Zen 5). fdb_test_pch(TARGET) gives a test binary both with the shared header;
+# nlohmann/json once and instantiates their templates once: the tests' compile CPU in the CI
+# build went from 477 to 332 s, AMD Zen 5; under the sanitizers, where code generation dominates,
+# it stayed the same) on top of one precompiled header of those headers (alone it saved about
+# 1 %). fdb_test_pch(TARGET) gives a test binary both with the shared header;
 # fdb_test_pch(TARGET OWN) with a copy of its own, for binaries built without OpenMP (Eigen's
 # headers read _OPENMP, so the two kinds cannot share one); fdb_test_pch(TARGET NONE) unity
 # batches only. Helpers that test files share live in the modules' test_util.h (a batch is one
