@@ -28,3 +28,7 @@ target_include_directories(fdb_sim SYSTEM PUBLIC ${MUJOCO_INCLUDE_DIR})
 # task specs are written with designated initializers that leave defaulted fields out on
 # purpose; GCC 12 would flag every omitted field
 target_compile_options(fdb_sim PRIVATE -Wno-missing-field-initializers)
+# the xArm's Cartesian controller without auto-vectorization: how GCC groups its loops' products
+# into vectors depends on the vector width, and with it their rounding (an AVX2 build's xArm
+# rollouts differed from an AVX-512 one's; issue 21, docs/reliability.md)
+set_source_files_properties(bullet/xarm.cc PROPERTIES COMPILE_OPTIONS -fno-tree-vectorize)

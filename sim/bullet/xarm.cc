@@ -86,6 +86,48 @@ constexpr double kPadZ = kTcpOffset - 0.01;         // the pads' centres on the 
 
 }  // namespace
 
+DampedLeastSquares6::DampedLeastSquares6(const Eigen::Matrix<double, 6, 6>& jac, double lambda) : jac_(jac) {
+  if (!(lambda > 0)) throw Error("xarm: the damped least-squares step needs lambda > 0, got " + std::to_string(lambda));
+  double a[6][6];
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j <= i; ++j) {
+      double s = 0;
+      for (int k = 0; k < 6; ++k) s += jac(i, k) * jac(j, k);
+      a[i][j] = s + (i == j ? lambda * lambda : 0.0);
+    }
+  for (int j = 0; j < 6; ++j) {
+    double d = a[j][j];
+    for (int k = 0; k < j; ++k) d -= l_[j][k] * l_[j][k];
+    l_[j][j] = std::sqrt(d);  // positive: J J^T is semi-definite and lambda > 0
+    for (int i = j + 1; i < 6; ++i) {
+      double s = a[i][j];
+      for (int k = 0; k < j; ++k) s -= l_[i][k] * l_[j][k];
+      l_[i][j] = s / l_[j][j];
+    }
+  }
+}
+
+Eigen::Matrix<double, 6, 1> DampedLeastSquares6::Solve(const Eigen::Matrix<double, 6, 1>& b) const {
+  double y[6], x[6];
+  for (int i = 0; i < 6; ++i) {  // L y = b
+    double s = b[i];
+    for (int k = 0; k < i; ++k) s -= l_[i][k] * y[k];
+    y[i] = s / l_[i][i];
+  }
+  for (int i = 5; i >= 0; --i) {  // L^T x = y
+    double s = y[i];
+    for (int k = i + 1; k < 6; ++k) s -= l_[k][i] * x[k];
+    x[i] = s / l_[i][i];
+  }
+  Eigen::Matrix<double, 6, 1> out;
+  for (int j = 0; j < 6; ++j) {  // J^T x
+    double s = 0;
+    for (int i = 0; i < 6; ++i) s += jac_(i, j) * x[i];
+    out[j] = s;
+  }
+  return out;
+}
+
 Eigen::Vector3d RotationVector(const Eigen::Matrix3d& r) {
   const Eigen::AngleAxisd aa(r);
   return aa.axis() * aa.angle();
@@ -346,11 +388,9 @@ struct XArmWorld::Impl {
     err.head<3>() = p_ref - x.pos;
     err.tail<3>() = RotationVector(r_ref * x.rot.transpose());
     const Eigen::Matrix<double, 6, 6> jac = Jacobian(x.pos);
-    const Eigen::Matrix<double, 6, 6> a =
-        jac * jac.transpose() + c.dls_lambda * c.dls_lambda * Eigen::Matrix<double, 6, 6>::Identity();
-    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(a);
-    const Eigen::Matrix<double, 6, 1> dq = jac.transpose() * ldlt.solve(err);
-    const Eigen::Matrix<double, 6, 1> dv = jac.transpose() * ldlt.solve(vel);
+    const DampedLeastSquares6 dls(jac, c.dls_lambda);
+    const Eigen::Matrix<double, 6, 1> dq = dls.Solve(err);
+    const Eigen::Matrix<double, 6, 1> dv = dls.Solve(vel);
     // the joint velocities that follow the reference and correct joint_erp of the error per
     // step, inside the limits; scaled as one vector where a joint would pass its top speed, so
     // the tool keeps its direction and only slows down
@@ -376,6 +416,7 @@ struct XArmWorld::Impl {
 XArmWorld::XArmWorld(XArmConfig config) : impl_(std::make_unique<Impl>()) {
   Impl& w = *impl_;
   w.c = config;
+  if (!(config.dls_lambda > 0)) throw Error("xarm: dls_lambda must be positive (the controller's damping)");
   if (!(config.physics_hz > 0) || config.control_hz < 1)
     throw Error("xarm: physics_hz and control_hz must be positive");
   w.dt = 1.0 / config.physics_hz;

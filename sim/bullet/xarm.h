@@ -71,6 +71,22 @@ Eigen::Matrix<double, 6, 6> XArmJacobian(const ArmJoints& q);
 Eigen::Vector3d RotationVector(const Eigen::Matrix3d& r);
 Eigen::Matrix3d RotationFromVector(const Eigen::Vector3d& v);
 
+// The Cartesian controller's damped least-squares step, J^T (J J^T + lambda^2 I)^-1 b, in plain
+// loops of one fixed order: a Cholesky factor of the 6 x 6 matrix, then two triangular solves.
+// Eigen's LDLT rounds otherwise with the vector width, so an AVX2 build and an AVX-512 one gave
+// different joint velocities and, over a rollout, different xArm episodes (issue 21); xarm.cc
+// is compiled without auto-vectorization (sim/CMakeLists.txt), so these loops round the same
+// on every x86-64 CPU with FMA. One factorization serves several right-hand sides.
+class DampedLeastSquares6 {
+ public:
+  DampedLeastSquares6(const Eigen::Matrix<double, 6, 6>& jac, double lambda);  // lambda > 0
+  Eigen::Matrix<double, 6, 1> Solve(const Eigen::Matrix<double, 6, 1>& b) const;
+
+ private:
+  Eigen::Matrix<double, 6, 6> jac_;
+  double l_[6][6] = {};
+};
+
 struct XArmConfig {
   double physics_hz = 500.0;
   int control_hz = 20;

@@ -83,6 +83,32 @@ Action Toward(const XArmWorld& w, const Eigen::Vector3d& pos, const Eigen::Matri
   return a;
 }
 
+TEST(XArmController, DampedLeastSquaresStepIsTheNormalEquationsSolution) {
+  // the fixed-order step against Eigen's LDLT of J J^T + lambda^2 I, at workspace poses and at a
+  // singular Jacobian (a zero column and two equal ones), where only the damping keeps it finite
+  for (int k = 0; k < 12; ++k) {
+    Eigen::Matrix<double, 6, 6> jac = XArmJacobian(SomeJoints(k));
+    if (k == 11) {
+      jac.col(2).setZero();
+      jac.col(4) = jac.col(3);
+    }
+    const double lambda = k % 2 ? 0.05 : 0.005;
+    const DampedLeastSquares6 dls(jac, lambda);
+    const Eigen::Matrix<double, 6, 6> a =
+        jac * jac.transpose() + lambda * lambda * Eigen::Matrix<double, 6, 6>::Identity();
+    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(a);
+    for (int r = 0; r < 3; ++r) {
+      Eigen::Matrix<double, 6, 1> b;
+      for (int i = 0; i < 6; ++i) b[i] = std::sin(1.0 + 0.7 * i + 2.3 * r + 0.1 * k);
+      const Eigen::Matrix<double, 6, 1> want = jac.transpose() * ldlt.solve(b), got = dls.Solve(b);
+      ASSERT_TRUE(got.allFinite()) << "pose " << k;
+      EXPECT_LT((got - want).norm(), 1e-9 * (1.0 + want.norm())) << "pose " << k << " rhs " << r;
+    }
+  }
+  EXPECT_THROW(DampedLeastSquares6(XArmJacobian(SomeJoints(0)), 0.0), Error);
+  EXPECT_THROW(DampedLeastSquares6(XArmJacobian(SomeJoints(0)), NAN), Error);
+}
+
 TEST(XArmController, HeldTranslationMovesAlongCommandAtSteadySpeed) {
   const Eigen::Vector3d dirs[] = {{1, 0, 0}, {0, -1, 0}, {0, 0, 1}, {0.6, 0.5, -0.4}};
   for (const Eigen::Vector3d& dir : dirs) {
@@ -251,6 +277,7 @@ TEST(XArmDeterminism, TheSameEpisodeGivesTheSameBitsOnRerunsAndOnTwoThreads) {
 TEST(XArmWorld, BadInputIsAnError) {
   EXPECT_THROW(XArmWorld(XArmConfig{.physics_hz = 0}), Error);
   EXPECT_THROW(XArmWorld(XArmConfig{.physics_hz = 510}), Error);  // not a multiple of 20 Hz
+  EXPECT_THROW(XArmWorld(XArmConfig{.dls_lambda = 0}), Error);
   XArmWorld w;
   EXPECT_THROW(w.AddBody({.name = "flat", .half_extents = {0.02, 0.0, 0.02}}), Error);
   EXPECT_THROW(w.Step({NAN, 0, 0, 0, 0, 0, 0}), Error);
