@@ -36,6 +36,19 @@ endif()
 if(FDB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # a sanitizer build targets x86-64-v3 (AVX2 + FMA) where the build machine has it and
+  # FDB_NATIVE is on, so it runs nn/'s AVX2 kernels instead of the SSE2 ones: the long tests
+  # (the tiny paper, the MPI checks) are several times faster under ASan, the whole suite
+  # fits in an afternoon (docs/reliability.md). -DFDB_NATIVE=OFF keeps a generic x86-64
+  # sanitizer build.
+  if(FDB_NATIVE)
+    include(CheckCXXSourceRuns)
+    check_cxx_source_runs("int main() { __builtin_cpu_init(); return __builtin_cpu_supports(\"avx2\") && __builtin_cpu_supports(\"fma\") ? 0 : 1; }"
+      FDB_HOST_HAS_X86_64_V3)
+    if(FDB_HOST_HAS_X86_64_V3)
+      add_compile_options(-march=x86-64-v3)
+    endif()
+  endif()
 endif()
 
 # where the binaries find assets/ at run time (overridable with FDB_ASSETS)

@@ -9,10 +9,6 @@ target_include_directories(bench_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(bench_test PRIVATE FDBENCH_BINARY="$<TARGET_FILE:fdbench>"
   FDB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bench_test fdbench)
-# the tiny paper's tables are compared whole with the native recording only in native builds
-if(FDB_NATIVE AND NOT FDB_SANITIZE)
-  target_compile_definitions(bench_test PRIVATE FDB_NATIVE_BUILD)
-endif()
 fdb_timeout(bench_timeout 1800)
 gtest_discover_tests(bench_test DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "FDB_ASSETS=${FDB_SOURCE_ASSETS}" TIMEOUT ${bench_timeout})

@@ -52,20 +52,28 @@ TEST(Paper, PresetsAndUnknownNames) {
 // The tiny preset's tables as the native Release build on AMD EPYC Zen 5 wrote them
 // (tests/bench/paper_tiny_tables/, issue 21), compared cell for cell: every numeric cell equal,
 // every row's method and family the same. The latency table and the closed-loop tables (their
-// monitor latency column) are measured time and are not kept. In a build that is not native on
-// an AVX-512 CPU (FDB_NATIVE off, the sanitizers, or an AVX2 machine) the xArm's rows (Table 3, the engine shift, the cube and
-// kitchen rows of the statistics) are left out, and the test says so: the Bullet suites' rollouts
-// depend on the vector width there (README, "The same bytes on other builds and machines"); the
-// MuJoCo suites' tables must still be the native ones exactly. A change that moves the tiny
-// tables on purpose regenerates the folder:
+// monitor latency column) are measured time and are not kept. Every optimised build with FMA
+// (native on AVX-512 or AVX2, -march=x86-64-v3) must give them exactly. A build without FMA
+// (FDB_NATIVE=OFF: SSE2) or the sanitizer build (-Og, x86-64-v3 where the machine has it)
+// rounds otherwise: its xArm rows (Table 3, the engine shift, the cube and kitchen rows of the
+// statistics) are left out, since the Bullet rollouts diverge from there, and its MuJoCo cells
+// must be within kGenericTolerance (README, "The same bytes on other builds and machines"); the
+// test says so. A change that moves the tiny tables on purpose regenerates the folder:
 //   build/fdbench paper --preset tiny --jobs 2 --out RUN &&
 //   scripts/compare_tables.py --write-reference RUN/results/tables tests/bench/paper_tiny_tables
+//
+// The largest difference a build without FMA may show in a MuJoCo table's cell: measured at
+// 2.2e-16 (one cell of 1,484, Table 2) for FDB_NATIVE=OFF on AMD EPYC Zen 5, 2026-12-21
+[[maybe_unused]] constexpr double kGenericTolerance = 1e-9;
+
 void ExpectTablesAreTheNativeRecording(const fs::path& tables) {
-#if defined(FDB_NATIVE_BUILD) && defined(__AVX512F__)
+#if defined(__FMA__) && defined(__OPTIMIZE__) && !defined(__SANITIZE_ADDRESS__)
   const bool xarm = true;
+  const double tolerance = 0;
 #else
   const bool xarm = false;
-  std::printf("[ NOTE     ] not a native AVX-512 build: the xArm rows of the tiny tables are not compared with the native recording\n");
+  const double tolerance = kGenericTolerance;
+  std::printf("[ NOTE     ] a build without FMA or with sanitizers: the xArm rows of the tiny tables are not compared with the native recording, the others within %g\n", tolerance);
 #endif
   const fs::path ref = fs::path(FDB_SOURCE_DIR) / "tests" / "bench" / "paper_tiny_tables";
   ASSERT_TRUE(fs::is_directory(ref)) << ref;
@@ -90,9 +98,14 @@ void ExpectTablesAreTheNativeRecording(const fs::path& tables) {
           continue;
         }
         ++cells;
-        EXPECT_EQ(g.at("mean"), w.at("mean"))
-            << id << " row " << r << " (" << label << ") column " << k << " differs from the native recording in " << ref
-            << "; if the change meant to move the tiny tables, regenerate it (see ExpectTablesAreTheNativeRecording)";
+        if (tolerance == 0)
+          EXPECT_EQ(g.at("mean"), w.at("mean"))
+              << id << " row " << r << " (" << label << ") column " << k << " differs from the native recording in " << ref
+              << "; if the change meant to move the tiny tables, regenerate it (see ExpectTablesAreTheNativeRecording)";
+        else
+          EXPECT_NEAR(g.at("mean").get<double>(), w.at("mean").get<double>(), tolerance)
+              << id << " row " << r << " (" << label << ") column " << k << " differs from the native recording in " << ref
+              << "; if the change meant to move the tiny tables, regenerate it (see ExpectTablesAreTheNativeRecording)";
       }
     }
   }
