@@ -37,9 +37,9 @@ if(FDB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
   # a sanitizer build targets x86-64-v3 (AVX2 + FMA) where the build machine has it and
-  # FDB_NATIVE is on, so it runs nn/'s AVX2 kernels instead of the SSE2 ones: the long tests
-  # (the tiny paper, the MPI checks) are several times faster under ASan, the whole suite
-  # fits in an afternoon (docs/reliability.md). -DFDB_NATIVE=OFF keeps a generic x86-64
+  # FDB_NATIVE is on, so it runs nn/'s AVX2 kernels instead of the SSE2 ones (a generic Release
+  # build took about ten times as long as the native one over the tiny paper) and the long
+  # tests finish under ASan (docs/reliability.md). -DFDB_NATIVE=OFF keeps a generic x86-64
   # sanitizer build.
   if(FDB_NATIVE)
     include(CheckCXXSourceRuns)
