@@ -76,7 +76,8 @@ Eigen::Matrix3d RotationFromVector(const Eigen::Vector3d& v);
 // Eigen's LDLT rounds otherwise with the vector width, so an AVX2 build and an AVX-512 one gave
 // different joint velocities and, over a rollout, different xArm episodes (issue 21); xarm.cc
 // is compiled without auto-vectorization (sim/CMakeLists.txt), so these loops round the same
-// on every x86-64 CPU with FMA. One factorization serves several right-hand sides.
+// in AVX2 and AVX-512 Release builds (not without FMA, nor at the sanitizers' -Og: GCC contracts
+// the products otherwise there). One factorization serves several right-hand sides.
 class DampedLeastSquares6 {
  public:
   DampedLeastSquares6(const Eigen::Matrix<double, 6, 6>& jac, double lambda);  // lambda > 0
