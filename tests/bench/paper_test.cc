@@ -98,14 +98,10 @@ void ExpectTablesAreTheNativeRecording(const fs::path& tables) {
           continue;
         }
         ++cells;
-        if (tolerance == 0)
-          EXPECT_EQ(g.at("mean"), w.at("mean"))
-              << id << " row " << r << " (" << label << ") column " << k << " differs from the native recording in " << ref
-              << "; if the change meant to move the tiny tables, regenerate it (see ExpectTablesAreTheNativeRecording)";
-        else
-          EXPECT_NEAR(g.at("mean").get<double>(), w.at("mean").get<double>(), tolerance)
-              << id << " row " << r << " (" << label << ") column " << k << " differs from the native recording in " << ref
-              << "; if the change meant to move the tiny tables, regenerate it (see ExpectTablesAreTheNativeRecording)";
+        // within 0: equal (the cells are finite numbers)
+        EXPECT_NEAR(g.at("mean").get<double>(), w.at("mean").get<double>(), tolerance)
+            << id << " row " << r << " (" << label << ") column " << k << " differs from the native recording in " << ref
+            << "; if the change meant to move the tiny tables, regenerate it (see ExpectTablesAreTheNativeRecording)";
       }
     }
   }
