@@ -8,7 +8,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libmujoco-dev libosmesa6-dev libglu1-mesa-dev
   libeigen3-dev nlohmann-json3-dev libopenblas-dev
-  libopencv-dev ffmpeg
+  libopencv-dev ffmpeg libavcodec-dev libavformat-dev libavutil-dev
   gnuplot-nox chromium
   libgtest-dev libgmock-dev libbenchmark-dev
   libhdf5-dev libopenmpi-dev openmpi-bin libbullet-dev

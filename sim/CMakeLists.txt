@@ -9,6 +9,8 @@ find_library(OSMESA_LIBRARY OSMesa REQUIRED)
 # paths); it lives in fdb::sim so that the suites' registry and the engine seam see both engines
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+# videos: FFmpeg's MP4 muxer and libx264 directly (sim/video.cc says why not OpenCV's writer)
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil)
 
 # one source file per task (STYLE.md 1): a new task's file is picked up by the glob, and
 # one line in its suite's registry.cc lists it
@@ -22,7 +24,7 @@ add_library(fdb::sim ALIAS fdb_sim)
 target_include_directories(fdb_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_compile_definitions(fdb_sim PRIVATE FDB_SOURCE_ASSETS="${FDB_SOURCE_ASSETS}")
 target_link_libraries(fdb_sim PUBLIC fdb::core ${MUJOCO_LIBRARY} Eigen3::Eigen PkgConfig::BULLET
-  PRIVATE ${OpenCV_LIBS} ${OSMESA_LIBRARY})
+  PRIVATE ${OpenCV_LIBS} ${OSMESA_LIBRARY} PkgConfig::LIBAV)
 target_include_directories(fdb_sim PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_include_directories(fdb_sim SYSTEM PUBLIC ${MUJOCO_INCLUDE_DIR})
 # task specs are written with designated initializers that leave defaulted fields out on

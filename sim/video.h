@@ -1,6 +1,7 @@
-// H.264 MP4 through OpenCV's FFmpeg backend (fourcc avc1, which browsers play). The file is
-// written under a temporary name and renamed into place by Close(), so a killed run never
-// leaves a truncated video under the final name.
+// H.264 MP4 (FFmpeg's muxer and libx264, which browsers play); the same frames give the same
+// bytes whatever the number of threads or CPUs. The file is written under a temporary name and
+// renamed into place by Close(), so a killed run never leaves a truncated video under the final
+// name.
 #pragma once
 
 #include <memory>
@@ -32,8 +33,8 @@ class VideoWriter {
 };
 
 // "" when the file at `path` is a whole MP4 (top-level boxes that tile the file exactly, ftyp
-// and moov among them), otherwise what is wrong. Close() publishes only whole files: OpenCV
-// reports no write errors, so a video cut short by a full disk is found this way.
+// and moov among them), otherwise what is wrong. Close() publishes only whole files; a video
+// cut short by a full disk that FFmpeg did not report is found this way.
 std::string Mp4Problem(const std::string& path);
 
 // Number of frames in a video file as decoded by OpenCV (for tests and `fdbench info`).

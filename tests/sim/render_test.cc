@@ -5,8 +5,12 @@
 
 #include <filesystem>
 #include <fstream>
+#include <thread>
 #include <unistd.h>
 
+#include <opencv2/videoio.hpp>
+
+#include "core/error.h"
 #include "core/files.h"
 #include "sim/video.h"
 #include "sim/world.h"
@@ -123,6 +127,63 @@ TEST_F(RenderTest, WrittenVideoDecodesToTheExpectedFrameCount) {
   EXPECT_THAT(Mp4Problem(path + ".missing"), ::testing::HasSubstr("cannot be read"));
   std::filesystem::remove(cut);
   std::filesystem::remove(path);
+}
+
+// The encoder's known answer and its determinism: a flat colour decodes to itself (the RGB ->
+// YUV conversion's order and range), and the same frames give the same bytes whether encoded
+// alone or by two threads at once (the merged-shards test of bench_test compares videos
+// byte for byte).
+TEST_F(RenderTest, VideoDecodesToItsColoursAndTheSameFramesGiveTheSameBytesOnAnyThread) {
+  const std::string dir = (std::filesystem::temp_directory_path() / ("fdb_video_det_" + std::to_string(getpid()))).string();
+  auto encode = [](const std::string& path) {
+    VideoWriter video(path, 64, 48, 10.0);
+    Image img{64, 48, std::vector<uint8_t>(64 * 48 * 3)};
+    for (int t = 0; t < 30; ++t) {
+      for (int y = 0; y < 48; ++y)
+        for (int x = 0; x < 64; ++x) {
+          uint8_t* p = img.rgb.data() + 3 * (y * 64 + x);
+          const bool square = t > 0 && std::abs(x - t - 10) < 8 && std::abs(y - 20) < 8;  // a moving square
+          p[0] = square ? 20 : 230;
+          p[1] = square ? 200 : 40;
+          p[2] = square ? 60 : 30;
+        }
+      video.Write(img, t > 0 ? "t=" + std::to_string(t) : "");
+    }
+    video.Close();
+    std::ifstream in(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const std::string alone = encode(dir + "/alone.mp4");
+  std::string a, b;
+  std::thread ta([&] { a = encode(dir + "/a.mp4"); }), tb([&] { b = encode(dir + "/b.mp4"); });
+  ta.join();
+  tb.join();
+  EXPECT_EQ(a, alone);
+  EXPECT_EQ(b, alone);
+
+  cv::VideoCapture cap(dir + "/alone.mp4", cv::CAP_FFMPEG);
+  ASSERT_TRUE(cap.isOpened());
+  cv::Mat first;  // BGR; frame 0 is the flat colour without a caption
+  ASSERT_TRUE(cap.read(first));
+  ASSERT_EQ(first.cols, 64);
+  ASSERT_EQ(first.rows, 48);
+  const cv::Vec3b centre = first.at<cv::Vec3b>(24, 32);
+  EXPECT_NEAR(centre[2], 230, 4);  // red
+  EXPECT_NEAR(centre[1], 40, 4);
+  EXPECT_NEAR(centre[0], 30, 4);
+  EXPECT_EQ(CountVideoFrames(dir + "/alone.mp4"), 30);
+
+  for (auto [w, h] : {std::pair{63, 48}, std::pair{64, 0}}) {
+    try {
+      VideoWriter bad(dir + "/odd.mp4", w, h);
+      ADD_FAILURE() << w << "x" << h << " accepted";
+    } catch (const fdb::Error& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("odd.mp4"));
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("even frame size"));
+    }
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/odd.mp4"));
+  std::filesystem::remove_all(dir);
 }
 
 TEST_F(RenderTest, AbandonedVideoLeavesNoFile) {
