@@ -38,8 +38,9 @@ if [ "$dir" = build ] && [ "${FDB_ASAN_MODULES:-1}" = "1" ]; then
   # tests already take through every shape
   mkdir -p build-asan/logs
   export GTEST_FILTER="-FlowHeadTest.TrainedFlowReproducesATwoComponentMixture:FlowHeadTest.TokensFitAChunkWiderThanTheNetworkWhereTheMlpCannot"
-  # nn_test, the longest, runs as two gtest shards; the items start longest first
-  printf '%s\n' nn:0 nn:1 detector replay baselines core | FDB_ASSETS="$PWD/assets" xargs -P "$(nproc)" -I{} sh -c \
+  # nn_test, the longest, runs as two gtest shards; the items start longest first ($modules'
+  # order)
+  for m in $modules; do if [ "$m" = nn ]; then printf '%s\n' nn:0 nn:1; else printf '%s\n' "$m"; fi; done | FDB_ASSETS="$PWD/assets" xargs -P "$(nproc)" -I{} sh -c \
     'm=${1%:*}; s=${1#*:}; [ "$s" = "$1" ] && s=""; log=build-asan/logs/$m${s:+_$s}.log
      if [ -n "$s" ]; then export GTEST_TOTAL_SHARDS=2 GTEST_SHARD_INDEX=$s; fi
      build-asan/tests/$m/${m}_test --gtest_brief=1 > "$log" 2>&1; rc=$?

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
+#include <cstdlib>
 #include <filesystem>
 #include <mutex>
 #include <string>
@@ -32,16 +34,32 @@ std::string AvError(int code) {
   return buf;
 }
 
+// x264's instruction sets up to AVX2: its AVX-512 code reads memory it has not written, so the
+// same frames gave other bytes depending on what the heap held before (glibc's MALLOC_PERTURB_
+// chose among them; the ffmpeg command shows it too). Up to AVX2 the bytes are those of an
+// AVX-512 run on fresh memory, and the same on every level from SSE4.2 up (measured; x264's C
+// code alone gives others). Only sets this CPU has are named: x264 takes the list as given.
+std::string X264Instructions() {
+#if defined(__x86_64__)
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi2"))
+    return "asm=AVX2";
+  if (__builtin_cpu_supports("avx")) return "asm=AVX";
+  if (__builtin_cpu_supports("sse4.2")) return "asm=SSE4.2";
+  if (__builtin_cpu_supports("ssse3")) return "asm=SSSE3";
+  return "asm=SSE2";
+#else
+  return "";
+#endif
+}
+
 }  // namespace
 
 // libavformat's MP4 muxer and libx264 driven directly rather than through OpenCV's writer, so
 // that every setting that changes the bytes is fixed here: one encoder thread (left to itself,
-// x264 picks its thread count from the CPUs, and frame threads change the bitstream), no
-// version strings (bitexact), and the RGB -> YUV 4:2:0 conversion done below in integers over
-// exactly the frame's pixels. Through OpenCV's writer (x264 held to one thread by pinning the
-// opening thread to one CPU) the same RGB frames, checked byte for byte, now and then gave
-// other MP4 bytes when two workers encoded at once (issue 21's merged-shards test, about 1
-// run in 10 under load); where in OpenCV's path that came from was not found.
+// x264 picks its thread count from the CPUs, and frame threads change the bitstream), x264's
+// instruction sets up to AVX2 (X264Instructions), no version strings (bitexact), and the
+// RGB -> YUV 4:2:0 conversion done below in integers over exactly the frame's pixels.
 struct VideoWriter::Impl {
   AVFormatContext* format = nullptr;
   AVCodecContext* codec = nullptr;
@@ -117,6 +135,7 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   av_dict_set(&options, "preset", "medium", 0);
   av_dict_set(&options, "crf", "23", 0);
   av_dict_set(&options, "threads", "1", 0);
+  av_dict_set(&options, "x264-params", X264Instructions().c_str(), 0);
   ret = avcodec_open2(v.codec, h264, &options);
   av_dict_free(&options);
   if (ret < 0) fail("libx264 did not open", ret);
@@ -132,8 +151,10 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   v.frame->format = AV_PIX_FMT_YUV420P;
   v.frame->width = width;
   v.frame->height = height;
-  ret = av_frame_get_buffer(v.frame, 0);
+  ret = av_frame_get_buffer(v.frame, 64);
   if (ret < 0) fail("out of memory", ret);
+  for (AVBufferRef* b : v.frame->buf)  // the planes' padding too: nothing the encoder reads is left unwritten
+    if (b) std::memset(b->data, 0, b->size);
 }
 
 VideoWriter::~VideoWriter() {

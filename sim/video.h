@@ -1,5 +1,5 @@
 // H.264 MP4 (FFmpeg's muxer and libx264, which browsers play); the same frames give the same
-// bytes whatever the number of threads or CPUs. The file is written under a temporary name and
+// bytes whatever the number of threads or CPUs and whatever the heap held. The file is written under a temporary name and
 // renamed into place by Close(), so a killed run never leaves a truncated video under the final
 // name.
 #pragma once

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <thread>
+#include <malloc.h>
 #include <unistd.h>
 
 #include <opencv2/videoio.hpp>
@@ -130,22 +131,28 @@ TEST_F(RenderTest, WrittenVideoDecodesToTheExpectedFrameCount) {
 }
 
 // The encoder's known answer and its determinism: a flat colour decodes to itself (the RGB ->
-// YUV conversion's order and range), and the same frames give the same bytes whether encoded
-// alone or by two threads at once (the merged-shards test of bench_test compares videos
-// byte for byte).
-TEST_F(RenderTest, VideoDecodesToItsColoursAndTheSameFramesGiveTheSameBytesOnAnyThread) {
+// YUV conversion's order and range), and the same frames give the same bytes whatever the heap
+// held and whether encoded alone or by two threads at once (bench_test's merged-shards test and
+// mpi.small compare videos byte for byte).
+TEST_F(RenderTest, VideoDecodesToItsColoursAndTheSameFramesGiveTheSameBytesWhateverTheHeapHeld) {
   const std::string dir = (std::filesystem::temp_directory_path() / ("fdb_video_det_" + std::to_string(getpid()))).string();
+  // 30 frames of 64 x 64: a flat colour, then a textured square moving across a gradient
   auto encode = [](const std::string& path) {
-    VideoWriter video(path, 64, 48, 10.0);
-    Image img{64, 48, std::vector<uint8_t>(64 * 48 * 3)};
+    VideoWriter video(path, 64, 64, 10.0);
+    Image img{64, 64, std::vector<uint8_t>(64 * 64 * 3)};
     for (int t = 0; t < 30; ++t) {
-      for (int y = 0; y < 48; ++y)
+      for (int y = 0; y < 64; ++y)
         for (int x = 0; x < 64; ++x) {
           uint8_t* p = img.rgb.data() + 3 * (y * 64 + x);
-          const bool square = t > 0 && std::abs(x - t - 10) < 8 && std::abs(y - 20) < 8;  // a moving square
-          p[0] = square ? 20 : 230;
-          p[1] = square ? 200 : 40;
-          p[2] = square ? 60 : 30;
+          if (t == 0) {
+            p[0] = 230, p[1] = 40, p[2] = 30;
+            continue;
+          }
+          const bool square = std::abs(x - t - 16) < 12 && std::abs(y - 30) < 12;
+          const int texture = ((x * 37 + y * 91) ^ (x * y)) & 63;
+          p[0] = uint8_t(square ? 40 + 2 * texture : 4 * x);
+          p[1] = uint8_t(square ? 200 - texture : 3 * y);
+          p[2] = uint8_t(square ? 60 + texture : 128 + x - y);
         }
       video.Write(img, t > 0 ? "t=" + std::to_string(t) : "");
     }
@@ -154,6 +161,14 @@ TEST_F(RenderTest, VideoDecodesToItsColoursAndTheSameFramesGiveTheSameBytesOnAny
     return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   };
   const std::string alone = encode(dir + "/alone.mp4");
+  // whatever the heap held before: glibc fills fresh and freed blocks with these bytes (x264's
+  // AVX-512 code read such memory, and its bytes reached the video)
+  for (int perturb : {0x55, 0xaa}) {
+    mallopt(M_PERTURB, perturb);
+    const std::string dirty = encode(dir + "/dirty.mp4");
+    mallopt(M_PERTURB, 0);
+    EXPECT_EQ(dirty, alone) << "with the heap's bytes " << perturb;
+  }
   std::string a, b;
   std::thread ta([&] { a = encode(dir + "/a.mp4"); }), tb([&] { b = encode(dir + "/b.mp4"); });
   ta.join();
@@ -166,8 +181,8 @@ TEST_F(RenderTest, VideoDecodesToItsColoursAndTheSameFramesGiveTheSameBytesOnAny
   cv::Mat first;  // BGR; frame 0 is the flat colour without a caption
   ASSERT_TRUE(cap.read(first));
   ASSERT_EQ(first.cols, 64);
-  ASSERT_EQ(first.rows, 48);
-  const cv::Vec3b centre = first.at<cv::Vec3b>(24, 32);
+  ASSERT_EQ(first.rows, 64);
+  const cv::Vec3b centre = first.at<cv::Vec3b>(32, 32);
   EXPECT_NEAR(centre[2], 230, 4);  // red
   EXPECT_NEAR(centre[1], 40, 4);
   EXPECT_NEAR(centre[0], 30, 4);
