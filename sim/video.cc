@@ -37,8 +37,9 @@ std::string AvError(int code) {
 // x264's instruction sets up to AVX2: its AVX-512 code reads memory it has not written, so the
 // same frames gave other bytes depending on what the heap held before (glibc's MALLOC_PERTURB_
 // chose among them; the ffmpeg command shows it too). Up to AVX2 the bytes are those of an
-// AVX-512 run on fresh memory, and the same on every level from SSE4.2 up (measured; x264's C
-// code alone gives others). Only sets this CPU has are named: x264 takes the list as given.
+// AVX-512 run on fresh memory, and the same on every level from SSSE3 up (measured on ffmpeg's
+// testsrc2; SSE2 alone gives x264's C code's bytes, which differ). Only sets this CPU has are
+// named: x264 takes the list as given.
 std::string X264Instructions() {
 #if defined(__x86_64__)
   __builtin_cpu_init();
