@@ -67,7 +67,6 @@ struct VideoWriter::Impl {
   AVStream* stream = nullptr;
   AVFrame* frame = nullptr;
   AVPacket* packet = nullptr;
-  bool header_written = false;
   cv::Mat rgb;  // the frame with its caption
 
   ~Impl() {
@@ -109,6 +108,9 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   std::call_once(quiet, [] { av_log_set_level(AV_LOG_ERROR); });
   Impl& v = *impl_;
   auto fail = [&](const std::string& what, int code) {
+    impl_.reset();  // closes the file, which then goes: nothing partial is left
+    std::error_code ec;
+    std::filesystem::remove(tmp_path_, ec);
     throw Error("cannot open an H.264 video writer for " + path + ": " + what +
                 (code < 0 ? " (" + AvError(code) + ")" : std::string()));
   };
@@ -148,7 +150,6 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   if (ret < 0) fail("cannot create " + tmp_path_, ret);
   ret = avformat_write_header(v.format, nullptr);
   if (ret < 0) fail("cannot write the MP4 header", ret);
-  v.header_written = true;
   v.frame->format = AV_PIX_FMT_YUV420P;
   v.frame->width = width;
   v.frame->height = height;
