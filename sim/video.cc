@@ -108,9 +108,7 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   std::call_once(quiet, [] { av_log_set_level(AV_LOG_ERROR); });
   Impl& v = *impl_;
   auto fail = [&](const std::string& what, int code) {
-    impl_.reset();  // closes the file, which then goes: nothing partial is left
-    std::error_code ec;
-    std::filesystem::remove(tmp_path_, ec);
+    Discard();  // nothing partial is left
     throw Error("cannot open an H.264 video writer for " + path + ": " + what +
                 (code < 0 ? " (" + AvError(code) + ")" : std::string()));
   };
@@ -160,11 +158,13 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
 }
 
 VideoWriter::~VideoWriter() {
-  if (!closed_) {
-    impl_.reset();
-    std::error_code ec;
-    std::filesystem::remove(tmp_path_, ec);
-  }
+  if (!closed_) Discard();
+}
+
+void VideoWriter::Discard() {
+  impl_.reset();  // closes the file, which then goes
+  std::error_code ec;
+  std::filesystem::remove(tmp_path_, ec);
 }
 
 void VideoWriter::Write(const Image& frame, const std::string& caption) {
@@ -271,7 +271,7 @@ void VideoWriter::Close() {
   if (!problem.empty()) {
     std::error_code ec;
     const uint64_t bytes = std::filesystem::file_size(tmp_path_, ec);
-    std::filesystem::remove(tmp_path_, ec);
+    Discard();
     const std::string free = core::FreeSpaceNote(path_);
     throw Error(path_ + ": the video was not written completely (" + problem + "; " + std::to_string(bytes) +
                 " bytes written" + (free.empty() ? "" : ", " + free) + ")");

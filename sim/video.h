@@ -25,6 +25,7 @@ class VideoWriter {
   int frames() const { return frames_; }
 
  private:
+  void Discard();  // closes the encoder and removes the unpublished temporary file
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::string path_, tmp_path_;
