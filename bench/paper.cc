@@ -70,13 +70,17 @@ Preset GetPreset(const std::string& name) {
     p.closed_loop_alphas = {0.1, 0.5};
     p.xarm_episodes_per_task = 6;
   } else if (name == "quick") {
-    // the README's main job: all tables at reduced scale
-    p.episodes_per_task = 8;
+    // the README's main job: all tables at reduced scale. 25 episodes per task give each
+    // split about 8 calibration successes, which a functional band at alpha 0.15 needs
+    // (docs/protocol.md, "Presets"); 60 epochs bring Hide-and-Seek within 0.1 bACC of the full
+    // preset's. To stay within 20 minutes the refitting ablations run on pi0 only.
+    p.episodes_per_task = 25;
     p.seeds = 1;
-    p.epochs = 4, p.warmup = 1;
+    p.epochs = 60, p.warmup = 1;
     p.baseline_epoch_scale = 0.2;
     p.ablation_seeds = 1;
     p.ablation_epochs = 2, p.ablation_warmup = 1;
+    p.ablation_libero = {1};
     p.tune = false;
     p.margins_inter = {0.5f, 1.0f};
     p.margins_intra = {0.2f, 0.5f};
@@ -1721,16 +1725,20 @@ PaperSummary RunPaper(const PaperConfig& config) {
   pl.Publish(HorizonTable(all, main_all, p));
   pl.Publish(PatienceTable(all, main_all, p));
 
-  // 3. ablations (LIBERO-10, as in the paper)
+  // 3. ablations (LIBERO-10, as in the paper; the refitting ones on the preset's policies)
+  std::vector<Data*> abl;
+  for (size_t k = 0; k < libero.size(); ++k)
+    if (p.ablation_libero.empty() || std::count(p.ablation_libero.begin(), p.ablation_libero.end(), int(k)))
+      abl.push_back(libero[k]);
   const int ae = p.ablation_epochs, aw = p.ablation_warmup;
   {
     const std::vector<std::string> arch = {"mlp", "gru", "transformer", "lstm"};
-    pl.Publish(pl.Ablation("ablation_architecture", "Ablation: detector backbone", libero, {"MLP", "GRU", "Transformer", "LSTM (ours)"},
+    pl.Publish(pl.Ablation("ablation_architecture", "Ablation: detector backbone", abl, {"MLP", "GRU", "Transformer", "LSTM (ours)"},
                            [&](const Data& d, size_t i) { return HnsJson(d, ae, aw, [&](auto& c) { c.backbone = arch[i]; }); }));
     const std::vector<std::string> loss = {"inter-only", "intra-only", "hide-and-seek"};
-    pl.Publish(pl.Ablation("ablation_loss", "Ablation: loss components", libero, {"L_inter only", "L_intra only", "L_inter + L_intra (ours)"},
+    pl.Publish(pl.Ablation("ablation_loss", "Ablation: loss components", abl, {"L_inter only", "L_intra only", "L_inter + L_intra (ours)"},
                            [&](const Data& d, size_t i) { return HnsJson(d, ae, aw, [&](auto& c) { c.loss = loss[i]; }); }));
-    pl.Publish(pl.Ablation("ablation_uniform", "Ablation: uniform trajectory-level labelling vs ours", libero, {"Uniform labelling", "Hide-and-Seek (ours)"},
+    pl.Publish(pl.Ablation("ablation_uniform", "Ablation: uniform trajectory-level labelling vs ours", abl, {"Uniform labelling", "Hide-and-Seek (ours)"},
                            [&](const Data& d, size_t i) { return HnsJson(d, ae, aw, [&](auto& c) { if (i == 0) c.loss = "uniform"; }); }));
   }
   {  // the margin grid (pi0, as in the paper)
@@ -1773,21 +1781,21 @@ PaperSummary RunPaper(const PaperConfig& config) {
     Table t;
     t.id = "ablation_window";
     t.title = "Ablation: window size w";
-    std::vector<const Data*> cds(libero.begin(), libero.end());
+    std::vector<const Data*> cds(abl.begin(), abl.end());
     t.caption = Caption(p, cds, p.ablation_seeds, ae, "The window of every row is its own w (the table's other columns use each policy's preset window).");
     t.columns = {{{"", "Variant"}}};
     for (auto& c : BaccColumns(cds)) t.columns.push_back(c);
-    std::vector<std::vector<VariantResult>> per(libero.size());
+    std::vector<std::vector<VariantResult>> per(abl.size());
     {
       std::vector<Planned> plan;
-      for (Data* d : libero)
+      for (Data* d : abl)
         for (const Split& s : pl.Splits(*d, p.ablation_seeds, {}))
           for (size_t i = 0; i < p.windows.size(); ++i)
             plan.push_back({d, {labels[i], "hide-and-seek", HnsJson(*d, ae, aw), -1}, s, p.windows[i]});
       pl.runner.Prefetch(plan);
     }
-    for (size_t k = 0; k < libero.size(); ++k) {
-      Data& d = *libero[k];
+    for (size_t k = 0; k < abl.size(); ++k) {
+      Data& d = *abl[k];
       const auto splits = pl.Splits(d, p.ablation_seeds, {});
       core::ProgressBar bar("window " + d.name, p.windows.size() * splits.size(), config.quiet);
       const int saved = d.ctx.window;
@@ -1799,7 +1807,7 @@ PaperSummary RunPaper(const PaperConfig& config) {
     }
     for (size_t i = 0; i < p.windows.size(); ++i) {
       std::vector<Cell> row = {TextCell(labels[i])};
-      for (size_t k = 0; k < libero.size(); ++k)
+      for (size_t k = 0; k < abl.size(); ++k)
         for (auto& c : MetricCells(per[k][i], false)) row.push_back(c);
       t.rows.push_back(row);
     }
@@ -1810,13 +1818,13 @@ PaperSummary RunPaper(const PaperConfig& config) {
       lp.title = "Effect of the window size";
       lp.xlabel = "window size w (steps)";
       lp.ylabel = "bACC (seen + unseen) / 2";
-      for (size_t k = 0; k < libero.size(); ++k) {
+      for (size_t k = 0; k < abl.size(); ++k) {
         std::vector<double> x, y;
         for (size_t i = 0; i < p.windows.size(); ++i) {
           const double v = per[k][i].Stat([](const SplitResult& r) { return 0.5 * (r.seen.bacc + r.unseen.bacc); }).mean;
           if (std::isfinite(v)) x.push_back(p.windows[i]), y.push_back(v);
         }
-        Series s = Ser(libero[k]->Title(), x, y, kPalette[k]);
+        Series s = Ser(abl[k]->Title(), x, y, kPalette[k]);
         s.style = "linespoints";
         lp.series.push_back(s);
       }
@@ -1829,7 +1837,7 @@ PaperSummary RunPaper(const PaperConfig& config) {
     Table t;
     t.id = "ablation_onset_proxy";
     t.title = "Ablation: failure onset proxy of L_intra";
-    std::vector<const Data*> cds(libero.begin(), libero.end());
+    std::vector<const Data*> cds(abl.begin(), abl.end());
     t.caption = Caption(p, cds, p.ablation_seeds, ae, "Estimated onset: the proxy's window over the episode's windows, mean over eval failures (oracle: the simulator's onset); sim onset for reference.");
     t.columns = {{{"", "", "Proxy"}}};
     for (const Data* d : cds) {
@@ -1841,13 +1849,13 @@ PaperSummary RunPaper(const PaperConfig& config) {
     for (size_t i = 0; i < labels.size(); ++i) rows[i].push_back(TextCell(labels[i]));
     {
       std::vector<Planned> plan;
-      for (Data* d : libero)
+      for (Data* d : abl)
         for (const Split& s : pl.Splits(*d, p.ablation_seeds, {}))
           for (size_t i = 0; i < labels.size(); ++i)
             plan.push_back({d, {labels[i], "hide-and-seek", HnsJson(*d, ae, aw, [&](auto& c) { c.onset_proxy = proxy[i]; }), -1}, s, d->ctx.window});
       pl.runner.Prefetch(plan);
     }
-    for (Data* dp : libero) {
+    for (Data* dp : abl) {
       Data& d = *dp;
       const auto splits = pl.Splits(d, p.ablation_seeds, {});
       core::ProgressBar bar("onset " + d.name, labels.size() * splits.size(), config.quiet);

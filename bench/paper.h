@@ -27,6 +27,10 @@ struct Preset {
   double baseline_epoch_scale = 1.0;  // learned baselines' epochs x this
   int ablation_seeds = 1;
   int ablation_epochs = 300, ablation_warmup = 50;
+  // the LIBERO-10 datasets (0: openvla, 1: pi0) that the refitting ablations (backbone, loss,
+  // labelling, window, onset proxy) run on; empty = both. The margin grid runs on pi0 and the
+  // layers on openvla in every preset, as in the paper.
+  std::vector<int> ablation_libero;
   bool tune = true;            // baselines: pick from each search space on seen tasks
   std::vector<float> margins_inter, margins_intra;  // the margin grid
   std::vector<int> windows;    // the window-size ablation
