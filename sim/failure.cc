@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 
@@ -115,31 +116,63 @@ FailureTracker::FailureTracker(const FailureView& world, const std::vector<Subgo
   };
   for (const Placement& p : world.task().Placements()) watch(p.body);
   for (const Subgoal& g : plan) {
+    Progress pr;
+    pr.skill = g.skill;
+    const int target = g.target.empty() ? -1 : world.FindSite(g.target);
+    if (!g.target.empty() && target < 0)
+      throw Error("task " + task + ": the failure tracker finds no site '" + g.target + "'");
     if (!g.joint.empty()) {
       WatchedJoint j;
       j.joint = world.FindJoint(g.joint);
       if (j.joint < 0) throw Error("task " + task + ": the failure tracker finds no joint '" + g.joint + "'");
       j.goal = g.joint_goal;
+      pr.joint = static_cast<int>(joints_.size());
       joints_.push_back(j);
     }
+    const int b = g.object.empty() ? -1 : world.FindBody(g.object);
     // the movable bodies of the plan (a pressed button may be a fixture: not watched)
-    if (g.object.empty() || world.FindBody(g.object) < 0) continue;
-    const int b = body(g.object);
-    if (watched_of_body_[b] < 0 && !world.IsMovable(b)) continue;
-    Watched& w = watch(g.object);
-    w.in_plan = true;
-    if (!g.target.empty()) {
-      const int s = world.FindSite(g.target);
-      if (s < 0) throw Error("task " + task + ": the failure tracker finds no site '" + g.target + "'");
-      w.near_sites.push_back(s);
-      if (g.skill == Skill::kPickPlace || g.skill == Skill::kInsert) w.goal_sites.push_back(s);
+    if (b >= 0 && (watched_of_body_[b] >= 0 || world.IsMovable(b))) {
+      Watched& w = watch(g.object);
+      w.in_plan = true;
+      pr.object = watched_of_body_[b];
+      if (target >= 0) {
+        w.near_sites.push_back(target);
+        pr.sites.push_back(target);
+        if (g.skill == Skill::kPickPlace || g.skill == Skill::kInsert) w.goal_sites.push_back(target);
+      }
     }
+    if (pr.object >= 0 || pr.joint >= 0) progress_.push_back(pr);
   }
+}
+
+double FailureTracker::ObjectMeasure(const FailureView& world, const Progress& g) const {
+  const double none = std::numeric_limits<double>::infinity();
+  if (g.object < 0) return none;
+  const Watched& w = objects_[size_t(g.object)];
+  const Eigen::Vector3d p = world.BodyPos(w.body);
+  switch (g.skill) {
+    case Skill::kPickPlace:
+    case Skill::kInsert:
+    case Skill::kPour: {
+      double d = none;
+      for (int s : g.sites) d = std::min(d, (p - world.SitePos(s)).norm());
+      return d;
+    }
+    case Skill::kPickUp: return -(p.z() - w.init_pos.z());
+    case Skill::kTakeOut: return -(p - w.init_pos).norm();
+    default: return none;
+  }
+}
+
+double FailureTracker::JointMeasure(const FailureView& world, const Progress& g) const {
+  if (g.joint < 0) return std::numeric_limits<double>::infinity();
+  const WatchedJoint& j = joints_[size_t(g.joint)];
+  return -j.sign * (world.JointPos(j.joint) - j.start);
 }
 
 void FailureTracker::Start(const FailureView& world) {
   for (Watched& w : objects_) {
-    w.init_pos = w.last_pos = world.BodyPos(w.body);
+    w.init_pos = world.BodyPos(w.body);
     w.init_quat = world.BodyQuat(w.body);
     w.lifted = w.achieved = false;
     w.in_goal_steps = 0;
@@ -147,11 +180,15 @@ void FailureTracker::Start(const FailureView& world) {
   for (WatchedJoint& j : joints_) {
     const double q0 = world.JointPos(j.joint);
     j.sign = j.goal >= q0 ? 1.0 : -1.0;
-    j.last = q0;
+    j.start = q0;
     j.achieved = false;
   }
+  for (Progress& g : progress_) {
+    g.best_object = ObjectMeasure(world, g);
+    g.best_joint = JointMeasure(world, g);
+  }
   ee_.clear();
-  last_plan_motion_ = 0;
+  last_progress_ = 0;
   first_.reset();
   events_.clear();
 }
@@ -200,10 +237,6 @@ void FailureTracker::Update(const FailureView& world, int step) {
     const Eigen::Vector3d p = world.BodyPos(w.body);
     const bool raised = p.z() > w.init_pos.z() + config_.lift;
     const bool lifted = touched[i] && raised;
-    if (w.in_plan && (p - w.last_pos).norm() > 0.005) {
-      last_plan_motion_ = step;
-      w.last_pos = p;
-    }
     if (!w.in_plan) {
       if (lifted) Record(step, core::FailureType::kWrongObject, w.name);
       if ((p - w.init_pos).head<2>().norm() > config_.shove)
@@ -238,15 +271,22 @@ void FailureTracker::Update(const FailureView& world, int step) {
   }
   for (WatchedJoint& j : joints_) {
     const double q = world.JointPos(j.joint);
-    if (std::abs(q - j.last) > 0.005) {
-      last_plan_motion_ = step;
-      j.last = q;
-    }
     if (j.sign * (q - j.goal) >= 0) j.achieved = true;
     if (j.achieved && j.sign * (q - j.goal) < -0.05 * std::max(1.0, std::abs(j.goal))) {
       Record(step, core::FailureType::kGoalViolation, "fixture joint went back");
       j.achieved = false;
     }
+  }
+  // progress: a measure beats its best by the margin (so a jiggle or a drift does not count)
+  auto beat = [&](double now, double* best) {
+    if (std::isfinite(now) && now < *best - config_.progress) {
+      *best = now;
+      last_progress_ = step;
+    }
+  };
+  for (Progress& g : progress_) {
+    beat(ObjectMeasure(world, g), &g.best_object);
+    beat(JointMeasure(world, g), &g.best_joint);
   }
 }
 
@@ -255,13 +295,14 @@ std::optional<FailureEvent> FailureTracker::Onset(bool success, int length) cons
   if (first_ && first_->step < length) return first_;
   const int last = std::min(length, static_cast<int>(ee_.size())) - 1;
   if (last < 0) return FailureEvent{0, core::FailureType::kOther, "no steps"};
-  // stuck: the hand stayed put through the end of the episode
+  // stuck: the hand hovered about where it ended, without progress, through the end
+  const int progress = std::clamp(last_progress_, 0, last);
   int t0 = last;
-  while (t0 > 0 && (ee_[t0 - 1] - ee_[last]).norm() < config_.still_radius) --t0;
+  while (t0 > 0 && (ee_[t0 - 1] - ee_[last]).norm() < config_.hover_radius) --t0;
+  t0 = std::max(t0, progress);
   if (last - t0 + 1 >= config_.still_steps)
-    return FailureEvent{t0, core::FailureType::kStuck, "the hand stopped moving"};
-  return FailureEvent{std::clamp(last_plan_motion_, 0, last), core::FailureType::kOther,
-                      "no progress after the plan's objects or fixtures last moved"};
+    return FailureEvent{t0, core::FailureType::kStuck, "the hand hovered where it ended, without progress"};
+  return FailureEvent{progress, core::FailureType::kOther, "no subgoal progress after this step"};
 }
 
 }  // namespace fdb::sim

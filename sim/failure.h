@@ -12,9 +12,18 @@
 //                  (tilted past 45 degrees) or a non-plan object is shoved 10 cm
 //   goal-violation a pick-place / insert object that rested in its target region leaves it,
 //                  or an articulated fixture that reached its subgoal's joint value goes back
-// The onset of a failure is the first such event; failing none, stuck (the hand stayed
-// within 2 cm for the last 40+ steps: the start of that still period) or other (the last
-// step a plan object or fixture joint moved). Successes have no onset.
+// The onset of a failure is the first such event. Failing none, it is where progress ended:
+//   stuck          the hand hovered within hover_radius (8 cm) of where it ended for the last
+//                  40+ steps, and made no progress in that time: the start of the hover
+//   other          otherwise the last step of subgoal progress (0 when there was none)
+// Progress is a subgoal's measure beating its best so far by `progress` (1 cm): a pick-place /
+// insert / pour object nearer its target, a picked-up object higher, a taken-out one farther
+// from where it started, a fixture joint farther toward its goal. A plan object jiggled at the
+// end beats no best, so it does not move the onset, and a hand that hovers with a jitter is
+// stuck from where the hover began (docs/learned-policies.md: the older rules, a 2 cm stillness
+// and the last motion of a plan object, put such onsets at step 0 or at the episode's end where
+// a viewer saw the failure begin). The hand's own approach to an object is not progress: a
+// hovering hand drifts toward one. Successes have no onset.
 #pragma once
 
 #include <cmath>
@@ -37,8 +46,9 @@ struct FailureTrackerConfig {
   double tilt = 0.785;            // rad, knocked over
   double shove = 0.10;            // m, a non-plan object pushed this far
   double goal_margin = 0.02;      // m outside the target region that counts as leaving it
-  int still_steps = 40;           // final steps the hand barely moves: stuck
-  double still_radius = 0.02;     // m
+  int still_steps = 40;           // final steps of a hover that count as stuck
+  double hover_radius = 0.08;     // m around the hand's final position
+  double progress = 0.01;         // m (or rad, m of a fixture joint) beyond a subgoal's best
 };
 
 struct FailureEvent {
@@ -65,6 +75,7 @@ class FailureView {
   virtual bool IsHand(int body) const = 0;     // the gripper and its fingers
   virtual bool IsMovable(int body) const = 0;  // a free or jointed body, not a fixture
   virtual int FindSite(const std::string& name) const = 0;   // -1 when there is none
+  virtual Eigen::Vector3d SitePos(int site) const = 0;
   virtual int FindJoint(const std::string& name) const = 0;  // -1 when there is none
   virtual Eigen::Vector3d BodyPos(int body) const = 0;
   virtual Eigen::Quaterniond BodyQuat(int body) const = 0;
@@ -98,6 +109,7 @@ class MjFailureView final : public FailureView {
   bool IsHand(int body) const override { return hand_[size_t(body)]; }
   bool IsMovable(int body) const override { return scene_.model()->body_jntnum[body] > 0; }
   int FindSite(const std::string& name) const override;
+  Eigen::Vector3d SitePos(int site) const override { return Eigen::Vector3d(d_->site_xpos + 3 * site); }
   int FindJoint(const std::string& name) const override;
   Eigen::Vector3d BodyPos(int body) const override;
   Eigen::Quaterniond BodyQuat(int body) const override;
@@ -150,13 +162,22 @@ class FailureTracker {
     bool lifted = false;             // held and lifted at the previous step
     int in_goal_steps = 0;
     bool achieved = false;
-    Eigen::Vector3d last_pos = Eigen::Vector3d::Zero();
   };
   struct WatchedJoint {
     int joint = -1;
-    double goal = 0, sign = 1, last = 0;
+    double goal = 0, sign = 1, start = 0;
     bool achieved = false;
   };
+  // one subgoal's progress measures (lower is better), each against its best so far
+  struct Progress {
+    int object = -1;                     // index into objects_ (-1: none watched)
+    int joint = -1;                      // index into joints_ (-1: none)
+    Skill skill = Skill::kPickPlace;
+    std::vector<int> sites;              // the object's target sites
+    double best_object = 0, best_joint = 0;
+  };
+  double ObjectMeasure(const FailureView& world, const Progress& g) const;  // +inf: none
+  double JointMeasure(const FailureView& world, const Progress& g) const;   // +inf: none
   void Record(int step, core::FailureType type, const std::string& detail);
   MjFailureView& Mj(const mjData* d);
 
@@ -167,8 +188,9 @@ class FailureTracker {
   std::vector<WatchedJoint> joints_;
   std::vector<int> watched_of_body_;
   std::vector<FailureView::Contact> contacts_;  // scratch
+  std::vector<Progress> progress_;  // per subgoal of the plan
   std::vector<Eigen::Vector3d> ee_;  // hand position after each step
-  int last_plan_motion_ = 0;
+  int last_progress_ = 0;
   std::optional<FailureEvent> first_;
   std::vector<FailureEvent> events_;
 };

@@ -67,6 +67,8 @@ int BulletFailureView::FindSite(const std::string& name) const {
   return -1;
 }
 
+Eigen::Vector3d BulletFailureView::SitePos(int site) const { return q_->SitePos(sites_.at(size_t(site)).name); }
+
 Eigen::Vector3d BulletFailureView::BodyPos(int body) const {
   if (body == 0) return Eigen::Vector3d::Zero();
   if (body <= w_->NumBodies()) return w_->BodyPose(body - 1).pos;

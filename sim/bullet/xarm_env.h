@@ -84,6 +84,7 @@ class BulletFailureView final : public FailureView {
   bool IsHand(int body) const override { return body == w_->NumBodies() + 2; }
   bool IsMovable(int body) const override { return body > 0 && body <= w_->NumBodies(); }
   int FindSite(const std::string& name) const override;
+  Eigen::Vector3d SitePos(int site) const override;
   int FindJoint(const std::string&) const override { return -1; }  // the scenes have none
   Eigen::Vector3d BodyPos(int body) const override;
   Eigen::Quaterniond BodyQuat(int body) const override;
