@@ -14,7 +14,8 @@
 //                  or an articulated fixture that reached its subgoal's joint value goes back
 // The onset of a failure is the first such event. Failing none, it is where progress ended:
 //   stuck          the hand hovered within hover_radius (8 cm) of where it ended for the last
-//                  40+ steps, and made no progress in that time: the start of the hover
+//                  40+ steps without progress: from the later of the hover's start and the
+//                  last progress
 //   other          otherwise the last step of subgoal progress (0 when there was none)
 // Progress is a subgoal's measure beating its best so far by `progress` (1 cm): a pick-place /
 // insert / pour object nearer its target, a picked-up object higher, a taken-out one farther
@@ -188,7 +189,7 @@ class FailureTracker {
   std::vector<WatchedJoint> joints_;
   std::vector<int> watched_of_body_;
   std::vector<FailureView::Contact> contacts_;  // scratch
-  std::vector<Progress> progress_;  // per subgoal of the plan
+  std::vector<Progress> progress_;  // the plan's subgoals with a watched object or a joint
   std::vector<Eigen::Vector3d> ee_;  // hand position after each step
   int last_progress_ = 0;
   std::optional<FailureEvent> first_;
