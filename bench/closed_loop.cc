@@ -38,6 +38,7 @@
 #include "sim/env.h"
 #include "sim/failure.h"
 #include "sim/registry.h"
+#include "sim/remaining_plan.h"
 #include "sim/render.h"
 #include "sim/video.h"
 #include "sim/scene.h"
@@ -66,32 +67,6 @@ const char* OnAlarmName(OnAlarm a) {
 namespace {
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// The episode's task with only the subgoals from `first` on: what the operator still has to do.
-class RemainingPlan final : public sim::Task {
- public:
-  RemainingPlan(const sim::Task& task, int first) : task_(task) {
-    const auto plan = task.Plan();
-    plan_.assign(plan.begin() + std::min<size_t>(size_t(first), plan.size()), plan.end());
-  }
-  std::string Suite() const override { return task_.Suite(); }
-  int Id() const override { return task_.Id(); }
-  std::string Name() const override { return task_.Name(); }
-  std::string Instruction() const override { return task_.Instruction(); }
-  std::string SceneFile() const override { return task_.SceneFile(); }
-  int MaxSteps() const override { return task_.MaxSteps(); }
-  int ControlHz() const override { return task_.ControlHz(); }
-  std::vector<std::string> Objects() const override { return task_.Objects(); }
-  std::vector<sim::Placement> Placements() const override { return task_.Placements(); }
-  bool Success(const sim::SceneQuery& q) const override { return task_.Success(q); }
-  std::vector<sim::Subgoal> Plan() const override { return plan_; }
-  std::vector<std::string> ObservedSites() const override { return task_.ObservedSites(); }
-  std::vector<std::string> ObservedJoints() const override { return task_.ObservedJoints(); }
-
- private:
-  const sim::Task& task_;
-  std::vector<sim::Subgoal> plan_;
-};
 
 bool Irreversible(core::FailureType t) { return t == core::FailureType::kDrop || t == core::FailureType::kCollision; }
 
@@ -283,7 +258,7 @@ Branch Intervene(const ClosedLoopConfig& c, Worker& ws, sim::Environment& fork, 
   }
   sim::FailureTracker tracker = tracker_at_alarm;
   const sim::VariantTask episode_task(task, fork.variant());
-  const RemainingPlan remaining(episode_task, tracker.AchievedPrefix(episode_task.Plan()));
+  const sim::RemainingPlanTask remaining(episode_task, tracker.AchievedPrefix(episode_task.Plan()));
   if (!ws.expert) ws.expert = policies::MakePolicy("scripted", {});
   ws.expert->Reset(remaining, seed);
   int s = 0;

@@ -21,9 +21,12 @@
 #include "core/progress.h"
 #include "core/random.h"
 #include "core/thread_pool.h"
+#include "nn/threads.h"
+#include "policies/learned/learned_policy.h"
 #include "policies/registry.h"
 #include "policies/policy.h"
 #include "sim/registry.h"
+#include "sim/remaining_plan.h"
 #include "sim/render.h"
 
 namespace fdb::bench {
@@ -32,10 +35,15 @@ uint64_t DemoSeed(uint64_t seed, const std::string& suite, const std::string& ta
   return core::StreamKey(seed, "demo/" + suite + "/" + task, static_cast<uint64_t>(attempt));
 }
 
+uint64_t HandoffDemoSeed(uint64_t seed, const std::string& suite, const std::string& task, int attempt) {
+  return core::StreamKey(seed, "demo-handoff/" + suite + "/" + task, static_cast<uint64_t>(attempt));
+}
+
 namespace {
 
 constexpr const char* kPolicy = "scripted";
-constexpr int kAttemptsPerDemo = 4;  // give up on a task after 4N attempts
+constexpr int kAttemptsPerDemo = 4;         // give up on a task after 4N attempts
+constexpr int kAttemptsPerHandoffDemo = 8;  // hand-off: leave it short after 8N
 
 void Validate(const DemosConfig& c) {
   if (c.out.empty()) throw Error("demos: --out is required");
@@ -48,6 +56,22 @@ void Validate(const DemosConfig& c) {
     throw Error("demos: --image-size must be in [8, " + std::to_string(kMaxImageSize) + "], got " +
                 std::to_string(c.image_size));
   }
+  if (c.handoff_policy.empty()) {
+    if (!c.handoff_policy_file.empty() || c.handoff_min != 0 || c.handoff_max != 0)
+      throw Error("demos: --handoff-policy-file and --handoff-steps need --handoff-policy");
+    return;
+  }
+  if (c.handoff_policy == kPolicy)
+    throw Error("demos: --handoff-policy must be another policy than the scripted expert");
+  if (c.handoff_min < 0 || c.handoff_max < c.handoff_min)
+    throw Error("demos: --handoff-steps LO,HI needs 0 <= LO <= HI, got " + std::to_string(c.handoff_min) + "," +
+                std::to_string(c.handoff_max));
+}
+
+// the hand-off's first steps: k of attempt a, uniform in [min, max]
+int HandoffStep(const DemosConfig& c, const std::string& task, int attempt) {
+  core::Rng rng(c.seed, "handoff/" + c.suite + "/" + task, static_cast<uint64_t>(attempt));
+  return rng.UniformInt(c.handoff_min, c.handoff_max);
 }
 
 // the expert, asking for the observation images it does not itself look at, so that the
@@ -71,10 +95,61 @@ class WithImages final : public policies::Policy {
   int size_;
 };
 
+// A hand-off attempt's driver: the policy until HandOff(), then the expert. Its outputs have
+// the expert's shapes (the dataset is the expert's): the policy's steps record its action
+// and a zero embedding, and are cut from the demonstration anyway.
+class HandoffPolicy final : public policies::Policy {
+ public:
+  HandoffPolicy(std::unique_ptr<policies::Policy> policy, std::unique_ptr<policies::Policy> expert, int size)
+      : policy_(std::move(policy)), expert_(std::move(expert)), size_(size) {}
+  std::string Name() const override { return expert_->Name(); }
+  int EmbedDim() const override { return expert_->EmbedDim(); }
+  int ActionDim() const override { return expert_->ActionDim(); }
+  int ImageSize() const override { return size_; }
+  void Reset(const sim::Task& task, uint64_t seed) override {
+    policy_->Reset(task, seed);
+    expert_on_ = false;
+  }
+  // the expert takes over with what is left of the plan (`remaining` must outlive the episode)
+  void HandOff(const sim::Task& remaining, uint64_t seed) {
+    expert_->Reset(remaining, seed);
+    expert_on_ = true;
+  }
+  policies::PolicyOutput Act(const sim::Observation& obs) override {
+    if (expert_on_) return expert_->Act(obs);
+    policies::PolicyOutput out;
+    out.action = policy_->Act(obs).action;
+    out.embedding.assign(static_cast<size_t>(EmbedDim()), 0.0f);
+    return out;
+  }
+
+ private:
+  std::unique_ptr<policies::Policy> policy_, expert_;
+  int size_;
+  bool expert_on_ = false;
+};
+
+// the episode from step k on, for an episode of the expert's shapes (no layers, samples or
+// token statistics)
+void DropLeadingSteps(core::Episode& e, int k) {
+  FDB_CHECK(k >= 0 && k < e.length && !e.layers && !e.samples && !e.token_prob && !e.sample_stats);
+  const int n = e.length - k;
+  e.embeddings = core::MatrixF(e.embeddings.bottomRows(n));
+  e.actions = core::MatrixF(e.actions.bottomRows(n));
+  if (e.proprio) e.proprio = core::MatrixF(e.proprio->bottomRows(n));
+  if (e.images) {
+    const size_t frame = e.images->data.size() / static_cast<size_t>(e.length);
+    e.images->data.erase(e.images->data.begin(), e.images->data.begin() + static_cast<std::ptrdiff_t>(frame * size_t(k)));
+    e.images->shape[0] = n;
+  }
+  e.length = n;
+}
+
 struct WorkerState {
   std::map<int, std::unique_ptr<sim::Environment>> envs;
   std::map<int, std::unique_ptr<sim::Renderer>> renderers;
   std::unique_ptr<policies::Policy> policy;
+  std::unique_ptr<HandoffPolicy> handoff;
 };
 
 // one attempt's outcome, kept until every earlier attempt of its task is known
@@ -93,6 +168,7 @@ struct TaskState {
   std::map<uint64_t, int> attempt_of_seed;  // seed -> attempt, for the first 4N attempts
   std::map<int, int> known;                 // attempt -> demo index, complete on disk
   std::map<int, Result> pending;            // attempt -> outcome, at or past the frontier
+  bool exhausted = false;                   // hand-off: attempts ran out, left short
   std::mutex mu;
 };
 
@@ -106,25 +182,48 @@ DemosSummary Demos(const DemosConfig& config) {
   policies::PolicyConfig pconfig;
   pconfig.embed_dim = policies::DefaultEmbedDim(kPolicy);
   auto probe = policies::MakePolicy(kPolicy, pconfig);
+  const bool handoff = !config.handoff_policy.empty();
+  policies::PolicyConfig hconfig;
+  hconfig.embed_dim = policies::DefaultEmbedDim(config.handoff_policy);
+  hconfig.weights = config.handoff_policy_file;
 
   // a rerun must use the settings the existing demos were made with
   nlohmann::json prov = MakeProvenance("demos", config.seed);
   prov["per_task"] = config.per_task;
   prov["noise"] = config.noise;
   prov["image_size"] = config.image_size;
+  if (handoff) {
+    // the policy handed over from, checked here before any episode runs: its suite, its images
+    auto p = policies::MakePolicy(config.handoff_policy, hconfig);
+    if (p->ImageSize() != 0 && p->ImageSize() != config.image_size)
+      throw Error("demos: --handoff-policy " + config.handoff_policy + " sees " + std::to_string(p->ImageSize()) +
+                  " px images, not --image-size " + std::to_string(config.image_size));
+    p->Reset(*tasks.front(), 0);  // a learned policy of another suite refuses here
+    nlohmann::json h = {{"policy", config.handoff_policy}, {"steps", {config.handoff_min, config.handoff_max}}};
+    if (const auto* lp = dynamic_cast<const policies::learned::LearnedPolicy*>(p.get()))
+      h["weights_hash"] = lp->WeightsHash();
+    prov["handoff"] = h;
+  }
   const std::filesystem::path manifest = std::filesystem::path(config.out) / "dataset.json";
   if (std::filesystem::exists(manifest)) {
     const core::Dataset old = core::OpenDataset(config.out);
-    for (const char* key : {"command", "seed", "per_task", "noise", "image_size"}) {
+    for (const char* key : {"command", "seed", "per_task", "noise", "image_size", "handoff"}) {
       const nlohmann::json& p = old.info.provenance;
-      if (!p.contains(key) || p[key] != prov[key]) {
+      const nlohmann::json none;
+      const nlohmann::json& was = p.contains(key) ? p[key] : none;
+      const nlohmann::json& asked = prov.contains(key) ? prov[key] : none;
+      if (was != asked) {
         throw Error(manifest.string() + ": provenance." + key + ": the existing dataset has " +
-                    (p.contains(key) ? p[key].dump() : std::string("none")) +
-                    " but this run asks for " + prov[key].dump() +
+                    (was.is_null() ? std::string("none") : was.dump()) + " but this run asks for " +
+                    (asked.is_null() ? std::string("none") : asked.dump()) +
                     " (use another --out, or the same settings to resume)");
       }
     }
   }
+  auto attempt_seed = [&](const sim::Task& t, int a) {
+    return handoff ? HandoffDemoSeed(config.seed, config.suite, t.Name(), a)
+                   : DemoSeed(config.seed, config.suite, t.Name(), a);
+  };
 
   std::map<int, std::unique_ptr<sim::Scene>> scenes;
   for (const sim::Task* t : tasks) scenes[t->Id()] = sim::MakeScene(*t);  // null on Bullet
@@ -140,14 +239,15 @@ DemosSummary Demos(const DemosConfig& config) {
   info.provenance = prov;
   core::DatasetWriter writer(config.out, info);
 
-  const int n = config.per_task, max_attempts = kAttemptsPerDemo * config.per_task;
+  const int n = config.per_task,
+            max_attempts = (handoff ? kAttemptsPerHandoffDemo : kAttemptsPerDemo) * config.per_task;
   std::vector<std::unique_ptr<TaskState>> states;
   int already = 0;
   for (const sim::Task* t : tasks) {
     auto s = std::make_unique<TaskState>();
     s->task = t;
     for (int a = 0; a < max_attempts; ++a) {
-      s->attempt_of_seed[DemoSeed(config.seed, config.suite, t->Name(), a)] = a;
+      s->attempt_of_seed[attempt_seed(*t, a)] = a;
     }
     for (const core::EpisodeMeta& m : writer.episodes()) {
       if (m.task != t->Id()) continue;
@@ -171,12 +271,15 @@ DemosSummary Demos(const DemosConfig& config) {
     states.push_back(std::move(s));
   }
 
+  // the workers are the parallelism: a hand-off policy's products run on one thread each
+  const nn::ScopedThreads one_thread(1);
   core::ThreadPool pool(config.jobs);
   std::vector<WorkerState> workers(pool.size());
   core::ProgressBar bar("demos " + config.suite, tasks.size() * static_cast<size_t>(n),
                         config.quiet);
   bar.Tick(static_cast<size_t>(already));
-  std::atomic<int> written{0}, attempts{0}, successes{0};
+  std::atomic<int> written{0}, attempts{0}, successes{0}, policy_done{0};
+  std::vector<std::string> short_tasks;
 
   // folds the outcomes at the frontier into demo indices, writing the new demos (s.mu held)
   auto advance = [&](TaskState& s) {
@@ -215,7 +318,14 @@ DemosSummary Demos(const DemosConfig& config) {
     std::vector<Job> jobs;
     for (auto& sp : states) {
       TaskState& s = *sp;
-      if (s.next_index >= n) continue;
+      if (s.next_index >= n || s.exhausted) continue;
+      if (s.next_attempt >= max_attempts && handoff) {
+        // every attempt launched has been folded in (the last wave's advance)
+        if (s.frontier < s.next_attempt) continue;
+        s.exhausted = true;
+        short_tasks.push_back(s.task->Name() + ": " + std::to_string(s.next_index) + " of " + std::to_string(n));
+        continue;
+      }
       if (s.next_attempt >= max_attempts) {
         throw Error("demos: task " + std::to_string(s.task->Id()) + " (" + s.task->Name() +
                     "): only " + std::to_string(s.next_index) + " of " + std::to_string(n) +
@@ -239,7 +349,7 @@ DemosSummary Demos(const DemosConfig& config) {
       for (auto& sp : states) {
         std::lock_guard<std::mutex> lock(sp->mu);
         advance(*sp);
-        all_done = all_done && sp->next_index >= n;
+        all_done = all_done && (sp->next_index >= n || sp->exhausted);
       }
       if (all_done) break;
       continue;
@@ -253,17 +363,43 @@ DemosSummary Demos(const DemosConfig& config) {
       if (!env) env = sim::MakeEnvironment(task, scenes.at(task.Id()).get());
       auto& renderer = ws.renderers[task.Id()];
       if (!renderer) renderer = sim::MakeOsMesaRenderer(env->RenderModel(), config.image_size, config.image_size);
-      if (!ws.policy) {
-        ws.policy = std::make_unique<WithImages>(policies::MakePolicy(kPolicy, pconfig),
-                                                 config.image_size);
-      }
       RolloutOptions options;
       options.camera_renderer = renderer.get();
       options.action_noise = config.noise;
       options.noise_key = core::StreamKey(config.seed, "dart/" + config.suite + "/" + task.Name(),
                                           static_cast<uint64_t>(job.attempt));
-      const uint64_t seed = DemoSeed(config.seed, config.suite, task.Name(), job.attempt);
-      core::Episode e = RunEpisode(*env, *ws.policy, 0, seed, options, -1);  // sampled start
+      const uint64_t seed = attempt_seed(task, job.attempt);
+      core::Episode e;
+      if (!handoff) {
+        if (!ws.policy) {
+          ws.policy = std::make_unique<WithImages>(policies::MakePolicy(kPolicy, pconfig), config.image_size);
+        }
+        e = RunEpisode(*env, *ws.policy, 0, seed, options, -1);  // sampled start
+      } else {
+        if (!ws.handoff) {
+          ws.handoff = std::make_unique<HandoffPolicy>(policies::MakePolicy(config.handoff_policy, hconfig),
+                                                       policies::MakePolicy(kPolicy, pconfig), config.image_size);
+        }
+        const int k = HandoffStep(config, task.Name(), job.attempt);
+        options.noise_from_step = k;
+        EpisodeStepper stepper(*env, *ws.handoff, 0, seed, options, -1);  // sampled start
+        std::optional<sim::RemainingPlanTask> remaining;
+        while (!stepper.done()) {
+          if (stepper.step() == k) {
+            remaining.emplace(stepper.task(), stepper.tracker().AchievedPrefix(stepper.task().Plan()));
+            ws.handoff->HandOff(*remaining, seed);
+          }
+          stepper.Act();
+          stepper.Execute();
+        }
+        e = stepper.Finish();
+        if (e.success && e.length <= k) {
+          policy_done.fetch_add(1);
+          e.success = false;  // the policy finished alone: no expert part to learn from
+        } else if (e.success) {
+          DropLeadingSteps(e, k);
+        }
+      }
       attempts.fetch_add(1);
       Result r;
       r.success = e.success;
@@ -291,6 +427,8 @@ DemosSummary Demos(const DemosConfig& config) {
   summary.collected = written.load();
   summary.attempts = attempts.load();
   summary.successes = successes.load();
+  summary.policy_done = policy_done.load();
+  summary.short_tasks = short_tasks;
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }

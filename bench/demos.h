@@ -28,6 +28,16 @@ struct DemosConfig {
   int jobs = 1;
   std::string out;
   bool quiet = false;
+  // Hand-off demonstrations (DAgger-style recovery data, `--handoff-policy`): a policy (a
+  // learned one, typically a first round of the policy being trained) drives each attempt from
+  // its sampled start for k steps, without noise, k drawn uniformly from [handoff_min,
+  // handoff_max]; then the scripted expert takes over with the subgoals the failure tracker
+  // has not seen achieved (sim/remaining_plan.h) and DART noise, and the demonstration is the
+  // expert's part alone: its observations start where the policy's mistakes led. An attempt
+  // the policy completes by itself before k, or the expert does not finish, gives none.
+  std::string handoff_policy;       // empty: the expert drives from the start
+  std::string handoff_policy_file;  // its weights (empty: the shipped file)
+  int handoff_min = 0, handoff_max = 0;
 };
 
 struct DemosSummary {
@@ -35,20 +45,28 @@ struct DemosSummary {
   int collected = 0;   // written by this run
   int attempts = 0;    // episodes run by this run
   int successes = 0;   // of those attempts
+  int policy_done = 0; // hand-off: attempts the policy completed before its hand-off step
+  // hand-off: "task name: made of wanted" for tasks whose attempts ran out first
+  std::vector<std::string> short_tasks;
   double seconds = 0;
 };
 
-// Attempt a = 0, 1, ... of a task gets the seed DemoSeed(seed, suite, task, a) and starts from
-// the state Env::Reset(that seed, -1) samples (never a stored evaluation start); the scripted
-// expert drives it with DART noise from the stream (seed, "dart/<suite>/<task>", a) on the
-// executed pose actions while the clean actions are recorded. Demo i of a task (id
-// task * per_task + i) is its i-th successful attempt in attempt order, so the dataset is the
-// same whatever `jobs` is. Resumable: complete demos are skipped. Throws fdb::Error on a bad
-// config, on a rerun with other settings, and naming the task when fewer than per_task of its
-// first 4 * per_task attempts succeed.
+// Attempt a = 0, 1, ... of a task gets the seed DemoSeed(seed, suite, task, a) (hand-off:
+// HandoffDemoSeed) and starts from the state Env::Reset(that seed, -1) samples (never a stored
+// evaluation start); the scripted expert drives it with DART noise from the stream (seed,
+// "dart/<suite>/<task>", a) on the executed pose actions while the clean actions are
+// recorded (hand-off: the policy first, for k steps from the stream (seed,
+// "handoff/<suite>/<task>", a); the noise stream's first draw goes to the expert's first
+// step). Demo i of a task (id task * per_task + i) is its i-th successful attempt in attempt
+// order, so the dataset is the same whatever `jobs` is. Resumable: complete demos are
+// skipped. Throws fdb::Error on a bad config, on a rerun with other settings, and naming the
+// task when fewer than per_task of its first 4 * per_task attempts succeed (hand-off: 8 *
+// per_task attempts, after which the task is left short and named in the summary, since
+// some of a policy's mistakes cannot be recovered from).
 DemosSummary Demos(const DemosConfig& config);
 
 // The seed of attempt a of a task, as Demos assigns it.
 uint64_t DemoSeed(uint64_t seed, const std::string& suite, const std::string& task, int attempt);
+uint64_t HandoffDemoSeed(uint64_t seed, const std::string& suite, const std::string& task, int attempt);
 
 }  // namespace fdb::bench

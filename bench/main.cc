@@ -94,6 +94,9 @@ const std::vector<OptionSpec> kDemosOptions = {
     {"out", true, "output dataset folder (resumed when it exists)"},
     {"jobs", true, "worker threads (default 1)"},
     {"quiet", false, "no progress bar"},
+    {"handoff-policy", true, "hand-off demonstrations: this policy drives first, then the expert takes over"},
+    {"handoff-policy-file", true, "the hand-off policy's weights (default: the shipped file)"},
+    {"handoff-steps", true, "LO,HI: the hand-off policy's steps before the expert, uniform per attempt"},
 };
 
 int Demos(int argc, char** argv) {
@@ -109,11 +112,26 @@ int Demos(int argc, char** argv) {
   c.out = args.Str("out", "");
   c.jobs = args.Int("jobs", c.jobs);
   c.quiet = args.Has("quiet");
+  c.handoff_policy = args.Str("handoff-policy", "");
+  c.handoff_policy_file = args.Str("handoff-policy-file", "");
+  if (args.Has("handoff-steps")) {
+    const std::vector<int> steps = args.IntList("handoff-steps");
+    if (steps.size() != 2) throw fdb::Error("demos: --handoff-steps takes LO,HI (two step counts)");
+    c.handoff_min = steps[0];
+    c.handoff_max = steps[1];
+  } else if (!c.handoff_policy.empty()) {
+    throw fdb::Error("demos: --handoff-policy needs --handoff-steps LO,HI");
+  }
   const fdb::bench::DemosSummary s = fdb::bench::Demos(c);
   std::printf("demos: wrote %d demonstrations in %.1f s (%d attempts, %d succeeded; %.2f episodes/s); "
               "dataset %s holds %d\n",
               s.collected, s.seconds, s.attempts, s.successes,
               s.seconds > 0 ? s.attempts / s.seconds : 0.0, c.out.c_str(), s.demos);
+  if (!c.handoff_policy.empty()) {
+    std::printf("demos: %d attempts completed by %s before the hand-off (not demonstrations)\n", s.policy_done,
+                c.handoff_policy.c_str());
+    for (const std::string& t : s.short_tasks) std::printf("demos: left short, attempts ran out: %s\n", t.c_str());
+  }
   return 0;
 }
 

@@ -163,7 +163,7 @@ void EpisodeStepper::Execute() {
   Buffers& b = *b_;
   // the executed action: the policy's, or with DART noise on the pose dimensions
   sim::Action executed = out_.action;
-  if (b.noise) {
+  if (b.noise && t_ >= options_.noise_from_step) {
     for (int i = 0; i < 6; ++i) {
       executed[i] = std::clamp(executed[i] + options_.action_noise * b.noise->Normal(), -1.0, 1.0);
     }

@@ -43,6 +43,9 @@ struct RolloutOptions {
   // untouched, drawn from core::Rng(noise_key); the recorded action stays the policy's own.
   double action_noise = 0.0;
   uint64_t noise_key = 0;
+  // the first control step the noise applies to (hand-off demonstrations: from the expert's
+  // first step); the stream's first draw goes to this step
+  int noise_from_step = 0;
   std::vector<sim::Action>* executed_log = nullptr;  // tests: every executed action, appended
   // keep the rendered camera images in the episode (demonstrations); the policy sees them
   // either way

@@ -1,5 +1,6 @@
 #include "bench/train_policy_cli.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -13,6 +14,8 @@ const std::vector<OptionSpec> kTrainPolicyOptions = {
     {"arch", true, "openvla (7 autoregressive tokens over 256 bins) or flow (flow-matching action chunks)"},
     {"suite", true, "the demonstrations' suite (checked when given)"},
     {"demos", true, "demonstration folder written by fdbench demos"},
+    {"more-demos", true, "more demonstration folders of the suite (hand-off demos), comma separated"},
+    {"init", true, "fine-tune this policy file (its weights and normalisation; the network must match)"},
     {"demos-per-task", true, "the first N demonstrations of each task (default: all)"},
     {"task", true, "only these task ids, comma separated (default: every task)"},
     {"epochs", true, "passes over the demonstrations (default 20)"},
@@ -59,6 +62,17 @@ int TrainPolicyCommand(int argc, char** argv) {
   c.arch = args.Str("arch", c.arch);
   c.suite = args.Str("suite", "");
   c.demos = args.Str("demos", "");
+  c.init = args.Str("init", "");
+  if (args.Has("more-demos")) {
+    const std::string list = args.Str("more-demos", "");
+    size_t start = 0;
+    while (start <= list.size()) {
+      const size_t comma = std::min(list.find(',', start), list.size());
+      if (comma == start) throw Error("train-policy: --more-demos has an empty folder name in '" + list + "'");
+      c.more_demos.push_back(list.substr(start, comma - start));
+      start = comma + 1;
+    }
+  }
   c.demos_per_task = args.Int("demos-per-task", 0);
   c.tasks = args.IntList("task");
   c.epochs = args.Int("epochs", c.epochs);

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <map>
 #include <numeric>
+#include <optional>
 
 #include "core/dataset.h"
 #include "core/error.h"
@@ -45,6 +46,8 @@ json ToJson(const TrainConfig& c) {
           {"color_jitter", c.color_jitter},
           {"seed", c.seed}};
   if (c.flow_net != "mlp") j["flow_net"] = c.flow_net;  // as ModelConfig: older files keep their bytes
+  if (!c.more_demos.empty()) j["more_demos"] = c.more_demos;  // likewise
+  if (!c.init.empty()) j["init"] = c.init;
   return j;
 }
 
@@ -71,77 +74,97 @@ struct Demos {
   std::vector<Demo> episodes;
   std::string hash;
   json recipe;  // how the folder was made (fdbench demos' settings), for DemosCommand
+  std::vector<json> more_recipes;  // the same for each of more_demos
 };
+
+// the folder's recipe: the settings of `fdbench demos` its provenance records
+json DemosRecipe(const core::Dataset& ds) {
+  json r = {{"suite", ds.info.suite}};
+  for (const char* key : {"seed", "per_task", "noise", "image_size", "handoff"})
+    if (ds.info.provenance.contains(key)) r[key] = ds.info.provenance.at(key);
+  return r;
+}
 
 Demos LoadDemos(const TrainConfig& cfg) {
   if (cfg.demos.empty()) throw Error("train-policy: --demos is required");
-  if (!std::filesystem::exists(cfg.demos + "/dataset.json"))
-    throw Error("demonstrations " + cfg.demos + ": no dataset.json (not a folder written by fdbench demos)");
-  const core::Dataset ds = core::OpenDataset(cfg.demos);
+  std::vector<std::string> folders = {cfg.demos};
+  folders.insert(folders.end(), cfg.more_demos.begin(), cfg.more_demos.end());
   Demos out;
-  out.suite = ds.info.suite;
-  out.control_hz = ds.info.control_hz;
-  out.recipe = {{"suite", ds.info.suite}};
-  for (const char* key : {"seed", "per_task", "noise", "image_size"})
-    if (ds.info.provenance.contains(key)) out.recipe[key] = ds.info.provenance.at(key);
-  if (!cfg.suite.empty() && cfg.suite != ds.info.suite)
-    throw Error("demonstrations " + cfg.demos + " are of suite '" + ds.info.suite + "', not '" + cfg.suite + "'");
-  std::map<int, int> taken;  // task -> demonstrations kept
   std::vector<std::string> texts;
-  for (const core::TaskInfo& t : ds.info.tasks) texts.push_back(t.instruction);
   std::vector<std::string> hashes;
-  for (const core::EpisodeMeta& meta : ds.metas) {
-    if (!meta.success) continue;  // only successful demonstrations are trained on
-    if (!cfg.tasks.empty() && std::find(cfg.tasks.begin(), cfg.tasks.end(), meta.task) == cfg.tasks.end())
-      continue;
-    if (cfg.demos_per_task > 0 && taken[meta.task] >= cfg.demos_per_task) continue;
-    core::Episode e = core::LoadEpisode(ds, meta);
-    const std::string where = "demonstrations " + cfg.demos + ": episode " + std::to_string(e.id);
-    if (!e.images) throw Error(where + " has no images (record demonstrations with fdbench demos)");
-    if (!e.proprio) throw Error(where + " has no proprioception");
-    const auto& sh = e.images->shape;
-    if (sh.size() != 5 || sh[0] != e.length || sh[3] != sh[2] || sh[4] != 3)
-      throw Error(where + ": images must be [T, V, S, S, 3]");
-    const int cams = static_cast<int>(sh[1]), size = static_cast<int>(sh[2]);
-    if (out.episodes.empty()) {
-      out.cameras = cams;
-      out.size = size;
-      out.proprio_dim = static_cast<int>(e.proprio->cols());
-      out.action_dim = static_cast<int>(e.actions.cols());
-    } else if (cams != out.cameras || size != out.size) {
-      throw Error(where + ": images of " + std::to_string(cams) + " x " + std::to_string(size) + " x " +
-                  std::to_string(size) + ", the first demonstration's are " + std::to_string(out.cameras) +
-                  " x " + std::to_string(out.size) + " x " + std::to_string(out.size));
+  for (size_t f = 0; f < folders.size(); ++f) {
+    const std::string& folder = folders[f];
+    if (!std::filesystem::exists(folder + "/dataset.json"))
+      throw Error("demonstrations " + folder + ": no dataset.json (not a folder written by fdbench demos)");
+    const core::Dataset ds = core::OpenDataset(folder);
+    if (f == 0) {
+      out.suite = ds.info.suite;
+      out.control_hz = ds.info.control_hz;
+      out.recipe = DemosRecipe(ds);
+    } else {
+      if (ds.info.suite != out.suite)
+        throw Error("demonstrations " + folder + " are of suite '" + ds.info.suite + "', but " + cfg.demos + "'s are of '" +
+                    out.suite + "'");
+      out.more_recipes.push_back(DemosRecipe(ds));
     }
-    if (size < 16 || size > 128) throw Error(where + ": image size " + std::to_string(size) + " outside [16, 128]");
-    if (e.proprio->cols() != out.proprio_dim || e.actions.cols() != out.action_dim)
-      throw Error(where + ": proprioception or actions of another dimension");
-    if (e.length < 1) throw Error(where + " is empty");
-    if (!e.actions.allFinite()) throw Error(where + ": non-finite action (NaN or infinity)");
-    if (!e.proprio->allFinite()) throw Error(where + ": non-finite proprioception");
-    ++taken[meta.task];
-    Demo d;
-    d.id = e.id;
-    d.task = e.task;
-    d.length = e.length;
-    d.instruction = e.instruction;
-    for (const core::TaskInfo& t : ds.info.tasks)
-      if (d.instruction.empty() && t.id == e.task) d.instruction = t.instruction;
-    texts.push_back(d.instruction);
-    d.images = std::move(e.images->data);
-    d.proprio = std::move(*e.proprio);
-    d.actions = std::move(e.actions);
-    // the content hash covers what training reads
-    std::string h = d.instruction;
-    h += core::HashHex(reinterpret_cast<const char*>(d.images.data()), d.images.size());
-    h += core::HashHex(reinterpret_cast<const char*>(d.proprio.data()), d.proprio.size() * sizeof(float));
-    h += core::HashHex(reinterpret_cast<const char*>(d.actions.data()), d.actions.size() * sizeof(float));
-    hashes.push_back(h);
-    out.episodes.push_back(std::move(d));
+    if (!cfg.suite.empty() && cfg.suite != ds.info.suite)
+      throw Error("demonstrations " + folder + " are of suite '" + ds.info.suite + "', not '" + cfg.suite + "'");
+    std::map<int, int> taken;  // task -> demonstrations kept
+    const size_t kept_before = out.episodes.size();
+    for (const core::TaskInfo& t : ds.info.tasks) texts.push_back(t.instruction);
+    for (const core::EpisodeMeta& meta : ds.metas) {
+      if (!meta.success) continue;  // only successful demonstrations are trained on
+      if (!cfg.tasks.empty() && std::find(cfg.tasks.begin(), cfg.tasks.end(), meta.task) == cfg.tasks.end())
+        continue;
+      if (cfg.demos_per_task > 0 && taken[meta.task] >= cfg.demos_per_task) continue;
+      core::Episode e = core::LoadEpisode(ds, meta);
+      const std::string where = "demonstrations " + folder + ": episode " + std::to_string(e.id);
+      if (!e.images) throw Error(where + " has no images (record demonstrations with fdbench demos)");
+      if (!e.proprio) throw Error(where + " has no proprioception");
+      const auto& sh = e.images->shape;
+      if (sh.size() != 5 || sh[0] != e.length || sh[3] != sh[2] || sh[4] != 3)
+        throw Error(where + ": images must be [T, V, S, S, 3]");
+      const int cams = static_cast<int>(sh[1]), size = static_cast<int>(sh[2]);
+      if (out.episodes.empty()) {
+        out.cameras = cams;
+        out.size = size;
+        out.proprio_dim = static_cast<int>(e.proprio->cols());
+        out.action_dim = static_cast<int>(e.actions.cols());
+      } else if (cams != out.cameras || size != out.size) {
+        throw Error(where + ": images of " + std::to_string(cams) + " x " + std::to_string(size) + " x " +
+                    std::to_string(size) + ", the first demonstration's are " + std::to_string(out.cameras) +
+                    " x " + std::to_string(out.size) + " x " + std::to_string(out.size));
+      }
+      if (size < 16 || size > 128) throw Error(where + ": image size " + std::to_string(size) + " outside [16, 128]");
+      if (e.proprio->cols() != out.proprio_dim || e.actions.cols() != out.action_dim)
+        throw Error(where + ": proprioception or actions of another dimension");
+      if (e.length < 1) throw Error(where + " is empty");
+      if (!e.actions.allFinite()) throw Error(where + ": non-finite action (NaN or infinity)");
+      if (!e.proprio->allFinite()) throw Error(where + ": non-finite proprioception");
+      ++taken[meta.task];
+      Demo d;
+      d.id = e.id;
+      d.task = e.task;
+      d.length = e.length;
+      d.instruction = e.instruction;
+      for (const core::TaskInfo& t : ds.info.tasks)
+        if (d.instruction.empty() && t.id == e.task) d.instruction = t.instruction;
+      texts.push_back(d.instruction);
+      d.images = std::move(e.images->data);
+      d.proprio = std::move(*e.proprio);
+      d.actions = std::move(e.actions);
+      // the content hash covers what training reads
+      std::string h = d.instruction;
+      h += core::HashHex(reinterpret_cast<const char*>(d.images.data()), d.images.size());
+      h += core::HashHex(reinterpret_cast<const char*>(d.proprio.data()), d.proprio.size() * sizeof(float));
+      h += core::HashHex(reinterpret_cast<const char*>(d.actions.data()), d.actions.size() * sizeof(float));
+      hashes.push_back(h);
+      out.episodes.push_back(std::move(d));
+    }
+    if (out.episodes.size() == kept_before)
+      throw Error("demonstrations " + folder + ": no successful demonstration" +
+                  (cfg.tasks.empty() ? std::string() : std::string(" of the chosen tasks")));
   }
-  if (out.episodes.empty())
-    throw Error("demonstrations " + cfg.demos + ": no successful demonstration" +
-                (cfg.tasks.empty() ? std::string() : std::string(" of the chosen tasks")));
   out.vocab = BuildVocab(texts);
   for (Demo& d : out.episodes) d.words = WordIds(out.vocab, d.instruction);
   std::string all;
@@ -163,7 +186,9 @@ double Schedule(const TrainConfig& c, int64_t step, int64_t total) {
 
 std::string CheckpointKey(const TrainConfig& c, const ModelConfig& m, const std::string& demos_hash) {
   json j = ToJson(c);
-  j.erase("demos");  // the folder may move; its content is in the hash
+  j.erase("demos");  // the folders may move; their content is in the hash
+  if (!c.more_demos.empty()) j["more_demos"] = c.more_demos.size();
+  j.erase("init");  // its weights' hash is added by the caller
   j["model"] = ToJson(m);
   j["demos_hash"] = demos_hash;
   return core::HashHex(j.dump());
@@ -181,19 +206,31 @@ std::string FloatText(double v) {
 
 }  // namespace
 
-std::string DemosCommand(const json& r) {
+std::string DemosCommand(const json& r, const std::string& placeholder) {
   std::string s = "fdbench demos --suite " + r.value("suite", std::string("?"));
   if (r.contains("per_task")) s += " --per-task " + std::to_string(r.at("per_task").get<int>());
   if (r.contains("seed")) s += " --seed " + std::to_string(r.at("seed").get<uint64_t>());
   if (r.contains("noise")) s += " --noise " + FloatText(r.at("noise").get<double>());
   if (r.contains("image_size")) s += " --image-size " + std::to_string(r.at("image_size").get<int>());
-  return s + " --out DEMOS";
+  if (r.contains("handoff")) {
+    const json& h = r.at("handoff");
+    s += " --handoff-policy " + h.at("policy").get<std::string>();
+    if (h.contains("weights_hash")) s += " --handoff-policy-file HANDOFF";
+    s += " --handoff-steps " + std::to_string(h.at("steps").at(0).get<int>()) + "," +
+         std::to_string(h.at("steps").at(1).get<int>());
+  }
+  return s + " --out " + placeholder;
 }
 
 std::string TrainCommand(const TrainConfig& c) {
   std::string s = "fdbench train-policy --arch " + c.arch;
   if (!c.suite.empty()) s += " --suite " + c.suite;
   s += " --demos DEMOS";
+  for (size_t i = 0; i < c.more_demos.size(); ++i) {
+    s += i ? "," : " --more-demos ";
+    s += "DEMOS";
+    s += std::to_string(i + 2);
+  }
   if (c.demos_per_task > 0) s += " --demos-per-task " + std::to_string(c.demos_per_task);
   if (!c.tasks.empty()) {
     s += " --task ";
@@ -207,6 +244,7 @@ std::string TrainCommand(const TrainConfig& c) {
   s += " --lr " + FloatText(c.lr) + " --weight-decay " + FloatText(c.weight_decay) + " --warmup " +
        std::to_string(c.warmup_steps) + " --shift " + std::to_string(c.shift_pad);
   if (c.color_jitter) s += " --color-jitter";
+  if (!c.init.empty()) s += " --init INIT";
   return s + " --seed " + std::to_string(c.seed) + " --out OUT";
 }
 
@@ -275,6 +313,23 @@ TrainResult TrainPolicy(const TrainConfig& cfg) {
   file.execute_steps = cfg.arch == "flow" ? (cfg.execute_steps > 0 ? cfg.execute_steps : std::min(5, mc.horizon)) : 1;
   if (file.execute_steps > mc.horizon) throw Error("train-policy: --execute-steps exceeds the horizon");
   file.demos_hash = demos.hash;
+  // fine-tuning: the starting file's normalisation (the tokens keep their meaning) and weights
+  std::optional<PolicyFile> init;
+  std::string init_hash;
+  if (!cfg.init.empty()) {
+    init = LoadPolicy(cfg.init, cfg.arch);
+    if (ToJson(init->model) != ToJson(mc))
+      throw Error("train-policy: --init " + cfg.init + " is a network of " + ToJson(init->model).dump() +
+                  ", but these options and demonstrations build " + ToJson(mc).dump());
+    if (init->vocab != demos.vocab)
+      throw Error("train-policy: --init " + cfg.init + " has another vocabulary than these demonstrations");
+    if (init->actions.absolute() != file.actions.absolute())
+      throw Error("train-policy: --init " + cfg.init + " normalises other action dimensions as absolute");
+    file.actions = init->actions;
+    file.proprio_mean = init->proprio_mean;
+    file.proprio_std = init->proprio_std;
+    init_hash = core::HashHex(reinterpret_cast<const char*>(init->params.data()), init->params.size() * sizeof(float));
+  }
 
   // normalised targets per demonstration step: tokens (openvla) or the chunk starting there
   // (flow; past the episode's end the robot holds still with the last gripper command)
@@ -296,7 +351,11 @@ TrainResult TrainPolicy(const TrainConfig& cfg) {
 
   // parameters and optimiser, or the checkpoint of an interrupted run of the same training
   file.params.assign(size_t(net.param_count()), 0.f);
-  net.Init(file.params.data(), cfg.seed);
+  if (init) {
+    file.params = init->params;
+  } else {
+    net.Init(file.params.data(), cfg.seed);
+  }
   nn::AdamWOptions ao;
   ao.lr = cfg.lr;
   ao.weight_decay = cfg.weight_decay;
@@ -305,7 +364,7 @@ TrainResult TrainPolicy(const TrainConfig& cfg) {
   result.samples = n;
   result.macs_per_step = net.TrunkMacsPerSample() * cfg.batch;
   const std::string ckpt = cfg.out + ".ckpt";
-  const std::string key = CheckpointKey(cfg, mc, demos.hash);
+  const std::string key = CheckpointKey(cfg, mc, init ? demos.hash + "/init:" + init_hash : demos.hash);
   int64_t step = 0;
   double epoch_sum = 0;  // loss summed over the current epoch's samples
   std::vector<double> epoch_loss;
@@ -456,6 +515,8 @@ TrainResult TrainPolicy(const TrainConfig& cfg) {
   canonical.suite = demos.suite;
   json recorded = ToJson(canonical);
   recorded.erase("demos");
+  if (!cfg.more_demos.empty()) recorded["more_demos"] = cfg.more_demos.size();
+  recorded.erase("init");
   file.training = {{"config", recorded},
                    {"demos", demos.recipe},
                    {"demos_command", DemosCommand(demos.recipe)},
@@ -464,6 +525,17 @@ TrainResult TrainPolicy(const TrainConfig& cfg) {
                    {"steps", total},
                    {"samples_per_epoch", n},
                    {"demonstrations", demos.episodes.size()}};
+  if (!demos.more_recipes.empty()) {
+    json cmds = json::array();
+    for (size_t i = 0; i < demos.more_recipes.size(); ++i)
+      cmds.push_back(DemosCommand(demos.more_recipes[i], std::string("DEMOS").append(std::to_string(i + 2))));
+    file.training["more_demos"] = demos.more_recipes;
+    file.training["more_demos_commands"] = cmds;
+  }
+  if (init) {
+    // what was fine-tuned: its weights' hash (LearnedPolicy::WeightsHash) and how it was made
+    file.training["init"] = {{"weights_hash", init_hash}, {"command", init->training.value("command", std::string())}};
+  }
   SavePolicy(cfg.out, file);
   std::filesystem::remove(ckpt);
   return result;

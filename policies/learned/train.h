@@ -17,6 +17,14 @@ namespace fdb::policies::learned {
 struct TrainConfig {
   std::string arch = "openvla";   // "openvla" or "flow"
   std::string demos;              // a folder written by `fdbench demos`
+  // more such folders of the same suite (hand-off demonstrations), trained on with `demos`:
+  // their episodes follow its, folder by folder; demos_per_task and tasks apply to each
+  std::vector<std::string> more_demos;
+  // a policy file to start from (a DAgger round fine-tunes the last one on the aggregated
+  // demonstrations): its weights, action normaliser and proprioception statistics replace
+  // the initialisation and the ones the demonstrations would give; its network must be the
+  // one this configuration builds. The optimiser and the schedule start afresh.
+  std::string init;
   std::string suite;              // checked against the demonstrations' suite when set
   int demos_per_task = 0;         // the first N demonstrations of each task; 0 = all
   std::vector<int> tasks;         // only these tasks' demonstrations; empty = every task
@@ -48,7 +56,9 @@ nlohmann::json ToJson(const TrainConfig& c);
 // changes the weights spelt out (the thread count and checkpoint interval do not). The policy
 // file records both, and nothing that depends on the machine or the run (no paths, times or
 // thread counts), so a rerun anywhere writes the same bytes.
-std::string DemosCommand(const nlohmann::json& demos_recipe);
+// `placeholder` names the folder (DEMOS; DEMOS2, ... for more_demos); a hand-off recipe names
+// its policy's weights HANDOFF (their content hash is in the recipe).
+std::string DemosCommand(const nlohmann::json& demos_recipe, const std::string& placeholder = "DEMOS");
 std::string TrainCommand(const TrainConfig& c);
 
 struct TrainResult {

@@ -13,6 +13,8 @@
 #include "bench/rollout.h"
 #include "core/dataset.h"
 #include "core/error.h"
+#include "core/random.h"
+#include "policies/registry.h"
 #include "policies/scripted.h"
 #include "sim/init_states.h"
 #include "sim/registry.h"
@@ -194,6 +196,68 @@ TEST(DemosTest, ByteIdenticalWithOneOrTwoJobsAndResumable) {
   EXPECT_THAT([&] { Demos(other); }, ::testing::ThrowsMessage<Error>(HasSubstr("image_size")));
 }
 
+// hand-off: the competence stand-in drives 5-40 steps, then the expert
+DemosConfig HandoffDemos(const std::string& out, int jobs) {
+  DemosConfig c = TinyDemos(out, jobs);
+  c.handoff_policy = "openvla";  // no weights and no images: cheap
+  c.handoff_min = 5;
+  c.handoff_max = 40;
+  return c;
+}
+
+TEST(DemosTest, HandoffDemosStartWhereThePolicyLeftOffWhateverTheJobs) {
+  TempDir a("handoff1"), b("handoff2");
+  const DemosSummary sa = Demos(HandoffDemos(a.str(), 1));
+  const DemosSummary sb = Demos(HandoffDemos(b.str(), 2));
+  EXPECT_EQ(sa.demos, 2);
+  EXPECT_EQ(sb.demos, 2);
+  EXPECT_TRUE(sa.short_tasks.empty());
+  const core::Dataset da = core::OpenDataset(a.str()), db = core::OpenDataset(b.str());
+  const nlohmann::json& h = da.info.provenance.at("handoff");
+  EXPECT_EQ(h.at("policy"), "openvla");
+  EXPECT_EQ(h.at("steps"), nlohmann::json({5, 40}));
+  EXPECT_FALSE(h.contains("weights_hash"));  // a stand-in has none
+  const std::string task_name = da.info.tasks[0].name;
+  auto tasks = sim::SuiteTasks("libero10");
+  const sim::Task& task = *tasks[0];
+  auto scene = sim::MakeScene(task);
+  auto env = sim::MakeEnvironment(task, scene.get());
+  ASSERT_EQ(da.metas.size(), 2u);
+  for (size_t i = 0; i < da.metas.size(); ++i) {
+    const core::EpisodeMeta& m = da.metas[i];
+    for (const char* file : {"images.npy", "proprio.npy", "actions.npy"})
+      EXPECT_EQ(ReadBytes(a / (m.dir + "/" + file)), ReadBytes(b / (db.metas[i].dir + "/" + file))) << file;
+    int attempt = -1;
+    for (int att = 0; att < 16; ++att) {
+      if (m.seed == HandoffDemoSeed(3, "libero10", task_name, att)) attempt = att;
+      EXPECT_NE(m.seed, DemoSeed(3, "libero10", task_name, att)) << "a hand-off start is a plain demo's";
+    }
+    ASSERT_GE(attempt, 0);
+    // the documented stream of the hand-off step; the stand-in's k steps from the same start
+    // end where the demonstration begins
+    const int k = core::Rng(3, "handoff/libero10/" + task_name, uint64_t(attempt)).UniformInt(5, 40);
+    auto policy = policies::MakePolicy("openvla", {policies::DefaultEmbedDim("openvla"), false, ""});
+    EpisodeStepper stepper(*env, *policy, 0, m.seed);
+    for (int t = 0; t < k; ++t) {
+      ASSERT_FALSE(stepper.done());
+      stepper.Act();
+      stepper.Execute();
+    }
+    const core::Episode e = core::LoadEpisode(da, m);
+    EXPECT_TRUE(e.success);
+    EXPECT_EQ(e.images->shape[0], e.length);
+    EXPECT_LE(e.length + k, task.MaxSteps());
+    const std::array<float, sim::kProprioDim> p = sim::Proprio(env->Observe());
+    for (int j = 0; j < sim::kProprioDim; ++j) EXPECT_EQ((*e.proprio)(0, j), p[j]) << "proprio " << j;
+  }
+  // other hand-off settings on the same folder are refused
+  DemosConfig other = HandoffDemos(a.str(), 1);
+  other.handoff_max = 41;
+  EXPECT_THAT([&] { Demos(other); }, ::testing::ThrowsMessage<Error>(HasSubstr("provenance.handoff")));
+  other = TinyDemos(a.str(), 1);
+  EXPECT_THAT([&] { Demos(other); }, ::testing::ThrowsMessage<Error>(HasSubstr("provenance.handoff")));
+}
+
 TEST(DemosTest, StartsAreDistinctFromTheStoredEvaluationStarts) {
   for (const char* suite_name : {"libero10", "vlabench"}) {
     const std::string suite = suite_name;
@@ -228,6 +292,21 @@ TEST(DemosTest, BadConfigIsAClearError) {
   c = TinyDemos(dir.str(), 1);
   c.tasks = {42};
   EXPECT_THAT([&] { Demos(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("no task 42")));
+  c = TinyDemos(dir.str(), 1);
+  c.handoff_max = 10;
+  EXPECT_THAT([&] { Demos(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("need --handoff-policy")));
+  c = HandoffDemos(dir.str(), 1);
+  c.handoff_min = 50;
+  EXPECT_THAT([&] { Demos(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("LO <= HI")));
+  c = HandoffDemos(dir.str(), 1);
+  c.handoff_policy = "scripted";
+  EXPECT_THAT([&] { Demos(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("another policy")));
+  c.handoff_policy = "pi05-bc";  // shipped, on 64 px images of VLABench
+  EXPECT_THAT([&] { Demos(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("sees 64 px images, not --image-size 16")));
+  c.image_size = 64;
+  EXPECT_THAT([&] { Demos(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("trained on suite 'vlabench'")));
+  c.handoff_policy = "no-such-policy";
+  EXPECT_THAT([&] { Demos(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("no-such-policy")));
   EXPECT_FALSE(fs::exists(dir / "dataset.json")) << "a rejected config wrote output";
 }
 

@@ -2,6 +2,7 @@
 // overfitting test is in tests/bench/learned_rollout_test.cc).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -413,9 +414,119 @@ TEST(LearnedPolicyFile, RoundTripAndBadFilesFailNamingTheFile) {
 }
 
 TEST(LearnedTrain, DemosCommandSpellsTheRecipe) {
-  const nlohmann::json r = {{"suite", "libero10"}, {"per_task", 25}, {"seed", 0}, {"noise", 0.2}, {"image_size", 64}};
+  nlohmann::json r = {{"suite", "libero10"}, {"per_task", 25}, {"seed", 0}, {"noise", 0.2}, {"image_size", 64}};
   EXPECT_EQ(DemosCommand(r),
             "fdbench demos --suite libero10 --per-task 25 --seed 0 --noise 0.2 --image-size 64 --out DEMOS");
+  // hand-off demonstrations name their policy's weights by a placeholder (their hash is recorded)
+  r["handoff"] = {{"policy", "openvla-bc"}, {"steps", {20, 300}}, {"weights_hash", "ab12"}};
+  EXPECT_EQ(DemosCommand(r, "DEMOS2"),
+            "fdbench demos --suite libero10 --per-task 25 --seed 0 --noise 0.2 --image-size 64 --handoff-policy "
+            "openvla-bc --handoff-policy-file HANDOFF --handoff-steps 20,300 --out DEMOS2");
+}
+
+// more demonstration folders (hand-off demos) are trained on after the first, and recorded
+TEST(LearnedTrain, MoreDemonstrationFoldersAreTrainedOnAndRecorded) {
+  const std::string a = WriteDemos("learned_more_a", 2, 6, 16), b = WriteDemos("learned_more_b", 4, 5, 16);
+  const std::string dir = testing::TempDir() + "/learned_more";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  TrainConfig c = TinyTrain("openvla", a, dir + "/one.policy");
+  c.epochs = 1;
+  const TrainResult one = TrainPolicy(c);
+  c.more_demos = {b};
+  c.out = dir + "/two.policy";
+  const TrainResult two = TrainPolicy(c);
+  EXPECT_EQ(one.samples, 2 * 6);
+  EXPECT_EQ(two.samples, 2 * 6 + 4 * 5);
+  const PolicyFile f1 = LoadPolicy(dir + "/one.policy"), f2 = LoadPolicy(dir + "/two.policy");
+  EXPECT_NE(f1.demos_hash, f2.demos_hash);
+  EXPECT_EQ(f1.vocab, f2.vocab);  // the same suite's words
+  // one folder records exactly what it did before more folders existed
+  EXPECT_FALSE(f1.training.contains("more_demos"));
+  EXPECT_FALSE(f1.training.at("config").contains("more_demos"));
+  EXPECT_EQ(f1.training.at("command").get<std::string>().find("--more-demos"), std::string::npos);
+  EXPECT_EQ(f2.training.at("config").at("more_demos"), 1);  // the count, not the folder
+  EXPECT_NE(f2.training.at("command").get<std::string>().find("--demos DEMOS --more-demos DEMOS2 "), std::string::npos)
+      << f2.training.at("command");
+  EXPECT_EQ(f2.training.at("more_demos_commands").size(), 1u);
+  EXPECT_NE(f2.training.at("more_demos_commands")[0].get<std::string>().find("--out DEMOS2"), std::string::npos);
+  // a folder of another suite, and an empty name, are errors naming them
+  c.more_demos = {WriteDemos("learned_more_other", 2, 6, 16, "libero10")};
+  c.out = dir + "/bad.policy";
+  try {
+    TrainPolicy(c);
+    ADD_FAILURE() << "a folder of another suite was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("learned_more_other"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'libero10'"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(c.out));
+}
+
+// --init fine-tunes a policy file on (more) demonstrations: its weights are the start, its
+// normalisation is kept, and a network of another shape is refused
+TEST(LearnedTrain, InitFineTunesAPolicyFileKeepingItsNormalisation) {
+  const std::string a = WriteDemos("learned_init_a", 2, 6, 16), b = WriteDemos("learned_init_b", 4, 5, 16);
+  const std::string dir = testing::TempDir() + "/learned_init";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  TrainConfig c = TinyTrain("openvla", a, dir + "/base.policy");
+  c.epochs = 1;
+  TrainPolicy(c);
+  const PolicyFile base = LoadPolicy(c.out);
+  TrainConfig tune = c;
+  tune.more_demos = {b};
+  tune.init = c.out;
+  tune.out = dir + "/tuned.policy";
+  TrainPolicy(tune);
+  TrainConfig scratch = tune;
+  scratch.init.clear();
+  scratch.out = dir + "/scratch.policy";
+  TrainPolicy(scratch);
+  const PolicyFile tuned = LoadPolicy(tune.out), fresh = LoadPolicy(scratch.out);
+  // b's actions move the quantiles of a fresh fit, not the fine-tuned file's
+  EXPECT_NE(fresh.actions.low(), base.actions.low());
+  EXPECT_EQ(tuned.actions.low(), base.actions.low());
+  EXPECT_EQ(tuned.actions.high(), base.actions.high());
+  EXPECT_EQ(tuned.proprio_mean, base.proprio_mean);
+  EXPECT_EQ(tuned.proprio_std, base.proprio_std);
+  EXPECT_FALSE(tuned.params == base.params);
+  // a tiny learning rate leaves the weights at the start: base's trained ones with --init, the
+  // initialisation (which base's two AdamW steps of about 3e-4 left) without
+  TrainConfig still = tune;
+  still.lr = 1e-9f;
+  still.out = dir + "/still.policy";
+  TrainPolicy(still);
+  TrainConfig still_fresh = still;
+  still_fresh.init.clear();
+  still_fresh.out = dir + "/still_fresh.policy";
+  TrainPolicy(still_fresh);
+  const PolicyFile kept = LoadPolicy(still.out), initial = LoadPolicy(still_fresh.out);
+  ASSERT_EQ(kept.params.size(), base.params.size());
+  float moved = 0, fresh_moved = 0;
+  for (size_t i = 0; i < base.params.size(); ++i) {
+    moved = std::max(moved, std::abs(kept.params[i] - base.params[i]));
+    fresh_moved = std::max(fresh_moved, std::abs(initial.params[i] - base.params[i]));
+  }
+  EXPECT_LT(moved, 1e-6f);
+  EXPECT_GT(fresh_moved, 1e-4f);
+  // recorded: the start's weights hash, and the placeholder in the command
+  EXPECT_EQ(tuned.training.at("init").at("weights_hash"),
+            core::HashHex(reinterpret_cast<const char*>(base.params.data()), base.params.size() * sizeof(float)));
+  EXPECT_EQ(tuned.training.at("init").at("command"), base.training.at("command"));
+  EXPECT_NE(tuned.training.at("command").get<std::string>().find(" --init INIT "), std::string::npos);
+  EXPECT_FALSE(tuned.training.at("config").contains("init"));
+  // another network shape
+  TrainConfig wide = tune;
+  wide.width = 32;
+  wide.out = dir + "/wide.policy";
+  try {
+    TrainPolicy(wide);
+    ADD_FAILURE() << "a network of another width was fine-tuned";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--init " + c.out), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(wide.out));
 }
 
 // width 1024 (the paper's larger embedding) works as 16 does
