@@ -45,7 +45,7 @@ struct DemosSummary {
   int collected = 0;   // written by this run
   int attempts = 0;    // episodes run by this run
   int successes = 0;   // of those attempts
-  int policy_done = 0; // hand-off: attempts the policy completed before its hand-off step
+  int policy_done = 0;  // hand-off: attempts the policy completed before its hand-off step
   // hand-off: "task name: made of wanted" for tasks whose attempts ran out first
   std::vector<std::string> short_tasks;
   double seconds = 0;
