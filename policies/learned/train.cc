@@ -260,6 +260,20 @@ TrainResult TrainPolicy(const TrainConfig& cfg) {
     throw Error("train-policy: --flow-net must be mlp or tokens, not '" + cfg.flow_net + "'");
   if (cfg.arch != "flow" && cfg.flow_net != "mlp") throw Error("train-policy: --flow-net is for --arch flow");
   Demos demos = LoadDemos(cfg);
+  // fine-tuning: the starting file, whose vocabulary the words keep (a DAgger round's new
+  // demonstrations may miss an instruction variant; a word it has never seen is an error)
+  std::optional<PolicyFile> init;
+  if (!cfg.init.empty()) {
+    init = LoadPolicy(cfg.init, cfg.arch);
+    if (init->vocab != demos.vocab) {
+      for (size_t w = 1; w < demos.vocab.size(); ++w)
+        if (!std::binary_search(init->vocab.begin() + 1, init->vocab.end(), demos.vocab[w]))
+          throw Error("train-policy: --init " + cfg.init + " has no word '" + demos.vocab[w] +
+                      "' of these demonstrations' instructions");
+      demos.vocab = init->vocab;
+      for (Demo& d : demos.episodes) d.words = WordIds(demos.vocab, d.instruction);
+    }
+  }
   const auto t0 = std::chrono::steady_clock::now();
   const nn::ScopedThreads threads(cfg.threads);
 
@@ -314,15 +328,11 @@ TrainResult TrainPolicy(const TrainConfig& cfg) {
   if (file.execute_steps > mc.horizon) throw Error("train-policy: --execute-steps exceeds the horizon");
   file.demos_hash = demos.hash;
   // fine-tuning: the starting file's normalisation (the tokens keep their meaning) and weights
-  std::optional<PolicyFile> init;
   std::string init_hash;
-  if (!cfg.init.empty()) {
-    init = LoadPolicy(cfg.init, cfg.arch);
+  if (init) {
     if (ToJson(init->model) != ToJson(mc))
       throw Error("train-policy: --init " + cfg.init + " is a network of " + ToJson(init->model).dump() +
                   ", but these options and demonstrations build " + ToJson(mc).dump());
-    if (init->vocab != demos.vocab)
-      throw Error("train-policy: --init " + cfg.init + " has another vocabulary than these demonstrations");
     if (init->actions.absolute() != file.actions.absolute())
       throw Error("train-policy: --init " + cfg.init + " normalises other action dimensions as absolute");
     file.actions = init->actions;

@@ -516,6 +516,26 @@ TEST(LearnedTrain, InitFineTunesAPolicyFileKeepingItsNormalisation) {
   EXPECT_EQ(tuned.training.at("init").at("command"), base.training.at("command"));
   EXPECT_NE(tuned.training.at("command").get<std::string>().find(" --init INIT "), std::string::npos);
   EXPECT_FALSE(tuned.training.at("config").contains("init"));
+  // a word the starting file never saw cannot be fine-tuned on
+  {
+    const std::string green = WriteDemos("learned_init_green", 2, 5, 16);
+    const core::Dataset ds = core::OpenDataset(green);
+    core::DatasetWriter w(green, ds.info);
+    core::Episode ep = core::LoadEpisode(ds, ds.metas[0]);
+    ep.id = 9;
+    ep.instruction = "pick up the green cube";
+    w.Write(ep);
+    TrainConfig bad = tune;
+    bad.more_demos = {green};
+    bad.out = dir + "/green.policy";
+    try {
+      TrainPolicy(bad);
+      ADD_FAILURE() << "a new word was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("no word 'green'"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(bad.out));
+  }
   // another network shape
   TrainConfig wide = tune;
   wide.width = 32;
