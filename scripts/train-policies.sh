@@ -53,7 +53,23 @@ train_recipe() {
   esac
 }
 
-# a recorded field of a policy file's JSON header (core/framed.h: magic line, length, header)
+# A DAgger round, for the policies that have one (docs/learned-policies.md, "Hand-off
+# demonstrations"): hand-off demonstrations made with the first round's weights (HANDOFF),
+# then the first round fine-tuned (INIT) on both folders (DEMOS2: the hand-off one). Empty for
+# the others.
+handoff_recipe() {
+  case "$1" in
+    *) echo "" ;;
+  esac
+}
+tune_recipe() {
+  case "$1" in
+    *) echo "" ;;
+  esac
+}
+
+# a recorded field of a policy file's JSON header (core/framed.h: magic line, length, header);
+# a path like init.command or more_demos_commands.0 reads nested fields
 recorded() {
   python3 - "$1" "$2" <<'EOF'
 import json, sys
@@ -62,15 +78,21 @@ with open(sys.argv[1], 'rb') as f:
         sys.exit(sys.argv[1] + ': not a policy file')
     n = int(f.readline())
     header = json.loads(f.read(n))
-print(header['training'][sys.argv[2]])
+v = header['training']
+for k in sys.argv[2].split('.'):
+    v = v[int(k)] if isinstance(v, list) else v[k]
+print(v)
 EOF
 }
 
 # runs a recipe with the placeholders filled in and this run's thread count
 run_recipe() {
-  local recipe=$1 demos=$2 out=$3
+  local recipe=$1 demos=$2 out=$3 demos2=${4:-} init=${5:-}
   local args=${recipe#fdbench }
+  args=${args//DEMOS2/$demos2}
   args=${args//DEMOS/$demos}
+  args=${args//HANDOFF/$init}
+  args=${args//INIT/$init}
   args=${args//OUT/$out}
   # shellcheck disable=SC2086
   "$fdbench" $args --jobs "$jobs" --quiet
@@ -81,17 +103,20 @@ status=0
 for name in "${names[@]}"; do
   dr=$(demos_recipe "$name")
   tr=$(train_recipe "$name")
+  hr=$(handoff_recipe "$name")
+  ur=$(tune_recipe "$name")
   shipped=assets/policies/$name.policy
   if [ $check = 1 ]; then
     [ -f "$shipped" ] || { echo "train-policies: $shipped is missing" >&2; status=1; continue; }
-    for field in demos_command command; do
-      want=$([ $field = command ] && echo "$tr" || echo "$dr")
-      got=$(recorded "$shipped" $field)
+    while IFS= read -r pair; do
+      field=${pair%%:*}
+      want=${pair#*:}
+      got=$(recorded "$shipped" "$field")
       if [ "$got" != "$want" ]; then
         echo "train-policies: $shipped records $field '$got', its recipe is '$want'" >&2
         status=1
       fi
-    done
+    done < <(printf '%s\n' "demos_command:$dr" "command:${ur:-$tr}" ${ur:+"more_demos_commands.0:$hr"} ${ur:+"init.command:$tr"})
   fi
   demos="$work/demos-$(echo "$dr" | sha1sum | cut -c1-12)"
   start=$(date +%s)
@@ -99,7 +124,17 @@ for name in "${names[@]}"; do
   mid=$(date +%s)
   out="$work/$name.policy"
   rm -f "$out"
-  run_recipe "$tr" "$demos" "$out"
+  if [ -n "$ur" ]; then
+    # the first round, its hand-off demonstrations (named by that round's bytes), the fine-tune
+    round1="$work/$name.round1.policy"
+    rm -f "$round1"
+    run_recipe "$tr" "$demos" "$round1"
+    demos2="$work/handoff-$( (echo "$hr"; sha1sum < "$round1") | sha1sum | cut -c1-12)"
+    run_recipe "$hr" "$demos" "-" "$demos2" "$round1"
+    run_recipe "$ur" "$demos" "$out" "$demos2" "$round1"
+  else
+    run_recipe "$tr" "$demos" "$out"
+  fi
   end=$(date +%s)
   echo "train-policies: $name: demonstrations $((mid - start)) s, training $((end - mid)) s ($out)"
   if [ $check = 1 ]; then
