@@ -1,10 +1,10 @@
-// The shipped learned stand-ins (assets/policies/*.policy). pi05-bc: it loads its weights, acts
-// deterministically given a seed, keeps the dataset manifest's shapes with finite values, and
-// reproduces a small fixed set of episodes from stored starts (outcome, length and the first
-// step's embedding), so an accidental change of weights, preprocessing or rendering is caught.
-// The expected values were recorded from the shipped file (scripts/train-policies.sh makes it);
-// a deliberate retraining updates them here. openvla-bc and pi0-bc are not shipped yet: asking
-// for them is an error that says how to train them.
+// The shipped learned stand-ins (assets/policies/*.policy). pi05-bc and openvla-bc: each loads
+// its weights, acts deterministically given a seed, keeps the dataset manifest's shapes with
+// finite values, and reproduces a small fixed set of episodes from stored starts (outcome,
+// length and the first step's embedding), so an accidental change of weights, preprocessing or
+// rendering is caught. The expected values were recorded from the shipped files
+// (scripts/train-policies.sh makes them); a deliberate retraining updates them here. pi0-bc is
+// not shipped yet: asking for it is an error that says how to train it.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -32,8 +32,13 @@ struct Recorded {
   std::array<float, 4> embedding0;  // the first step's embedding, dimensions 0..3
 };
 
-// seed 0 of collection: EpisodeSeed(0, "vlabench", task, start) from stored start `start`;
-// recorded on AMD EPYC Zen 5 (an AVX-512 build)
+// seed 0 of collection: EpisodeSeed(0, suite, task, start) from stored start `start`;
+// recorded on AMD EPYC Zen 5 (an AVX-512 build). openvla-bc on libero10: one success and one
+// failure at the 520-step cap; pi05-bc on vlabench.
+const Recorded kOpenVla[] = {
+    {0, 0, true, 226, {6.160275f, -25.622366f, 13.207765f, -21.123013f}},
+    {9, 0, false, 520, {2.628206f, -14.342446f, 7.090431f, -8.151525f}},
+};
 const Recorded kPi05[] = {
     {7, 0, true, 51, {4.231839f, 6.128834f, 4.601931f, 4.224228f}},
     {7, 1, true, 74, {3.458266f, 6.353036f, 4.584594f, 3.998970f}},
@@ -47,12 +52,28 @@ constexpr bool kRecordingIsa = true;
 constexpr bool kRecordingIsa = false;
 #endif
 
-core::Episode RunRecorded(const Recorded& r, policies::Policy& policy) {
-  const auto tasks = sim::SuiteTasks("vlabench");
+core::Episode RunRecorded(const Recorded& r, policies::Policy& policy, const std::string& suite = "vlabench") {
+  const auto tasks = sim::SuiteTasks(suite);
   const sim::Task& task = *tasks.at(r.task);
   const sim::Scene scene(task);
   sim::Env env(scene);
-  return RunEpisode(env, policy, 0, EpisodeSeed(0, "vlabench", task.Name(), r.start), {}, r.start);
+  return RunEpisode(env, policy, 0, EpisodeSeed(0, suite, task.Name(), r.start), {}, r.start);
+}
+
+// the first step's embedding within 1e-3 (one rendered frame and one network pass: Eigen's
+// packet reductions change the last bits with the vector width); outcome and length exactly
+// where the build's vector width is the recording's, since a closed loop of up to 520 steps
+// amplifies those bits
+void ExpectRecorded(const Recorded& r, const core::Episode& e) {
+  std::printf("{%d, %d, %s, %d, {%.6ff, %.6ff, %.6ff, %.6ff}},\n", r.task, r.start, e.success ? "true" : "false",
+              e.length, e.embeddings(0, 0), e.embeddings(0, 1), e.embeddings(0, 2), e.embeddings(0, 3));
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(e.embeddings(0, i), r.embedding0[i], 1e-3f) << i;
+  if (kRecordingIsa) {
+    EXPECT_EQ(e.success, r.success);
+    EXPECT_EQ(e.length, r.length);
+  } else {
+    std::printf("outcome and length not compared: this build is not AVX-512, the recording's\n");
+  }
 }
 
 TEST(LearnedStandins, Pi05bcReproducesItsRecordedEpisodesWithTheManifestsShapes) {
@@ -60,19 +81,7 @@ TEST(LearnedStandins, Pi05bcReproducesItsRecordedEpisodesWithTheManifestsShapes)
     SCOPED_TRACE("task " + std::to_string(r.task) + " start " + std::to_string(r.start));
     auto policy = policies::MakePolicy("pi05-bc", {0, false, ""});
     const core::Episode e = RunRecorded(r, *policy);
-    std::printf("{%d, %d, %s, %d, {%.6ff, %.6ff, %.6ff, %.6ff}},\n", r.task, r.start, e.success ? "true" : "false",
-                e.length, e.embeddings(0, 0), e.embeddings(0, 1), e.embeddings(0, 2), e.embeddings(0, 3));
-    // the first step depends on one rendered frame and one network pass: within 1e-3 on any
-    // machine (Eigen's packet reductions change the last bits with the vector width)
-    for (int i = 0; i < 4; ++i) EXPECT_NEAR(e.embeddings(0, i), r.embedding0[i], 1e-3f) << i;
-    // a closed loop of 40-200 steps amplifies those last bits, so outcomes and lengths are
-    // compared exactly where the build's vector width is the recording's
-    if (kRecordingIsa) {
-      EXPECT_EQ(e.success, r.success);
-      EXPECT_EQ(e.length, r.length);
-    } else {
-      std::printf("outcome and length not compared: this build is not AVX-512, the recording's\n");
-    }
+    ExpectRecorded(r, e);
     // the manifest's shapes (docs/rollout-format.md), finite
     const int T = e.length;
     EXPECT_EQ(policy->EmbedDim(), 256);
@@ -85,6 +94,32 @@ TEST(LearnedStandins, Pi05bcReproducesItsRecordedEpisodesWithTheManifestsShapes)
     EXPECT_EQ(e.samples->shape, (std::vector<int64_t>{(T + 4) / 5, 10, 10, 7}));
     for (float v : e.samples->data) ASSERT_TRUE(std::isfinite(v));
     EXPECT_FALSE(e.token_prob.has_value());
+  }
+}
+
+TEST(LearnedStandins, OpenVlabcReproducesItsRecordedEpisodesWithTheManifestsShapes) {
+  for (const Recorded& r : kOpenVla) {
+    SCOPED_TRACE("task " + std::to_string(r.task) + " start " + std::to_string(r.start));
+    auto policy = policies::MakePolicy("openvla-bc", {0, false, ""});
+    const core::Episode e = RunRecorded(r, *policy, "libero10");
+    ExpectRecorded(r, e);
+    // the manifest's shapes (docs/rollout-format.md), finite: 7 tokens' probabilities and
+    // entropies every step, N = 10 sampled actions every step
+    const int T = e.length;
+    EXPECT_EQ(policy->EmbedDim(), 256);
+    EXPECT_EQ(e.embeddings.rows(), T);
+    EXPECT_EQ(e.embeddings.cols(), 256);
+    EXPECT_TRUE(e.embeddings.allFinite());
+    EXPECT_LE(e.actions.cwiseAbs().maxCoeff(), 1.0f);
+    ASSERT_TRUE(e.token_prob.has_value() && e.token_entropy.has_value());
+    EXPECT_EQ(e.token_prob->rows(), T);
+    EXPECT_EQ(e.token_prob->cols(), 7);
+    EXPECT_GT(e.token_prob->minCoeff(), 0.0f);
+    EXPECT_LE(e.token_prob->maxCoeff(), 1.0f);
+    EXPECT_TRUE(e.token_entropy->allFinite());
+    ASSERT_TRUE(e.samples.has_value());
+    EXPECT_EQ(e.samples->shape, (std::vector<int64_t>{T, 10, 1, 7}));
+    for (float v : e.samples->data) ASSERT_TRUE(std::isfinite(v));
   }
 }
 
@@ -132,7 +167,7 @@ TEST(LearnedStandins, CollectRecordsTheWeightsAndKeepsImagesOnlyWhenAsked) {
 }
 
 TEST(LearnedStandins, UnshippedPoliciesSayHowToTrainThem) {
-  for (const char* name : {"openvla-bc", "pi0-bc"}) {
+  for (const char* name : {"pi0-bc"}) {
     try {
       policies::MakePolicy(name, {0, false, ""});
       ADD_FAILURE() << name << " loaded: ship it and record its episodes here";
