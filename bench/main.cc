@@ -20,6 +20,7 @@
 #include "core/files.h"
 #include "detector/hide_and_seek.h"
 #include "sim/registry.h"
+#include "sim/render.h"
 #include "sim/world.h"
 
 namespace {
@@ -441,6 +442,8 @@ void PrintHelp() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // before any thread starts: setenv is not safe beside other threads' getenv
+  fdb::sim::PrepareSoftwareRenderer();
   // under mpirun / srun: MPI for the whole run, finalised (and the other ranks stopped) on exit
   fdb::bench::cluster::Session mpi(argc, argv);
   if (argc >= 2 && std::string(argv[1]) == "--version") {

@@ -3,7 +3,9 @@
 #include <GL/osmesa.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <mutex>
 
 #include "core/error.h"
 
@@ -86,7 +88,14 @@ class OsMesaRenderer final : public Renderer {
 
 }  // namespace
 
+void PrepareSoftwareRenderer() {
+  static std::once_flag once;
+  // llvmpipe reads it when OSMesa creates its screen, with the first context of the process
+  std::call_once(once, [] { setenv("LP_NUM_THREADS", "0", /*overwrite=*/0); });
+}
+
 std::unique_ptr<Renderer> MakeOsMesaRenderer(const mjModel* m, int width, int height) {
+  PrepareSoftwareRenderer();
   return std::make_unique<OsMesaRenderer>(m, width, height);
 }
 

@@ -34,6 +34,15 @@ class NullRenderer final : public Renderer {
 // belongs to one thread at a time (it makes its context current on each Render call).
 // Throws fdb::Error when the context cannot be created or the model's offscreen buffer
 // (<visual><global offwidth offheight>) is smaller than the requested size.
+//
+// Mesa's llvmpipe rasterises on a pool of its own threads by default, one per core. Our images
+// are small (two 64-pixel cameras a step) and collection already runs one episode per core, so
+// that pool only adds hand-offs and spinning: the first renderer of a process sets
+// LP_NUM_THREADS=0 (rasterise on the calling thread) unless the environment already names a
+// value. The pixels do not depend on it (llvmpipe's tiles are independent); the time does:
+// `fdbench collect --suite libero10 --policy openvla-bc --episodes 4 --jobs 2`, AMD EPYC, alone,
+// 122.0 s with Mesa's pool, 89.5 s without, byte-identical datasets.
+void PrepareSoftwareRenderer();
 std::unique_ptr<Renderer> MakeOsMesaRenderer(const mjModel* m, int width = 256, int height = 256);
 
 // Pixel (column, row from the top) where a world point projects in a fixed camera, for

@@ -138,13 +138,16 @@ void BM_RenderAgentview(benchmark::State& state) {
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()),
                                              benchmark::Counter::kIsRate);
 }
-// Mesa's software rasteriser runs its own threads: measure wall-clock time
+// wall-clock time: Mesa's software rasteriser runs on the calling thread (sim/render.h sets
+// LP_NUM_THREADS=0), or on its own pool when the environment names a count
 BENCHMARK(BM_RenderAgentview)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The observation images of a policy that asks for them (bench::RunEpisode): both cameras of
 // sim::ObservationCameras() at the policy's ImageSize(), once per control step: Time is one
-// step's pair (wall clock; llvmpipe renders on its own threads, so CPU is the caller's share
-// only). The default demonstration image size (bench/demos.h) was chosen from these figures.
+// step's pair (wall clock). The default demonstration image size (bench/demos.h) was chosen from
+// these figures. The cost hardly depends on the size: MuJoCo's 4x multisampling (offsamples) is
+// about two thirds of it (AMD EPYC, one thread: 7.2 ms a pair at 64 pixels, 2.5 ms with
+// offsamples="0"), and the shipped policies were trained on multisampled images.
 void BM_RenderObservationCameras(benchmark::State& state) {
   Fixture& f = Get();
   const int size = static_cast<int>(state.range(0));

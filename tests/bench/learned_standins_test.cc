@@ -6,10 +6,12 @@
 // (scripts/train-policies.sh makes them); a deliberate retraining updates them here. pi0-bc is
 // not shipped yet: asking for it is an error that says how to train it.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -164,6 +166,31 @@ TEST(LearnedStandins, CollectRecordsTheWeightsAndKeepsImagesOnlyWhenAsked) {
       EXPECT_EQ(e.images->shape, (std::vector<int64_t>{e.length, 2, 64, 64, 3}));
     }
   }
+}
+
+// sim/render.h: the renderer rasterises on the calling thread (LP_NUM_THREADS=0) unless told
+// otherwise, because Mesa's own pool only costs time here; the images a policy sees, and so
+// everything it records, must not depend on that. One 42-step episode under each setting.
+TEST(LearnedStandins, CameraImagesAndEpisodesDoNotDependOnMesasThreadCount) {
+  const std::string base = testing::TempDir() + "/lp_threads_" + std::to_string(::getpid());
+  std::filesystem::remove_all(base);
+  for (const char* threads : {"0", "2"}) {
+    const std::string cmd = std::string("LP_NUM_THREADS=") + threads + " " + FDBENCH_BINARY +
+                            " collect --suite vlabench --policy pi05-bc --task 2 --episodes 1 --images --quiet --out " +
+                            base + "/" + threads + " >/dev/null 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  }
+  const core::Dataset a = core::OpenDataset(base + "/0"), b = core::OpenDataset(base + "/2");
+  ASSERT_EQ(a.metas.size(), 1u);
+  ASSERT_EQ(b.metas.size(), 1u);
+  const core::Episode ea = core::LoadEpisode(a, a.metas[0]), eb = core::LoadEpisode(b, b.metas[0]);
+  EXPECT_EQ(ea.length, 42);
+  ASSERT_EQ(ea.length, eb.length);
+  ASSERT_TRUE(ea.images.has_value() && eb.images.has_value());
+  EXPECT_EQ(ea.images->data, eb.images->data);
+  EXPECT_TRUE(ea.embeddings == eb.embeddings);
+  EXPECT_TRUE(ea.actions == eb.actions);
+  std::filesystem::remove_all(base);
 }
 
 TEST(LearnedStandins, UnshippedPoliciesSayHowToTrainThem) {
