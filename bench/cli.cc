@@ -1,7 +1,7 @@
 #include "bench/cli.h"
 
+#include <algorithm>
 #include <cmath>
-
 #include <sstream>
 
 #include "core/error.h"
@@ -108,6 +108,21 @@ std::vector<int> Args::IntList(const std::string& name) const {
     } catch (const std::exception&) {
       throw Error("option --" + name + " expects integers separated by commas, got '" + it->second + "'");
     }
+  }
+  return out;
+}
+
+std::vector<std::string> Args::StrList(const std::string& name) const {
+  std::vector<std::string> out;
+  auto it = values_.find(name);
+  if (it == values_.end()) return out;
+  const std::string& list = it->second;
+  size_t start = 0;
+  while (start <= list.size()) {
+    const size_t comma = std::min(list.find(',', start), list.size());
+    if (comma == start) throw Error("option --" + name + " has an empty item in '" + list + "'");
+    out.push_back(list.substr(start, comma - start));
+    start = comma + 1;
   }
   return out;
 }

@@ -27,6 +27,8 @@ class Args {
   uint64_t U64(const std::string& name, uint64_t fallback) const;
   double Double(const std::string& name, double fallback) const;  // finite
   std::vector<int> IntList(const std::string& name) const;  // "0,3,5"
+  // "a,b,c"; empty when the option is absent, an error naming it for an empty item ("a,,b")
+  std::vector<std::string> StrList(const std::string& name) const;
   // every value of a repeatable option, in command-line order (Str gives the last)
   std::vector<std::string> All(const std::string& name) const;
   const std::vector<std::string>& positional() const { return positional_; }

@@ -255,19 +255,6 @@ double CheckpointSeconds(const Args& args) {
   return s;
 }
 
-std::vector<std::string> StrList(const std::string& s) {
-  std::vector<std::string> out;
-  std::string item;
-  for (char c : s + ",") {
-    if (c == ',') {
-      if (!item.empty()) out.push_back(item);
-      item.clear();
-    } else {
-      item += c;
-    }
-  }
-  return out;
-}
 
 int Paper(int argc, char** argv) {
   Args args("paper", kPaperOptions, argc, argv, 2);
@@ -309,7 +296,7 @@ int Eval(int argc, char** argv) {
     pc.unseen_tasks = args.Int("unseen", 3);
     c.protocol = pc;
   }
-  c.methods = StrList(args.Str("methods", ""));
+  c.methods = args.StrList("methods");
   c.scores = args.All("scores");
   c.hns_preset = args.Str("hns-preset", "");
   if (!c.hns_preset.empty()) fdb::detector::HnsPreset(c.hns_preset);  // unknown names fail before any work
@@ -327,7 +314,7 @@ int Eval(int argc, char** argv) {
 int InitStates(int argc, char** argv) {
   Args args("init-states", kInitStatesOptions, argc, argv, 2);
   if (!args.positional().empty()) throw fdb::Error("init-states takes no positional argument '" + args.positional()[0] + "'");
-  std::vector<std::string> suites = StrList(args.Str("suite", ""));
+  std::vector<std::string> suites = args.StrList("suite");
   if (suites.empty()) suites = fdb::sim::Suites();
   const auto files = fdb::bench::WriteInitStates(suites, args.Int("count", 50), args.U64("seed", 0),
                                                  args.Str("out", fdb::sim::AssetsDir()));
@@ -386,7 +373,7 @@ int ClosedLoop(int argc, char** argv) {
   c.takeover_steps = args.Int("takeover-steps", c.takeover_steps);
   c.max_replans = args.Int("max-replans", c.max_replans);
   if (args.Has("sweep")) c.sweep_alphas = fdb::bench::AssistanceAlphas();
-  c.sweep_methods = StrList(args.Str("sweep-methods", ""));
+  c.sweep_methods = args.StrList("sweep-methods");
   if (args.Has("sweep-configs")) {
     const std::string file = args.Str("sweep-configs", "");
     nlohmann::json j;

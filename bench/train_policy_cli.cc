@@ -63,16 +63,7 @@ int TrainPolicyCommand(int argc, char** argv) {
   c.suite = args.Str("suite", "");
   c.demos = args.Str("demos", "");
   c.init = args.Str("init", "");
-  if (args.Has("more-demos")) {
-    const std::string list = args.Str("more-demos", "");
-    size_t start = 0;
-    while (start <= list.size()) {
-      const size_t comma = std::min(list.find(',', start), list.size());
-      if (comma == start) throw Error("train-policy: --more-demos has an empty folder name in '" + list + "'");
-      c.more_demos.push_back(list.substr(start, comma - start));
-      start = comma + 1;
-    }
-  }
+  c.more_demos = args.StrList("more-demos");
   c.demos_per_task = args.Int("demos-per-task", 0);
   c.tasks = args.IntList("task");
   c.epochs = args.Int("epochs", c.epochs);

@@ -146,19 +146,16 @@ class Task {
   }
 };
 
-// A task seen through one episode's variant: Instruction(), Plan() and Success(q) answer for
-// `variant`, everything else forwards. Policies are Reset with it, so a scripted expert
-// follows the episode's plan. `task` must outlive it.
-class VariantTask final : public Task {
+// A task that answers as another does: every member forwards to `task`, which must outlive
+// it. The wrappers of one episode (VariantTask here, sim/remaining_plan.h's RemainingPlanTask)
+// override only what they change, so a member added to Task is forwarded in one place.
+class ForwardingTask : public Task {
  public:
-  VariantTask(const Task& task, int variant) : task_(task), variant_(variant) {}
-  using Task::Instruction;
-  using Task::Plan;
-  using Task::Success;
+  explicit ForwardingTask(const Task& task) : task_(task) {}
   std::string Suite() const override { return task_.Suite(); }
   int Id() const override { return task_.Id(); }
   std::string Name() const override { return task_.Name(); }
-  std::string Instruction() const override { return task_.Instruction(variant_); }
+  std::string Instruction() const override { return task_.Instruction(); }
   std::string SceneFile() const override { return task_.SceneFile(); }
   std::string SceneXml() const override { return task_.SceneXml(); }
   std::string Engine() const override { return task_.Engine(); }
@@ -167,22 +164,45 @@ class VariantTask final : public Task {
   std::array<double, 7> HomeJoints() const override { return task_.HomeJoints(); }
   std::vector<std::string> Objects() const override { return task_.Objects(); }
   std::vector<Placement> Placements() const override { return task_.Placements(); }
-  bool Success(const SceneQuery& q) const override {
-    EpisodeState s;
-    s.variant = variant_;
-    return task_.Success(q, s);
-  }
-  std::vector<Subgoal> Plan() const override { return task_.Plan(variant_); }
+  std::vector<FixturePlacement> Fixtures() const override { return task_.Fixtures(); }
+  bool Success(const SceneQuery& q) const override { return task_.Success(q); }
+  std::vector<Subgoal> Plan() const override { return task_.Plan(); }
   std::vector<std::string> ObservedSites() const override { return task_.ObservedSites(); }
   std::vector<std::string> ObservedJoints() const override { return task_.ObservedJoints(); }
   void InitFixtures(const Scene& scene, mjData* d, core::Rng& rng) const override {
     task_.InitFixtures(scene, d, rng);
   }
+  int NumVariants() const override { return task_.NumVariants(); }
+  std::string Instruction(int variant) const override { return task_.Instruction(variant); }
+  std::vector<Subgoal> Plan(int variant) const override { return task_.Plan(variant); }
+  void Update(const SceneQuery& q, EpisodeState* state) const override { task_.Update(q, state); }
+  bool Success(const SceneQuery& q, const EpisodeState& state) const override { return task_.Success(q, state); }
+
+ protected:
+  const Task& task_;
+};
+
+// A task seen through one episode's variant: Instruction(), Plan() and Success(q) answer for
+// `variant`, everything else forwards. Policies are Reset with it, so a scripted expert
+// follows the episode's plan. `task` must outlive it.
+class VariantTask final : public ForwardingTask {
+ public:
+  VariantTask(const Task& task, int variant) : ForwardingTask(task), variant_(variant) {}
+  // one variant: the variant overloads answer for it whatever they are asked
   int NumVariants() const override { return 1; }
+  std::string Instruction() const override { return task_.Instruction(variant_); }
+  std::string Instruction(int) const override { return Instruction(); }
+  std::vector<Subgoal> Plan() const override { return task_.Plan(variant_); }
+  std::vector<Subgoal> Plan(int) const override { return Plan(); }
+  bool Success(const SceneQuery& q) const override { return Success(q, EpisodeState{}); }
+  bool Success(const SceneQuery& q, const EpisodeState& state) const override {
+    EpisodeState s = state;
+    s.variant = variant_;
+    return task_.Success(q, s);
+  }
   int variant() const { return variant_; }
 
  private:
-  const Task& task_;
   int variant_;
 };
 

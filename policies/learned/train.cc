@@ -184,11 +184,18 @@ double Schedule(const TrainConfig& c, int64_t step, int64_t total) {
   return c.lr * 0.5 * (1.0 + std::cos(M_PI * std::min(1.0, progress)));
 }
 
-std::string CheckpointKey(const TrainConfig& c, const ModelConfig& m, const std::string& demos_hash) {
+// the configuration without its folders and files, which may move: their content is in the
+// demonstrations' hash and the init file's weights hash, which the callers add
+json WithoutPaths(const TrainConfig& c) {
   json j = ToJson(c);
-  j.erase("demos");  // the folders may move; their content is in the hash
+  j.erase("demos");
   if (!c.more_demos.empty()) j["more_demos"] = c.more_demos.size();
-  j.erase("init");  // its weights' hash is added by the caller
+  j.erase("init");
+  return j;
+}
+
+std::string CheckpointKey(const TrainConfig& c, const ModelConfig& m, const std::string& demos_hash) {
+  json j = WithoutPaths(c);
   j["model"] = ToJson(m);
   j["demos_hash"] = demos_hash;
   return core::HashHex(j.dump());
@@ -523,11 +530,7 @@ TrainResult TrainPolicy(const TrainConfig& cfg) {
   // only what the weights depend on: no folder, time or thread count (DemosCommand)
   TrainConfig canonical = cfg;
   canonical.suite = demos.suite;
-  json recorded = ToJson(canonical);
-  recorded.erase("demos");
-  if (!cfg.more_demos.empty()) recorded["more_demos"] = cfg.more_demos.size();
-  recorded.erase("init");
-  file.training = {{"config", recorded},
+  file.training = {{"config", WithoutPaths(canonical)},
                    {"demos", demos.recipe},
                    {"demos_command", DemosCommand(demos.recipe)},
                    {"command", TrainCommand(canonical)},

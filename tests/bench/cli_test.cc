@@ -26,6 +26,13 @@ TEST(CliTest, ParsesValuesFlagsAndLists) {
   EXPECT_TRUE(a.Has("quiet"));
   EXPECT_EQ(a.Int("missing", 5), 5);
   EXPECT_EQ(a.positional(), (std::vector<std::string>{"pos"}));
+  EXPECT_EQ(a.StrList("task"), (std::vector<std::string>{"0", "3"}));
+  EXPECT_TRUE(a.StrList("missing").empty());
+  for (const char* list : {"a,,b", ",a", "a,", ""}) {
+    const char* lists[] = {"fdbench", "collect", "--task", list};
+    Args b("collect", kSpecs, 4, lists, 2);
+    EXPECT_THAT([&] { b.StrList("task"); }, ::testing::ThrowsMessage<Error>(HasSubstr("--task has an empty item"))) << list;
+  }
 }
 
 TEST(CliTest, UnknownOptionsAndBadNumbersNameTheOption) {

@@ -258,6 +258,36 @@ TEST(DemosTest, HandoffDemosStartWhereThePolicyLeftOffWhateverTheJobs) {
   EXPECT_THAT([&] { Demos(other); }, ::testing::ThrowsMessage<Error>(HasSubstr("provenance.handoff")));
 }
 
+// a hand-off step at the episode's last step leaves the expert nothing to do: every attempt
+// ends without a demonstration (the policy's own successes are not kept either), and after
+// 8 N attempts the task is reported short instead of failing the run
+TEST(DemosTest, HandoffTaskWhoseAttemptsRunOutIsLeftShortAndNamed) {
+  TempDir dir("handoff_short");
+  DemosConfig c;
+  c.suite = "vlabench";
+  c.tasks = {2};
+  c.per_task = 1;
+  c.seed = 3;
+  c.image_size = 16;
+  c.jobs = 2;
+  c.out = dir.str();
+  c.quiet = true;
+  c.handoff_policy = "pi05";  // the competence stand-in: no weights, no images
+  const auto tasks = sim::SuiteTasks("vlabench");
+  const int last = tasks.at(2)->MaxSteps();
+  c.handoff_min = c.handoff_max = last;
+  const DemosSummary s = Demos(c);
+  EXPECT_EQ(s.demos, 0);
+  EXPECT_EQ(s.collected, 0);
+  EXPECT_EQ(s.attempts, 8);
+  const core::Dataset ds = core::OpenDataset(dir.str());
+  ASSERT_EQ(s.short_tasks.size(), 1u);
+  EXPECT_EQ(s.short_tasks[0], tasks.at(2)->Name() + ": 0 of 1");
+  EXPECT_TRUE(ds.metas.empty());
+  EXPECT_EQ(s.successes, 0) << "an attempt counted a success without an expert part";
+  EXPECT_LE(s.policy_done, 8);
+}
+
 TEST(DemosTest, StartsAreDistinctFromTheStoredEvaluationStarts) {
   for (const char* suite_name : {"libero10", "vlabench"}) {
     const std::string suite = suite_name;

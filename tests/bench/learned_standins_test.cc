@@ -65,8 +65,9 @@ core::Episode RunRecorded(const Recorded& r, policies::Policy& policy, const std
 // the first step's embedding within 1e-3 (one rendered frame and one network pass: Eigen's
 // packet reductions change the last bits with the vector width); outcome and length exactly
 // where the build's vector width is the recording's, since a closed loop of up to 520 steps
-// amplifies those bits
-void ExpectRecorded(const Recorded& r, const core::Episode& e) {
+// amplifies those bits; and the manifest's shapes (docs/rollout-format.md), finite
+void ExpectRecorded(const Recorded& r, const core::Episode& e, const policies::Policy& policy,
+                    const std::vector<int64_t>& samples_shape) {
   std::printf("{%d, %d, %s, %d, {%.6ff, %.6ff, %.6ff, %.6ff}},\n", r.task, r.start, e.success ? "true" : "false",
               e.length, e.embeddings(0, 0), e.embeddings(0, 1), e.embeddings(0, 2), e.embeddings(0, 3));
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(e.embeddings(0, i), r.embedding0[i], 1e-3f) << i;
@@ -76,6 +77,14 @@ void ExpectRecorded(const Recorded& r, const core::Episode& e) {
   } else {
     std::printf("outcome and length not compared: this build is not AVX-512, the recording's\n");
   }
+  EXPECT_EQ(policy.EmbedDim(), 256);
+  EXPECT_EQ(e.embeddings.rows(), e.length);
+  EXPECT_EQ(e.embeddings.cols(), 256);
+  EXPECT_TRUE(e.embeddings.allFinite());
+  EXPECT_LE(e.actions.cwiseAbs().maxCoeff(), 1.0f);
+  ASSERT_TRUE(e.samples.has_value());
+  EXPECT_EQ(e.samples->shape, samples_shape);
+  for (float v : e.samples->data) ASSERT_TRUE(std::isfinite(v));
 }
 
 TEST(LearnedStandins, Pi05bcReproducesItsRecordedEpisodesWithTheManifestsShapes) {
@@ -83,18 +92,8 @@ TEST(LearnedStandins, Pi05bcReproducesItsRecordedEpisodesWithTheManifestsShapes)
     SCOPED_TRACE("task " + std::to_string(r.task) + " start " + std::to_string(r.start));
     auto policy = policies::MakePolicy("pi05-bc", {0, false, ""});
     const core::Episode e = RunRecorded(r, *policy);
-    ExpectRecorded(r, e);
-    // the manifest's shapes (docs/rollout-format.md), finite
-    const int T = e.length;
-    EXPECT_EQ(policy->EmbedDim(), 256);
-    EXPECT_EQ(e.embeddings.rows(), T);
-    EXPECT_EQ(e.embeddings.cols(), 256);
-    EXPECT_TRUE(e.embeddings.allFinite());
-    EXPECT_LE(e.actions.cwiseAbs().maxCoeff(), 1.0f);
-    ASSERT_TRUE(e.samples.has_value());
     // N = 10 chunks of 10 actions per inference, one inference every 5 steps
-    EXPECT_EQ(e.samples->shape, (std::vector<int64_t>{(T + 4) / 5, 10, 10, 7}));
-    for (float v : e.samples->data) ASSERT_TRUE(std::isfinite(v));
+    ExpectRecorded(r, e, *policy, {(e.length + 4) / 5, 10, 10, 7});
     EXPECT_FALSE(e.token_prob.has_value());
   }
 }
@@ -104,24 +103,14 @@ TEST(LearnedStandins, OpenVlabcReproducesItsRecordedEpisodesWithTheManifestsShap
     SCOPED_TRACE("task " + std::to_string(r.task) + " start " + std::to_string(r.start));
     auto policy = policies::MakePolicy("openvla-bc", {0, false, ""});
     const core::Episode e = RunRecorded(r, *policy, "libero10");
-    ExpectRecorded(r, e);
-    // the manifest's shapes (docs/rollout-format.md), finite: 7 tokens' probabilities and
-    // entropies every step, N = 10 sampled actions every step
-    const int T = e.length;
-    EXPECT_EQ(policy->EmbedDim(), 256);
-    EXPECT_EQ(e.embeddings.rows(), T);
-    EXPECT_EQ(e.embeddings.cols(), 256);
-    EXPECT_TRUE(e.embeddings.allFinite());
-    EXPECT_LE(e.actions.cwiseAbs().maxCoeff(), 1.0f);
+    // N = 10 sampled actions every step; 7 tokens' probabilities and entropies every step
+    ExpectRecorded(r, e, *policy, {e.length, 10, 1, 7});
     ASSERT_TRUE(e.token_prob.has_value() && e.token_entropy.has_value());
-    EXPECT_EQ(e.token_prob->rows(), T);
+    EXPECT_EQ(e.token_prob->rows(), e.length);
     EXPECT_EQ(e.token_prob->cols(), 7);
     EXPECT_GT(e.token_prob->minCoeff(), 0.0f);
     EXPECT_LE(e.token_prob->maxCoeff(), 1.0f);
     EXPECT_TRUE(e.token_entropy->allFinite());
-    ASSERT_TRUE(e.samples.has_value());
-    EXPECT_EQ(e.samples->shape, (std::vector<int64_t>{T, 10, 1, 7}));
-    for (float v : e.samples->data) ASSERT_TRUE(std::isfinite(v));
   }
 }
 
