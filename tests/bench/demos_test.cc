@@ -263,15 +263,10 @@ TEST(DemosTest, HandoffDemosStartWhereThePolicyLeftOffWhateverTheJobs) {
 // 8 N attempts the task is reported short instead of failing the run
 TEST(DemosTest, HandoffTaskWhoseAttemptsRunOutIsLeftShortAndNamed) {
   TempDir dir("handoff_short");
-  DemosConfig c;
+  DemosConfig c = TinyDemos(dir.str(), 2);
   c.suite = "vlabench";
   c.tasks = {2};
   c.per_task = 1;
-  c.seed = 3;
-  c.image_size = 16;
-  c.jobs = 2;
-  c.out = dir.str();
-  c.quiet = true;
   c.handoff_policy = "pi05";  // the competence stand-in: no weights, no images
   const auto tasks = sim::SuiteTasks("vlabench");
   const int last = tasks.at(2)->MaxSteps();
