@@ -263,21 +263,23 @@ TEST(DemosTest, HandoffDemosStartWhereThePolicyLeftOffWhateverTheJobs) {
 // 8 N attempts the task is reported short instead of failing the run
 TEST(DemosTest, HandoffTaskWhoseAttemptsRunOutIsLeftShortAndNamed) {
   TempDir dir("handoff_short");
+  const auto tasks = sim::SuiteTasks("vlabench");
+  const sim::Task* shortest = tasks.at(0).get();  // the cheapest attempts
+  for (const auto& t : tasks)
+    if (t->MaxSteps() < shortest->MaxSteps()) shortest = t.get();
   DemosConfig c = TinyDemos(dir.str(), 2);
   c.suite = "vlabench";
-  c.tasks = {2};
+  c.tasks = {shortest->Id()};
   c.per_task = 1;
   c.handoff_policy = "pi05";  // the competence stand-in: no weights, no images
-  const auto tasks = sim::SuiteTasks("vlabench");
-  const int last = tasks.at(2)->MaxSteps();
-  c.handoff_min = c.handoff_max = last;
+  c.handoff_min = c.handoff_max = shortest->MaxSteps();
   const DemosSummary s = Demos(c);
   EXPECT_EQ(s.demos, 0);
   EXPECT_EQ(s.collected, 0);
   EXPECT_EQ(s.attempts, 8);
   const core::Dataset ds = core::OpenDataset(dir.str());
   ASSERT_EQ(s.short_tasks.size(), 1u);
-  EXPECT_EQ(s.short_tasks[0], tasks.at(2)->Name() + ": 0 of 1");
+  EXPECT_EQ(s.short_tasks[0], shortest->Name() + ": 0 of 1");
   EXPECT_TRUE(ds.metas.empty());
   EXPECT_EQ(s.successes, 0) << "an attempt counted a success without an expert part";
   EXPECT_LE(s.policy_done, 8);
