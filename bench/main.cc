@@ -255,7 +255,6 @@ double CheckpointSeconds(const Args& args) {
   return s;
 }
 
-
 int Paper(int argc, char** argv) {
   Args args("paper", kPaperOptions, argc, argv, 2);
   if (!args.positional().empty()) throw fdb::Error("paper takes no positional argument '" + args.positional()[0] + "'");

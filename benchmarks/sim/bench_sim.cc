@@ -147,7 +147,8 @@ BENCHMARK(BM_RenderAgentview)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealT
 // step's pair (wall clock). The default demonstration image size (bench/demos.h) was chosen from
 // these figures. The cost hardly depends on the size: MuJoCo's 4x multisampling (offsamples) is
 // about two thirds of it (AMD EPYC, one thread: 7.2 ms a pair at 64 pixels, 2.5 ms with
-// offsamples="0"), and the shipped policies were trained on multisampled images.
+// offsamples="0" written by hand into the scenes' <quality> for that run), and the shipped
+// policies were trained on multisampled images.
 void BM_RenderObservationCameras(benchmark::State& state) {
   Fixture& f = Get();
   const int size = static_cast<int>(state.range(0));

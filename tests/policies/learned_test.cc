@@ -218,6 +218,18 @@ std::string WriteDemos(const std::string& name, int episodes, int length, int si
   return dir;
 }
 
+// the message of the Error that TrainPolicy(c) throws; a test failure naming `what` (and "")
+// when it trains instead
+std::string TrainError(const TrainConfig& c, const std::string& what) {
+  try {
+    TrainPolicy(c);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << what << " was accepted";
+  return "";
+}
+
 TrainConfig TinyTrain(const std::string& param, const std::string& demos, const std::string& out) {
   TrainConfig c;
   c.arch = ArchOf(param);
@@ -301,13 +313,9 @@ TEST(LearnedTrain, BadDemonstrationsAndOptionsFailNamingTheInput) {
   const std::string dir = testing::TempDir() + "/learned_bad";
   fs::remove_all(dir);
   fs::create_directories(dir + "/empty");
-  auto expect_error = [](TrainConfig c, const std::string& needle) {
-    try {
-      TrainPolicy(c);
-      ADD_FAILURE() << "no error for " << needle;
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-    }
+  auto expect_error = [](const TrainConfig& c, const std::string& needle) {
+    const std::string said = TrainError(c, "the input of '" + needle + "'");
+    EXPECT_NE(said.find(needle), std::string::npos) << said;
   };
   TrainConfig c = TinyTrain("openvla", dir + "/empty", dir + "/x.policy");
   expect_error(c, dir + "/empty");  // an empty folder: no dataset.json
@@ -352,13 +360,9 @@ TEST(LearnedTrain, BadDemonstrationsAndOptionsFailNamingTheInput) {
     std::memcpy(&bytes[bytes.size() - 4 * 7 * 3], &bad, 4);
     core::WriteFileAtomic(path, bytes);
     c.demos = nan;
-    try {
-      TrainPolicy(c);
-      ADD_FAILURE() << "NaN accepted";
-    } catch (const Error& e) {
-      // the dataset reader or the trainer names the episode's array
-      EXPECT_NE(std::string(e.what()).find("actions"), std::string::npos) << e.what();
-    }
+    // the dataset reader or the trainer names the episode's array
+    const std::string said = TrainError(c, "a NaN action");
+    EXPECT_NE(said.find("actions"), std::string::npos) << said;
   }
   EXPECT_FALSE(fs::exists(dir + "/x.policy"));
 }
@@ -453,13 +457,9 @@ TEST(LearnedTrain, MoreDemonstrationFoldersAreTrainedOnAndRecorded) {
   // a folder of another suite, and an empty name, are errors naming them
   c.more_demos = {WriteDemos("learned_more_other", 2, 6, 16, "libero10")};
   c.out = dir + "/bad.policy";
-  try {
-    TrainPolicy(c);
-    ADD_FAILURE() << "a folder of another suite was accepted";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("learned_more_other"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("'libero10'"), std::string::npos) << e.what();
-  }
+  const std::string said = TrainError(c, "a folder of another suite");
+  EXPECT_NE(said.find("learned_more_other"), std::string::npos) << said;
+  EXPECT_NE(said.find("'libero10'"), std::string::npos) << said;
   EXPECT_FALSE(fs::exists(c.out));
 }
 
@@ -528,24 +528,16 @@ TEST(LearnedTrain, InitFineTunesAPolicyFileKeepingItsNormalisation) {
     TrainConfig bad = tune;
     bad.more_demos = {green};
     bad.out = dir + "/green.policy";
-    try {
-      TrainPolicy(bad);
-      ADD_FAILURE() << "a new word was accepted";
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("no word 'green'"), std::string::npos) << e.what();
-    }
+    const std::string said = TrainError(bad, "a new word");
+    EXPECT_NE(said.find("no word 'green'"), std::string::npos) << said;
     EXPECT_FALSE(fs::exists(bad.out));
   }
   // another network shape
   TrainConfig wide = tune;
   wide.width = 32;
   wide.out = dir + "/wide.policy";
-  try {
-    TrainPolicy(wide);
-    ADD_FAILURE() << "a network of another width was fine-tuned";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("--init " + c.out), std::string::npos) << e.what();
-  }
+  const std::string said = TrainError(wide, "a network of another width");
+  EXPECT_NE(said.find("--init " + c.out), std::string::npos) << said;
   EXPECT_FALSE(fs::exists(wide.out));
 }
 
