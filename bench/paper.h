@@ -58,7 +58,7 @@ struct PaperConfig {
   int jobs = 1;
   bool quiet = false;
   uint64_t seed = 0;                    // collection seed
-  // "learned": the behaviour-cloned openvla-bc, pi0-bc and pi05-bc (default); "standins":
+  // "learned": the behaviour-cloned openvla-bc, pi0-bc and pi05-bc; "standins" (default):
   // the competence stand-ins openvla, pi0 and pi05 (docs/policies.md)
   std::string policies = "standins";
   double checkpoint_seconds = 300;  // Hide-and-Seek fits checkpoint this often (a killed run resumes)

@@ -188,7 +188,7 @@ void FailureTracker::Start(const FailureView& world) {
     g.best_joint = JointMeasure(world, g);
   }
   ee_.clear();
-  last_progress_ = 0;
+  progress_steps_.clear();
   first_.reset();
   events_.clear();
 }
@@ -281,7 +281,7 @@ void FailureTracker::Update(const FailureView& world, int step) {
   auto beat = [&](double now, double* best) {
     if (std::isfinite(now) && now < *best - config_.progress) {
       *best = now;
-      last_progress_ = step;
+      if (progress_steps_.empty() || progress_steps_.back() != step) progress_steps_.push_back(step);
     }
   };
   for (Progress& g : progress_) {
@@ -292,11 +292,29 @@ void FailureTracker::Update(const FailureView& world, int step) {
 
 std::optional<FailureEvent> FailureTracker::Onset(bool success, int length) const {
   if (success || length <= 0) return std::nullopt;
-  if (first_ && first_->step < length) return first_;
+  // the hand stayed within hover_radius of where a stretch of `steps` steps began, from step a
+  auto hovers = [&](int a, int steps) {
+    int t = a + 1;
+    while (t < a + steps && (ee_[size_t(t)] - ee_[size_t(a)]).norm() < config_.hover_radius) ++t;
+    return t == a + steps;
+  };
+  // the last progress before step `until` (0 when there was none)
+  auto progress_before = [&](int until) {
+    const auto after = std::lower_bound(progress_steps_.begin(), progress_steps_.end(), until);
+    return after == progress_steps_.begin() ? 0 : *std::prev(after);
+  };
+  if (first_ && first_->step < length) {
+    // idle: the first such stretch of idle_steps after the last progress and before the event
+    const int until = std::min(first_->step, static_cast<int>(ee_.size()));
+    for (int a = progress_before(first_->step); a + config_.idle_steps <= until; ++a)
+      if (hovers(a, config_.idle_steps))
+        return FailureEvent{a, core::FailureType::kStuck, "the hand idled without progress before " + first_->detail};
+    return first_;
+  }
   const int last = std::min(length, static_cast<int>(ee_.size())) - 1;
   if (last < 0) return FailureEvent{0, core::FailureType::kOther, "no steps"};
   // stuck: the hand hovered about where it ended, without progress, through the end
-  const int progress = std::clamp(last_progress_, 0, last);
+  const int progress = std::clamp(progress_before(last + 1), 0, last);
   int t0 = last;
   while (t0 > 0 && (ee_[t0 - 1] - ee_[last]).norm() < config_.hover_radius) --t0;
   t0 = std::max(t0, progress);

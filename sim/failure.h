@@ -12,16 +12,24 @@
 //                  (tilted past 45 degrees) or a non-plan object is shoved 10 cm
 //   goal-violation a pick-place / insert object that rested in its target region leaves it,
 //                  or an articulated fixture that reached its subgoal's joint value goes back
-// The onset of a failure is the first such event. Failing none, it is where progress ended:
-//   stuck          the hand hovered within hover_radius (8 cm) of where it ended for the last
-//                  40+ steps without progress: from the later of the hover's start and the
-//                  last progress
+// The onset of a failure is the first such event, unless the hand idled before it:
+//   stuck          a stretch of idle_steps (100) steps in which the hand stays within
+//                  hover_radius (8 cm) of where the stretch began, from the last progress
+//                  before the event on, ended before the event: from the first such stretch's
+//                  start. A policy that sets the moka pot on the stove, idles for 200 steps
+//                  instead of turning the knob and then knocks the pot off failed where it
+//                  began to idle (docs/learned-policies.md). Shorter pauses (a grasp, a
+//                  hesitation) leave the event the onset.
+// Failing any event, it is where progress ended:
+//   stuck          the hand hovered within hover_radius of where it ended for the last
+//                  still_steps (40) steps or more without progress: from the later of the
+//                  hover's start and the last progress
 //   other          otherwise the last step of subgoal progress (0 when there was none)
 // Progress is a subgoal's measure beating its best so far by `progress` (1 cm): a pick-place /
 // insert / pour object nearer its target, a picked-up object higher, a taken-out one farther
 // from where it started, a fixture joint farther toward its goal. A plan object jiggled at the
 // end beats no best, so it does not move the onset, and a hand that hovers with a jitter is
-// stuck from where the hover began (docs/learned-policies.md: the older rules, a 2 cm stillness
+// stuck from where the hover began (docs/learned-policies.md: older rules, a 2 cm stillness
 // and the last motion of a plan object, put such onsets at step 0 or at the episode's end where
 // a viewer saw the failure begin). The hand's own approach to an object is not progress: a
 // hovering hand drifts toward one. Successes have no onset.
@@ -48,6 +56,7 @@ struct FailureTrackerConfig {
   double shove = 0.10;            // m, a non-plan object pushed this far
   double goal_margin = 0.02;      // m outside the target region that counts as leaving it
   int still_steps = 40;           // final steps of a hover that count as stuck
+  int idle_steps = 100;           // steps of a hover before an event that count as stuck
   double hover_radius = 0.08;     // m around the hand's final position
   double progress = 0.01;         // m (or rad, m of a fixture joint) beyond a subgoal's best
 };
@@ -191,7 +200,7 @@ class FailureTracker {
   std::vector<FailureView::Contact> contacts_;  // scratch
   std::vector<Progress> progress_;  // the plan's subgoals with a watched object or a joint
   std::vector<Eigen::Vector3d> ee_;  // hand position after each step
-  int last_progress_ = 0;
+  std::vector<int> progress_steps_;  // the steps with progress, in order
   std::optional<FailureEvent> first_;
   std::vector<FailureEvent> events_;
 };

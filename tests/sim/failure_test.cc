@@ -1,9 +1,11 @@
 // The failure tracker's onset rules on a scripted world (a FailureView whose bodies the test
 // moves by hand), so every expected onset is known: a jittery hover after an approach is
 // stuck from where progress ended, a jiggle at the end of an episode does not move the onset,
-// an irreversible event comes first, and a success has no onset.
+// an irreversible event comes first unless the hand idled long before it, and a success has
+// no onset.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <string>
@@ -153,6 +155,60 @@ TEST(FailureOnset, AnIrreversibleEventComesFirstAndASuccessHasNoOnset) {
   EXPECT_EQ(onset->step, 30);
   EXPECT_EQ(onset->detail, "box");
   EXPECT_FALSE(Track(200, move, /*success=*/true).has_value());
+}
+
+// The can held 10 cm up and carried 1.5 cm a step toward the basket over steps [from, to),
+// held still by a hand touching it otherwise, and let go at step `release` (a drop: in the air,
+// away from the basket). `resume` (if >= 0): the carrying goes on for 20 steps from there.
+void CarryHoldAndDrop(ScriptedWorld& w, int k, int release, int resume = -1) {
+  const int carried = std::min(k + 1, 30) + (resume >= 0 && k >= resume ? std::min(k - resume + 1, 20) : 0);
+  w.can = {0.015 * carried, 0.0, 0.1};
+  w.contacts.clear();
+  if (k < release) {
+    w.hand = w.can;
+    w.contacts.push_back({3, 1, 5.0});
+  } else {
+    w.hand = {0.2, 0.4, 0.3};
+  }
+}
+
+TEST(FailureOnset, AnIdleHandBeforeAnEventIsWhereTheFailureBegan) {
+  // carried to step 29 (the last progress), held still over steps 30-149, dropped at 150: the
+  // drop is an event, but the failure began where the carrying stopped (on LIBERO-10's stove
+  // task: the pot set down, the knob never turned, the pot knocked off 300 steps later)
+  ScriptedWorld w;
+  FailureTracker t(w, w.task().Plan());
+  t.Start(w);
+  for (int k = 0; k < 200; ++k) {
+    CarryHoldAndDrop(w, k, 150);
+    t.Update(w, k);
+  }
+  ASSERT_TRUE(t.First().has_value());
+  EXPECT_EQ(t.First()->type, core::FailureType::kDrop);
+  EXPECT_EQ(t.First()->step, 150);
+  const auto onset = t.Onset(false, 200);
+  ASSERT_TRUE(onset.has_value());
+  EXPECT_EQ(onset->type, core::FailureType::kStuck);
+  EXPECT_EQ(onset->step, 29);
+  EXPECT_EQ(onset->detail, "the hand idled without progress before can");
+  // idle for 99 steps only (29-127, dropped at 128): a pause, and the drop is the onset; one
+  // step more and the idling is
+  for (const int release : {128, 129}) {
+    const auto hold = Track(200, [release](ScriptedWorld& s, int k) { CarryHoldAndDrop(s, k, release); });
+    ASSERT_TRUE(hold.has_value());
+    EXPECT_EQ(hold->type, release == 128 ? core::FailureType::kDrop : core::FailureType::kStuck) << release;
+    EXPECT_EQ(hold->step, release == 128 ? 128 : 29) << release;
+  }
+}
+
+TEST(FailureOnset, AnIdleStretchThatProgressFollowsWasAPause) {
+  // idle over steps 30-149, carried on from 150 to 169, dropped at 250 (80 steps after the
+  // carrying stopped again): the idling before the last progress is no failure, and the drop
+  // is the onset
+  const auto onset = Track(300, [](ScriptedWorld& w, int k) { CarryHoldAndDrop(w, k, 250, 150); });
+  ASSERT_TRUE(onset.has_value());
+  EXPECT_EQ(onset->type, core::FailureType::kDrop);
+  EXPECT_EQ(onset->step, 250);
 }
 
 }  // namespace
