@@ -1,10 +1,10 @@
-// The shipped learned stand-ins (assets/policies/*.policy). pi05-bc and openvla-bc: each loads
+// The shipped learned stand-ins (assets/policies/*.policy). pi05-bc, openvla-bc and pi0-bc: each loads
 // its weights, acts deterministically given a seed, keeps the dataset manifest's shapes with
 // finite values, and reproduces a small fixed set of episodes from stored starts (outcome,
 // length and the first step's embedding), so an accidental change of weights, preprocessing or
 // rendering is caught. The expected values were recorded from the shipped files
-// (scripts/train-policies.sh makes them); a deliberate retraining updates them here. pi0-bc is
-// not shipped yet: asking for it is an error that says how to train it.
+// (scripts/train-policies.sh makes them); a deliberate retraining updates them here.
+// pi05-cube-bc is not shipped yet: asking for it is an error that says how to train it.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -36,10 +36,14 @@ struct Recorded {
 
 // seed 0 of collection: EpisodeSeed(0, suite, task, start) from stored start `start`;
 // recorded on AMD EPYC Zen 5 (an AVX-512 build). openvla-bc on libero10: one success and one
-// failure at the 520-step cap; pi05-bc on vlabench.
+// failure at the 520-step cap; pi0-bc the same; pi05-bc on vlabench.
 const Recorded kOpenVla[] = {
     {0, 0, true, 226, {6.160275f, -25.622366f, 13.207765f, -21.123013f}},
     {9, 0, false, 520, {2.628206f, -14.342446f, 7.090431f, -8.151525f}},
+};
+const Recorded kPi0[] = {
+    {0, 0, true, 212, {0.873507f, 0.734911f, 1.643896f, 3.591366f}},
+    {1, 0, false, 520, {0.827830f, 0.685445f, 1.960372f, 3.413929f}},
 };
 const Recorded kPi05[] = {
     {7, 0, true, 51, {4.231839f, 6.128834f, 4.601931f, 4.224228f}},
@@ -114,6 +118,17 @@ TEST(LearnedStandins, OpenVlabcReproducesItsRecordedEpisodesWithTheManifestsShap
   }
 }
 
+TEST(LearnedStandins, Pi0bcReproducesItsRecordedEpisodesWithTheManifestsShapes) {
+  for (const Recorded& r : kPi0) {
+    SCOPED_TRACE("task " + std::to_string(r.task) + " start " + std::to_string(r.start));
+    auto policy = policies::MakePolicy("pi0-bc", {0, false, ""});
+    const core::Episode e = RunRecorded(r, *policy, "libero10");
+    // N = 10 chunks of 50 actions per inference, one inference every 5 steps
+    ExpectRecorded(r, e, *policy, {(e.length + 4) / 5, 10, 50, 7});
+    EXPECT_FALSE(e.token_prob.has_value());
+  }
+}
+
 TEST(LearnedStandins, SameSeedSameEpisode) {
   const Recorded* shortest = &kPi05[0];
   for (const Recorded& r : kPi05)
@@ -183,7 +198,7 @@ TEST(LearnedStandins, CameraImagesAndEpisodesDoNotDependOnMesasThreadCount) {
 }
 
 TEST(LearnedStandins, UnshippedPoliciesSayHowToTrainThem) {
-  for (const char* name : {"pi0-bc"}) {
+  for (const char* name : {"pi05-cube-bc"}) {
     try {
       policies::MakePolicy(name, {0, false, ""});
       ADD_FAILURE() << name << " loaded: ship it and record its episodes here";
