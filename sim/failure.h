@@ -57,7 +57,7 @@ struct FailureTrackerConfig {
   double goal_margin = 0.02;      // m outside the target region that counts as leaving it
   int still_steps = 40;           // final steps of a hover that count as stuck
   int idle_steps = 100;           // steps of a hover before an event that count as stuck
-  double hover_radius = 0.08;     // m around the hand's final position
+  double hover_radius = 0.08;     // m around the hand's final position, or an idle stretch's start
   double progress = 0.01;         // m (or rad, m of a fixture joint) beyond a subgoal's best
 };
 

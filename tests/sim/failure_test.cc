@@ -157,9 +157,9 @@ TEST(FailureOnset, AnIrreversibleEventComesFirstAndASuccessHasNoOnset) {
   EXPECT_FALSE(Track(200, move, /*success=*/true).has_value());
 }
 
-// The can held 10 cm up and carried 1.5 cm a step toward the basket over steps [from, to),
-// held still by a hand touching it otherwise, and let go at step `release` (a drop: in the air,
-// away from the basket). `resume` (if >= 0): the carrying goes on for 20 steps from there.
+// The can held 10 cm up by a hand touching it, carried 1.5 cm a step toward the basket over
+// steps 0-29 and held still after, and let go at step `release` (a drop: in the air, away from
+// the basket). `resume` (if >= 0): the carrying goes on for 20 steps from there.
 void CarryHoldAndDrop(ScriptedWorld& w, int k, int release, int resume = -1) {
   const int carried = std::min(k + 1, 30) + (resume >= 0 && k >= resume ? std::min(k - resume + 1, 20) : 0);
   w.can = {0.015 * carried, 0.0, 0.1};
