@@ -188,7 +188,9 @@ TEST(LearnedStandins, CameraImagesAndEpisodesDoNotDependOnMesasThreadCount) {
   ASSERT_EQ(a.metas.size(), 1u);
   ASSERT_EQ(b.metas.size(), 1u);
   const core::Episode ea = core::LoadEpisode(a, a.metas[0]), eb = core::LoadEpisode(b, b.metas[0]);
-  if (kRecordingIsa) EXPECT_EQ(ea.length, 42);  // kPi05's {2, 0, true, 42}: that start, as recorded
+  if (kRecordingIsa) {
+    EXPECT_EQ(ea.length, 42);  // kPi05's {2, 0, true, 42}: that start, as recorded
+  }
   ASSERT_EQ(ea.length, eb.length);
   ASSERT_TRUE(ea.images.has_value() && eb.images.has_value());
   EXPECT_EQ(ea.images->data, eb.images->data);
