@@ -45,11 +45,11 @@ const Recorded kPi0[] = {
     {0, 0, true, 212, {0.873507f, 0.734911f, 1.643896f, 3.591366f}},
     {1, 0, false, 520, {0.827830f, 0.685445f, 1.960372f, 3.413929f}},
 };
-const Recorded kPi05[] = {
-    {7, 0, true, 51, {4.231839f, 6.128834f, 4.601931f, 4.224228f}},
-    {7, 1, true, 74, {3.458266f, 6.353036f, 4.584594f, 3.998970f}},
-    {2, 0, true, 42, {3.572786f, 5.230050f, 3.894739f, 3.380111f}},
-    {0, 0, false, 200, {3.306635f, 4.679596f, 3.826988f, 4.326193f}},
+const Recorded kPi05[] = {  // the weights of 2026-12-24 ("Sixth round")
+    {7, 0, true, 51, {0.527277f, 0.509488f, 1.444661f, 0.500725f}},
+    {7, 1, true, 38, {0.508460f, 0.409259f, 1.359067f, 0.445895f}},
+    {2, 0, true, 37, {0.335921f, 0.318961f, 1.037782f, 0.663066f}},
+    {0, 0, false, 200, {0.373642f, -0.013843f, 1.426221f, 0.742532f}},
 };
 
 #if defined(__AVX512F__)
@@ -174,7 +174,7 @@ TEST(LearnedStandins, CollectRecordsTheWeightsAndKeepsImagesOnlyWhenAsked) {
 
 // sim/render.h: the renderer rasterises on the calling thread (LP_NUM_THREADS=0) unless told
 // otherwise, because Mesa's own pool only costs time here; the images a policy sees, and so
-// everything it records, must not depend on that. One 42-step episode under each setting.
+// everything it records, must not depend on that. One 37-step episode under each setting.
 TEST(LearnedStandins, CameraImagesAndEpisodesDoNotDependOnMesasThreadCount) {
   const std::string base = testing::TempDir() + "/lp_threads_" + std::to_string(::getpid());
   std::filesystem::remove_all(base);
@@ -189,7 +189,7 @@ TEST(LearnedStandins, CameraImagesAndEpisodesDoNotDependOnMesasThreadCount) {
   ASSERT_EQ(b.metas.size(), 1u);
   const core::Episode ea = core::LoadEpisode(a, a.metas[0]), eb = core::LoadEpisode(b, b.metas[0]);
   if (kRecordingIsa) {
-    EXPECT_EQ(ea.length, 42);  // kPi05's {2, 0, true, 42}: that start, as recorded
+    EXPECT_EQ(ea.length, 37);  // kPi05's {2, 0, true, 37}: that start, as recorded
   }
   ASSERT_EQ(ea.length, eb.length);
   ASSERT_TRUE(ea.images.has_value() && eb.images.has_value());
