@@ -227,7 +227,7 @@ const std::vector<OptionSpec> kPaperOptions = {
     {"results", true, "where tables/, figures/, videos/ and index.html go (default: results for full, OUT/results otherwise)"},
     {"jobs", true, "worker threads (default 1)"},
     {"seed", true, "collection seed (default 0)"},
-    {"policies", true, "learned (openvla-bc, pi0-bc, pi05-bc) or standins (openvla, pi0, pi05; default)"},
+    {"policies", true, "learned (openvla-bc, pi0-bc, pi05-bc; default) or standins (openvla, pi0, pi05)"},
     {"checkpoint-seconds", true, "seconds between a Hide-and-Seek fit's training checkpoints (default 300)"},
     {"quiet", false, "no progress bars"},
 };

@@ -563,6 +563,17 @@ double MeanOnsetFraction(const Data& d, const std::vector<int>& idx) {
   return n ? sum / n : kNaN;
 }
 
+// Why balanced accuracy is undefined on the episodes `idx` (a figure's note): one class only.
+std::string UndefinedBaccWhy(const Data& d, const std::vector<int>& idx) {
+  size_t failures = 0;
+  for (int i : idx) failures += !d.eps[size_t(i)]->success;
+  if (idx.empty()) return "split seed 0 has no such episodes";
+  const std::string n = std::to_string(idx.size());
+  if (failures == idx.size()) return "split seed 0's " + n + " episodes there are all failures";
+  if (failures == 0) return "split seed 0's " + n + " episodes there are all successes";
+  return "the methods' scores there are undefined";
+}
+
 // Curves resampled on a normalised time axis: bin b holds s at window floor(b / bins * N).
 void Dynamics(const ScoreSet& s, const Data& d, const std::vector<int>& idx, bool failures, int bins,
               std::vector<double>& mean, std::vector<double>& lo, std::vector<double>& hi) {
@@ -1273,6 +1284,10 @@ void TradeoffFigure(Pipeline& pl, const Data& d, const std::vector<VariantResult
                    }
                    const double onset = MeanOnsetFraction(d, d.splits.front().eval_unseen);
                    if (std::isfinite(onset)) lp.vlines.push_back({onset, "mean onset", "#888888"});
+                   if (lp.series.empty()) {
+                     lp.yrange = std::make_pair(0.0, 1.0);
+                     lp.note = "no method has a defined bACC here: " + UndefinedBaccWhy(d, d.splits.front().eval_unseen);
+                   }
                    WritePlot(lp, path, 1000, 620);
                  });
 }
@@ -1394,13 +1409,19 @@ std::string Joined(const std::vector<std::string>& parts) {
 
 // The strongest baseline of each family in a dataset's main rows (the highest mean of seen and
 // unseen bACC, ties to the earlier row), families in table order, each with the config it ran at.
+// Where one of the two is undefined on a split (its episodes are of one class, the same for every
+// method), the other one alone scores that split.
 std::vector<std::pair<std::string, json>> StrongestPerFamily(const std::vector<VariantResult>& rows) {
   std::vector<std::string> families;
   std::map<std::string, std::pair<double, size_t>> best;  // family -> (score, row)
   for (size_t r = 0; r < rows.size(); ++r) {
     const VariantResult& v = rows[r];
     if (v.method == "hide-and-seek" || v.sets.empty() || !v.skipped.empty() || !v.error.empty()) continue;
-    const double score = v.Stat([](const SplitResult& s) { return 0.5 * (s.seen.bacc + s.unseen.bacc); }).mean;
+    const double score = v.Stat([](const SplitResult& s) {
+                            const bool seen = std::isfinite(s.seen.bacc), unseen = std::isfinite(s.unseen.bacc);
+                            if (seen && unseen) return 0.5 * (s.seen.bacc + s.unseen.bacc);
+                            return seen ? s.seen.bacc : unseen ? s.unseen.bacc : kNaN;
+                          }).mean;
     if (!std::isfinite(score)) continue;
     const std::string family = FamilyName(v.method);
     auto it = best.find(family);
@@ -1528,7 +1549,7 @@ double ClosedLoopStage(Pipeline& pl, const Data& d, const StagePlan& sp) {
   std::vector<Table>& tables = r.tables;
   const std::vector<std::string>& chosen = sp.chosen;
   tables[1].notes.push_back("baselines on the curve: the strongest of each family in the main table (mean of seen and "
-                            "unseen bACC): " + (chosen.empty() ? std::string("none ran") : Joined(chosen)));
+                            "unseen bACC, or the defined one): " + (chosen.empty() ? std::string("none ran") : Joined(chosen)));
   for (const Table& t : tables) pl.Publish(t);
   if (r.figure)
     pl.figures.Try("assistance_" + d.name + ".png",
@@ -1818,15 +1839,25 @@ PaperSummary RunPaper(const PaperConfig& config) {
       lp.title = "Effect of the window size";
       lp.xlabel = "window size w (steps)";
       lp.ylabel = "bACC (seen + unseen) / 2";
+      std::vector<std::string> undefined;
       for (size_t k = 0; k < abl.size(); ++k) {
         std::vector<double> x, y;
         for (size_t i = 0; i < p.windows.size(); ++i) {
           const double v = per[k][i].Stat([](const SplitResult& r) { return 0.5 * (r.seen.bacc + r.unseen.bacc); }).mean;
           if (std::isfinite(v)) x.push_back(p.windows[i]), y.push_back(v);
         }
+        if (x.empty()) {  // said below the panel instead of a line
+          undefined.push_back(abl[k]->Title());
+          continue;
+        }
         Series s = Ser(abl[k]->Title(), x, y, kPalette[k]);
         s.style = "linespoints";
         lp.series.push_back(s);
+      }
+      if (!undefined.empty()) {
+        std::string names;
+        for (const auto& n : undefined) names += (names.empty() ? "" : ", ") + n;
+        lp.note = "no line for " + names + ": bACC undefined on the seen or unseen tasks (one class)";
       }
       WritePlot(lp, path, 800, 500);
     });
@@ -2004,7 +2035,8 @@ PaperSummary RunPaper(const PaperConfig& config) {
       t.notes.push_back("preset " + p.name + " runs " + std::to_string(layers.size() - 1) + " of the " + std::to_string(L) + " layers");
     pl.Publish(t);
     if (!xs.empty())
-      pl.figures.Try("layers.png", "Layer-wise ablation on " + d.name + ": bACC per layer; dashed: the layer average.", [&](const std::string& path) {
+      pl.figures.Try("layers.png", "Layer-wise ablation on " + d.name + ": bACC per layer; dashed: the " +
+                     (learned ? "policy embedding" : "layer average") + ".", [&](const std::string& path) {
         Figure f;
         f.title = "Layer-wise ablation, " + d.Title();
         f.columns = 2;
@@ -2015,11 +2047,20 @@ PaperSummary RunPaper(const PaperConfig& config) {
           lp.title = pass ? "unseen tasks" : "seen tasks";
           lp.xlabel = "layer";
           lp.ylabel = "bACC";
-          Series s = Ser("single layer", xs, pass ? unseen_b : seen_b, "#1f77b4");
-          s.style = "linespoints";
-          lp.series.push_back(s);
+          const auto& b = pass ? unseen_b : seen_b;
+          if (std::any_of(b.begin(), b.end(), [](double v) { return std::isfinite(v); })) {
+            Series s = Ser("single layer", xs, b, "#1f77b4");
+            s.style = "linespoints";
+            lp.series.push_back(s);
+          }
           const double a = pass ? avg_unseen : avg_seen;
-          if (std::isfinite(a)) lp.series.push_back(Ser("layer average", {xs.front(), xs.back()}, {a, a}, "#d62728", true));
+          if (std::isfinite(a))
+            lp.series.push_back(Ser(learned ? "policy embedding" : "layer average", {xs.front(), xs.back()}, {a, a}, "#d62728", true));
+          lp.xrange = std::make_pair(double(xs.front()) - 0.5, double(xs.back()) + 0.5);
+          if (lp.series.empty()) {
+            lp.note = std::string("bACC undefined: ") +
+                      UndefinedBaccWhy(d, pass ? splits.front().eval_unseen : splits.front().eval_seen);
+          }
           f.panels.push_back(lp);
         }
         WriteFigure(f, path);

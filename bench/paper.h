@@ -58,13 +58,14 @@ struct PaperConfig {
   int jobs = 1;
   bool quiet = false;
   uint64_t seed = 0;                    // collection seed
-  // "learned": the behaviour-cloned openvla-bc, pi0-bc and pi05-bc; "standins" (default):
-  // the competence stand-ins openvla, pi0 and pi05 (docs/policies.md)
-  std::string policies = "standins";
+  // "learned" (default): the behaviour-cloned openvla-bc, pi0-bc and pi05-bc
+  // (docs/learned-policies.md); "standins": the competence stand-ins openvla, pi0 and pi05
+  // (docs/policies.md)
+  std::string policies = "learned";
   double checkpoint_seconds = 300;  // Hide-and-Seek fits checkpoint this often (a killed run resumes)
 };
 // The three (suite, policy) datasets of a paper run: LIBERO-10 with the OpenVLA and pi0
-// stand-ins, VLABench with the pi0.5 one; fdb::Error on another `policies`.
+// stand-ins (learned or scripted), VLABench with the pi0.5 one; fdb::Error on another `policies`.
 std::vector<std::pair<std::string, std::string>> PaperPolicies(const std::string& policies);
 
 struct PaperSummary {

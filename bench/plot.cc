@@ -203,7 +203,7 @@ void CheckRange(const std::optional<std::pair<double, double>>& r, const std::st
 }
 
 void ValidatePlot(const LinePlot& p, const std::string& where, const std::string& out) {
-  if (p.series.empty()) throw Error(out + ": " + where + " has no series");
+  if (p.series.empty() && p.note.empty()) throw Error(out + ": " + where + " has no series");
   for (size_t i = 0; i < p.series.size(); ++i) {
     const Series& s = p.series[i];
     const std::string name = where + " series " + std::to_string(i) + " \"" + s.label + "\"";
@@ -221,6 +221,10 @@ void ValidatePlot(const LinePlot& p, const std::string& where, const std::string
       if (!std::isfinite(s.x[k])) {
         throw Error(out + ": " + name + " has a non-finite x at point " + std::to_string(k));
       }
+    }
+    // a non-finite y is a gap; a series of gaps only has nothing to draw
+    if (std::none_of(s.y.begin(), s.y.end(), [](double y) { return std::isfinite(y); })) {
+      throw Error(out + ": " + name + " has no finite y");
     }
     if (s.style != "lines" && s.style != "points" && s.style != "linespoints" &&
         s.style != "steps") {
@@ -252,8 +256,11 @@ std::string PanelScript(const LinePlot& p, const ScratchDir& scratch, const std:
     << "set mxtics\nset mytics\n";
   if (!p.title.empty()) s << "set title " << Quote(p.title) << " font " << Quote(",11") << "\n";
   s << "set xlabel " << Quote(p.xlabel) << "\nset ylabel " << Quote(p.ylabel) << "\n";
-  if (p.xrange) s << "set xrange [" << Num(p.xrange->first) << ":" << Num(p.xrange->second) << "]\n";
-  if (p.yrange) s << "set yrange [" << Num(p.yrange->first) << ":" << Num(p.yrange->second) << "]\n";
+  // an empty panel (a note, no series) spans its ranges or [0, 1]
+  const auto xr = p.xrange || !p.series.empty() ? p.xrange : std::make_pair(0.0, 1.0);
+  const auto yr = p.yrange || !p.series.empty() ? p.yrange : std::make_pair(0.0, 1.0);
+  if (xr) s << "set xrange [" << Num(xr->first) << ":" << Num(xr->second) << "]\n";
+  if (yr) s << "set yrange [" << Num(yr->first) << ":" << Num(yr->second) << "]\n";
   if (p.legend) {
     s << "set key below horizontal center samplen 2.5 spacing 1.1 width 1 height 1 noopaque "
          "nobox\n";
@@ -271,6 +278,10 @@ std::string PanelScript(const LinePlot& p, const ScratchDir& scratch, const std:
         << ", graph 1 left offset character 0.4,-0.8 front textcolor rgb "
         << Quote(color) << " font " << Quote(",9") << "\n";
     }
+  }
+  if (!p.note.empty()) {
+    s << "set label " << (p.vlines.size() + 1) << " " << Quote(p.note)
+      << " at graph 0.5, graph 0.5 center front textcolor rgb '#555555' font " << Quote(",10") << "\n";
   }
   // one data file per series: x y lo hi
   std::vector<std::string> bands, curves;
@@ -300,6 +311,7 @@ std::string PanelScript(const LinePlot& p, const ScratchDir& scratch, const std:
   }
   // bands first, so every curve is drawn over every band
   s << "plot ";
+  if (p.series.empty()) s << "NaN notitle";  // the note alone, on the panel's axes
   bool first = true;
   for (const auto& part : bands) {
     s << (first ? "" : ", \\\n     ") << part;

@@ -31,6 +31,10 @@ struct LinePlot {
   std::vector<VLine> vlines;
   std::optional<std::pair<double, double>> xrange, yrange;
   bool legend = true;
+  // drawn in the middle of the panel; a panel with a note may have no series (say why there
+  // is nothing to draw, e.g. a metric undefined on one class): its axes span the given ranges
+  // or [0, 1]
+  std::string note;
 };
 
 // One or more panels in a grid (columns per row), one PNG.

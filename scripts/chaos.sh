@@ -105,7 +105,7 @@ diskfull() {
 #      bytes (reading needs no write access);
 #   2. collect writes into a read-only mount: it fails with an error naming the folder, and
 #      nothing is published;
-#   3. fit's dataset is deleted at a random moment of the run; so is paper's libero10-pi0
+#   3. fit's dataset is deleted at a random moment of the run; so is paper's libero10-pi0-bc
 #      dataset (each where --jobs names it). Each run either finishes (what it had read was in memory) or fails with an
 #      error naming a path under the deleted folder. It must not crash (a signal) or hang.
 vanish() {
@@ -145,7 +145,7 @@ vanish() {
       target=$copy
       cmd=$(command_of fit "$dir" | sed "s|--data [^ ]*|--data $copy|")
     else
-      target=$dir/run/data/libero10-pi0
+      target=$dir/run/data/libero10-pi0-bc
       cmd=$(command_of paper "$dir")
     fi
     T=$(cat "$work/$job/T")

@@ -3,7 +3,7 @@
 #   1. `fdbench collect` of 2 tasks x 3 episodes with videos and layers, in one process and by
 #      `mpirun -n 2`: the same files and bytes (manifest provenance apart);
 #   2. `fdbench closed-loop` with takeover on 2 episodes, its detector fitted on --train-data DIR
-#      (ctest: the libero10-openvla dataset of the tiny paper run that Paper.Tiny keeps; without
+#      (ctest: the libero10-openvla-bc dataset of the tiny paper run that Paper.Tiny keeps; without
 #      it, a 4-task collection made here), in one process and with its episodes over 2 ranks: the
 #      same episodes, records and videos (timings apart).
 #   The paper pipeline's work items on 2 ranks (`fdbench eval` runs the same pipeline), a failing
@@ -11,7 +11,8 @@
 # --paper: `fdbench paper --preset tiny`, one process with --jobs 2 against mpirun -n 2 with
 #   --jobs 1 each, timed; every dataset array, score export, table and figure compared.
 # --paper-against DIR (ctest mpi.paper): only the 2-rank run, against the one-process tiny run
-#   that the Paper.Tiny test kept in DIR (DIR/run, DIR/results). The 2-rank run first fails on
+#   that the Paper.Tiny test kept in DIR (DIR/run, DIR/results), starting from its learned
+#   policies' datasets (collecting the rest). The 2-rank run first fails on
 #   purpose at one Hide-and-Seek fit (FDB_FAULT_ITEM): the error names the item and its rank
 #   and no table is published; the rerun resumes and must give DIR's bytes.
 # Exits 77 (ctest: skipped) when there is no mpirun or fdbench was built without MPI.
@@ -53,6 +54,11 @@ fi
 if [ "$mode" = against ]; then
   test -d "$against/run" && test -d "$against/results" || { echo "mpi_check.sh: $against holds no tiny paper run (run/, results/)"; exit 1; }
   two=(paper --preset tiny --out "$work/two/run" --results "$work/two/results" --jobs 1 --quiet)
+  # the learned policies' rollouts (three quarters of the tiny run's collection time: every
+  # step renders their cameras) are the one-process run's, copied; the xArm datasets are
+  # collected on the 2 ranks, and mpi.small compares a 2-rank collection byte for byte
+  mkdir -p "$work/two/run/data"
+  for d in "$against"/run/data/*-bc; do cp -r "$d" "$work/two/run/data/"; done
   if FDB_FAULT_ITEM="Hide-and-Seek (ours) (hide-and-seek, split seed 0" "${mpi[@]}" "$fdb" "${two[@]}" > "$work/fault.log" 2>&1; then
     echo "mpi_check.sh: the 2-rank paper run with a failing item succeeded"; exit 1
   fi
@@ -79,7 +85,10 @@ fi
 test -f "$train/dataset.json" || { echo "mpi_check.sh: --train-data $train holds no dataset"; exit 1; }
 # the protocol's split covers every task of the training data: all seen but one
 seen=$(($(/usr/bin/python3 -c 'import json, sys; print(len({e["task"] for e in json.load(open(sys.argv[1]))["episodes"]}))' "$train/dataset.json") - 1))
-closed=(closed-loop --suite libero10 --policy openvla --task 0,1 --episodes-per-task 1 --seed 5 --train-data "$train"
+# the closed loop runs the policy that made the training data (ctest: openvla-bc, the paper's
+# default learned stand-in; the 4-task collection above: openvla)
+policy=$(/usr/bin/python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["policy"])' "$train/dataset.json")
+closed=(closed-loop --suite libero10 --policy "$policy" --task 0,1 --episodes-per-task 1 --seed 5 --train-data "$train"
         --seen "$seen" --unseen 1 --epochs 2 --on-alarm takeover --takeover-steps 100 --video 1 --video-size 64 --quiet)
 "$fdb" "${closed[@]}" --out "$work/c1" > /dev/null
 "${mpi[@]}" "$fdb" "${closed[@]}" --out "$work/c2" > "$work/closed.log" 2>&1 || { cat "$work/closed.log"; exit 1; }

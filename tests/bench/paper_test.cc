@@ -36,8 +36,8 @@ const std::vector<std::string> kTables = {
     "ablation_window",       "ablation_onset_proxy", "ablation_thresholding", "detection_lag",
     "ablation_layers",       "latency",          "field_metrics",        "horizon_auroc",
     "ablation_patience",     "rate_intervals",
-    "closed_loop_libero10-openvla", "assistance_libero10-openvla", "closed_loop_libero10-pi0",
-    "assistance_libero10-pi0",      "closed_loop_vlabench-pi05",   "assistance_vlabench-pi05"};
+    "closed_loop_libero10-openvla-bc", "assistance_libero10-openvla-bc", "closed_loop_libero10-pi0-bc",
+    "assistance_libero10-pi0-bc",      "closed_loop_vlabench-pi05-bc",   "assistance_vlabench-pi05-bc"};
 
 nlohmann::json ReadJson(const fs::path& p) { return nlohmann::json::parse(core::ReadFile(p.string())); }
 
@@ -52,28 +52,30 @@ TEST(Paper, PresetsAndUnknownNames) {
 // The tiny preset's tables as the native Release build on AMD EPYC Zen 5 wrote them
 // (tests/bench/paper_tiny_tables/, issue 21), compared cell for cell: every numeric cell equal,
 // every row's method and family the same. The latency table and the closed-loop tables (their
-// monitor latency column) are measured time and are not kept. Every optimised build with FMA
-// (native on AVX-512 or AVX2, -march=x86-64-v3) must give them exactly. A build without FMA
-// (FDB_NATIVE=OFF: SSE2) or the sanitizer build (-Og, x86-64-v3 where the machine has it)
-// rounds otherwise: its xArm rows (Table 3, the engine shift, the cube and kitchen rows of the
-// statistics) are left out, since the Bullet rollouts diverge from there, and its MuJoCo cells
-// must be within kGenericTolerance (README, "The same bytes on other builds and machines"); the
-// test says so. A change that moves the tiny tables on purpose regenerates the folder:
+// monitor latency column) are measured time and are not kept. Every optimised AVX-512 build with
+// FMA must give them exactly. Elsewhere the learned policies' network products round with the
+// vector width (learned_standins_test compares their episodes only on AVX-512), so their MuJoCo
+// rollouts, and with them Tables 1 and 2 and every table over those datasets, diverge: such a
+// build compares every table's rows, methods and families, and the numbers of the xArm tables
+// (Table 3, the engine shift: the competence stand-in on Bullet and MuJoCo) only where it has
+// FMA and is optimised without sanitizers (the Bullet rollouts diverge without FMA; README, "The
+// same bytes on other builds and machines"); the test says so. A change that moves the tiny
+// tables on purpose regenerates the folder:
 //   build/fdbench paper --preset tiny --jobs 2 --out RUN &&
-//   scripts/compare_tables.py --write-reference RUN/results/tables tests/bench/paper_tiny_tables
-//
-// The largest difference a build without FMA may show in a MuJoCo table's cell: measured at
-// 2.2e-16 (one cell of 1,484, Table 2) for FDB_NATIVE=OFF on AMD EPYC Zen 5, 2026-12-21
-[[maybe_unused]] constexpr double kGenericTolerance = 1e-9;
-
+//   python3 scripts/compare_tables.py --write-reference RUN/results/tables tests/bench/paper_tiny_tables
 void ExpectTablesAreTheNativeRecording(const fs::path& tables) {
 #if defined(__FMA__) && defined(__OPTIMIZE__) && !defined(__SANITIZE_ADDRESS__)
-  const bool xarm = true;
-  const double tolerance = 0;
+  const bool xarm = true;  // the xArm tables' numbers
 #else
   const bool xarm = false;
-  const double tolerance = kGenericTolerance;
-  std::printf("[ NOTE     ] a build without FMA or with sanitizers: the xArm rows of the tiny tables are not compared with the native recording, the others within %g\n", tolerance);
+#endif
+#if defined(__AVX512F__) && defined(__FMA__) && defined(__OPTIMIZE__) && !defined(__SANITIZE_ADDRESS__)
+  const bool learned = true;  // the numbers of the tables over the learned policies' rollouts
+#else
+  const bool learned = false;
+  std::printf("[ NOTE     ] not an optimised AVX-512 build with FMA: the tiny tables' numbers over the learned policies' "
+              "rollouts are not compared with the native recording, only their rows, methods and families; the "
+              "xArm tables' numbers %s\n", xarm ? "exactly" : "not at all");
 #endif
   const fs::path ref = fs::path(FDB_SOURCE_DIR) / "tests" / "bench" / "paper_tiny_tables";
   ASSERT_TRUE(fs::is_directory(ref)) << ref;
@@ -81,7 +83,8 @@ void ExpectTablesAreTheNativeRecording(const fs::path& tables) {
   for (const auto& f : fs::directory_iterator(ref)) {
     if (f.path().extension() != ".json") continue;
     const std::string id = f.path().stem().string();
-    if (!xarm && (id == "table3_xarm" || id == "engine_shift")) continue;
+    const bool xarm_table = id == "table3_xarm" || id == "engine_shift";
+    const bool numbers = xarm_table ? xarm : learned;
     ++files;
     ASSERT_TRUE(fs::exists(tables / f.path().filename())) << id << " was not written";
     const auto want = ReadJson(f.path()).at("rows"), got = ReadJson(tables / f.path().filename()).at("rows");
@@ -89,24 +92,28 @@ void ExpectTablesAreTheNativeRecording(const fs::path& tables) {
     for (size_t r = 0; r < want.size(); ++r) {
       ASSERT_EQ(got[r].size(), want[r].size()) << id << " row " << r;
       const std::string label = want[r][0].at("text").get<std::string>();
-      const bool bullet = label.rfind("kitchen", 0) == 0 || (label.rfind("cube-", 0) == 0 && label.rfind("cube-mujoco", 0) != 0);
-      if (!xarm && bullet) continue;
+      // a row of the statistics tables over one xArm dataset (Bullet, or CUBE on MuJoCo)
+      const bool xarm_row = label.rfind("kitchen", 0) == 0 || label.rfind("cube-", 0) == 0;
       for (size_t k = 0; k < want[r].size(); ++k) {
         const auto &w = want[r][k], g = got[r][k];
-        if (k < 2 || w.at("mean").is_null()) {  // method and family; text-only cells
+        if (k < 2) {  // method and family, or the dataset's name
+          EXPECT_EQ(g.at("text"), w.at("text")) << id << " row " << r << " column " << k;
+          continue;
+        }
+        if (!(xarm_row ? xarm : numbers)) continue;
+        if (w.at("mean").is_null()) {  // a text-only cell
           EXPECT_EQ(g.at("text"), w.at("text")) << id << " row " << r << " column " << k;
           continue;
         }
         ++cells;
-        // within 0: equal (the cells are finite numbers)
-        EXPECT_NEAR(g.at("mean").get<double>(), w.at("mean").get<double>(), tolerance)
+        EXPECT_EQ(g.at("mean").get<double>(), w.at("mean").get<double>())
             << id << " row " << r << " (" << label << ") column " << k << " differs from the native recording in " << ref
             << "; if the change meant to move the tiny tables, regenerate it (see ExpectTablesAreTheNativeRecording)";
       }
     }
   }
   EXPECT_GE(files, 20u);
-  EXPECT_GT(cells, 1000u);
+  EXPECT_GT(cells, learned ? 1000u : xarm ? 100u : 0u);
 }
 
 TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
@@ -173,17 +180,36 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
   const auto field = ReadJson(root / "results" / "tables" / "field_metrics.json");
   ASSERT_EQ(field.at("rows").size(), 16u);
   EXPECT_EQ(field.at("columns").size(), 1u + 3u * 6u);
-  for (size_t c = 1; c <= 4; ++c) {
-    const auto& cell = field.at("rows")[0][c];
-    ASSERT_FALSE(cell.at("mean").is_null()) << cell.dump();
-    EXPECT_GE(cell.at("mean").get<double>(), 0.0);
-    EXPECT_LE(cell.at("mean").get<double>(), 1.0);
-  }
+  // (an AUROC is undefined, "–", where the tiny split's episodes there are of one class: the
+  // learned openvla-bc's unseen tasks are all failures)
+  int defined = 0;
+  for (size_t dataset = 0; dataset < 3; ++dataset)
+    for (size_t c = 1; c <= 4; ++c) {
+      const auto& cell = field.at("rows")[0][6 * dataset + c];
+      if (cell.at("mean").is_null()) {
+        EXPECT_EQ(cell.at("text"), "–") << cell.dump();
+        continue;
+      }
+      ++defined;
+      EXPECT_GE(cell.at("mean").get<double>(), 0.0);
+      EXPECT_LE(cell.at("mean").get<double>(), 1.0);
+    }
+  EXPECT_GE(defined, 8);
   EXPECT_THAT(field.at("rows")[0][5].at("text").get<std::string>(), ::testing::StartsWith("["));
   const auto patience = ReadJson(root / "results" / "tables" / "ablation_patience.json");
   ASSERT_EQ(patience.at("rows").size(), 16u);
-  const double seen = t1.at("rows")[0][2].at("mean").get<double>(), unseen = t1.at("rows")[0][5].at("mean").get<double>();
-  EXPECT_NEAR(patience.at("rows")[0][1].at("mean").get<double>(), 0.5 * (seen + unseen), 1e-9);
+  int compared = 0;
+  for (size_t d = 0; d < 2; ++d) {  // Table 1's two policies; undefined where a bACC is
+    const auto &seen = t1.at("rows")[0][2 + 6 * d].at("mean"), &unseen = t1.at("rows")[0][5 + 6 * d].at("mean");
+    const auto& k1 = patience.at("rows")[0][1 + 3 * d].at("mean");
+    if (seen.is_null() || unseen.is_null()) {
+      EXPECT_TRUE(k1.is_null()) << d;
+      continue;
+    }
+    ++compared;
+    EXPECT_NEAR(k1.get<double>(), 0.5 * (seen.get<double>() + unseen.get<double>()), 1e-9) << d;
+  }
+  EXPECT_GE(compared, 1);
   EXPECT_EQ(ReadJson(root / "results" / "tables" / "horizon_auroc.json").at("rows").size(), 16u);
   // Wilson intervals hold their rate: Hide-and-Seek's seen TPR lies inside its interval
   const auto rates = ReadJson(root / "results" / "tables" / "rate_intervals.json");
@@ -198,7 +224,7 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
   // row per method and alpha between "no monitor" and the oracle; Hide-and-Seek first, then one
   // baseline per family; the outcome counts add up
   const Preset tiny = GetPreset("tiny");
-  for (const char* name : {"libero10-openvla", "libero10-pi0", "vlabench-pi05"}) {
+  for (const char* name : {"libero10-openvla-bc", "libero10-pi0-bc", "vlabench-pi05-bc"}) {
     const auto cl = ReadJson(root / "run" / "closed_loop" / name / "closed_loop.json");
     EXPECT_EQ(cl.at("config").at("seed"), 1);
     EXPECT_EQ(cl.at("config").at("on_alarm"), "takeover");
@@ -220,8 +246,9 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
     EXPECT_THAT(a.dump(), HasSubstr("strongest of each family"));
     EXPECT_TRUE(fs::exists(root / "results" / "figures" / (std::string("assistance_") + name + ".png"))) << name;
   }
-  for (const char* fig : {"tradeoff_libero10-openvla.png", "tradeoff_libero10-pi0.png", "tradeoff_vlabench-pi05.png",
-                          "dynamics_libero10-openvla.png", "margin_heatmap.png", "window_size.png", "layers.png"})
+  for (const char* fig : {"tradeoff_libero10-openvla-bc.png", "tradeoff_libero10-pi0-bc.png", "tradeoff_vlabench-pi05-bc.png",
+                          "dynamics_libero10-openvla-bc.png", "latent_libero10-openvla-bc.png", "margin_heatmap.png",
+                          "window_size.png", "layers.png"})
     EXPECT_TRUE(fs::exists(root / "results" / "figures" / fig)) << fig;
   int strips = 0;
   for (auto& f : fs::directory_iterator(root / "results" / "figures"))
@@ -229,8 +256,12 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
   EXPECT_GE(strips, 1);
   EXPECT_TRUE(fs::exists(root / "results" / "index.html"));
   EXPECT_EQ(ReadJson(root / "results" / "provenance.json").at("preset"), "tiny");
+  // the learned stand-ins by default (issue 16); the xArm's suites keep the competence stand-in
+  EXPECT_EQ(ReadJson(root / "results" / "provenance.json").at("policies"), "learned");
+  EXPECT_EQ(stats.at("rows")[0][0].at("text"), "libero10-openvla-bc");
+  EXPECT_EQ(stats.at("rows")[2][0].at("text"), "vlabench-pi05-bc");
   // score exports: one per method and seed
-  EXPECT_TRUE(fs::exists(root / "run" / "scores" / "libero10-openvla" / "seed0" / "hide-and-seek.json"));
+  EXPECT_TRUE(fs::exists(root / "run" / "scores" / "libero10-openvla-bc" / "seed0" / "hide-and-seek.json"));
   std::string cmd = std::string(FDB_SOURCE_DIR) + "/scripts/check-report.sh " + (root / "results" / "index.html").string();
   for (const auto& id : kTables) cmd += " " + id;
   const fs::path check_log = root.string() + ".check.log";  // beside the run, not in it
@@ -247,9 +278,9 @@ TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
     return n;
   };
   const size_t cached = cache_files();
-  const auto manifest = root / "run" / "data" / "libero10-openvla" / "ep_000000" / "embeddings.npy";
+  const auto manifest = root / "run" / "data" / "libero10-openvla-bc" / "ep_000000" / "embeddings.npy";
   const auto manifest_time = fs::last_write_time(manifest);
-  const auto closed_loop = root / "run" / "closed_loop" / "libero10-pi0" / "closed_loop.json";
+  const auto closed_loop = root / "run" / "closed_loop" / "libero10-pi0-bc" / "closed_loop.json";
   const auto closed_loop_time = fs::last_write_time(closed_loop);
   const double method_seconds = ReadJson(root / "results" / "provenance.json").at("method_seconds").get<double>();
   EXPECT_GT(method_seconds, 0.0);

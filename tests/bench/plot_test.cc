@@ -120,6 +120,12 @@ TEST(PlotTest, TwoByTwoFigure) {
     p.legend = i == 0;
     if (i == 3) p.series[0].style = "steps";
     if (i == 2) p.xrange = std::make_pair(10.0, 40.0);
+    if (i == 1) {  // nothing to draw, said in the panel: drawn on [0, 1] axes, not an error
+      p.series.clear();
+      p.vlines.clear();
+      p.yrange.reset();
+      p.note = "bACC undefined: the episodes are all failures";
+    }
     f.panels.push_back(p);
   }
   const std::string png = dir / "grid.png";
@@ -185,8 +191,11 @@ TEST(PlotTest, BadInputsThrowAndLeaveNothing) {
   p.series[0].hi.pop_back();
   expect_error([&] { WritePlot(p, png); }, "band");
   p = ScoreCurve();
-  p.series.clear();
+  p.series.clear();  // and no note saying why
   expect_error([&] { WritePlot(p, png); }, "no series");
+  p = ScoreCurve();
+  for (double& y : p.series[0].y) y = NAN;  // gaps only
+  expect_error([&] { WritePlot(p, png); }, "\"ours_mean\" has no finite y");
   p = ScoreCurve();
   p.series[0].style = "bars";
   expect_error([&] { WritePlot(p, png); }, "unknown style");
