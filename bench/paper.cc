@@ -1846,7 +1846,7 @@ PaperSummary RunPaper(const PaperConfig& config) {
           const double v = per[k][i].Stat([](const SplitResult& r) { return 0.5 * (r.seen.bacc + r.unseen.bacc); }).mean;
           if (std::isfinite(v)) x.push_back(p.windows[i]), y.push_back(v);
         }
-        if (x.empty()) {  // said below the panel instead of a line
+        if (x.empty()) {  // named in the panel's note instead of drawn
           undefined.push_back(abl[k]->Title());
           continue;
         }
