@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The README's main job: install the dependencies, build fdbench (Release) and run the paper's
-# protocol at reduced scale (`fdbench paper --preset quick`): rollouts of the three stand-ins,
-# Hide-and-Seek and every baseline, every table and figure, and the HTML report, all under
-# runs/quick/ (ignored by git). At most 20 minutes on 2 cores from a clean build.
+# protocol at reduced scale (`fdbench paper --preset quick`): rollouts of the three learned
+# stand-ins, Hide-and-Seek and every baseline, every table and figure, and the HTML report, all
+# under runs/quick/ (ignored by git). The run took 27.7 minutes on 2 cores after the build
+# (README), over its 20-minute target (issue 16).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
