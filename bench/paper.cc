@@ -1854,11 +1854,8 @@ PaperSummary RunPaper(const PaperConfig& config) {
         s.style = "linespoints";
         lp.series.push_back(s);
       }
-      if (!undefined.empty()) {
-        std::string names;
-        for (const auto& n : undefined) names += (names.empty() ? "" : ", ") + n;
-        lp.note = "no line for " + names + ": bACC undefined on the seen or unseen tasks (one class)";
-      }
+      if (!undefined.empty())
+        lp.note = "no line for " + Joined(undefined) + ": bACC undefined on the seen or unseen tasks (one class)";
       WritePlot(lp, path, 800, 500);
     });
   }

@@ -113,7 +113,10 @@ void ExpectTablesAreTheNativeRecording(const fs::path& tables) {
     }
   }
   EXPECT_GE(files, 20u);
-  EXPECT_GT(cells, learned ? 1000u : xarm ? 100u : 0u);
+  // a build that compares no numbers (no FMA, or sanitizers) must have compared none, not fail
+  if (learned) EXPECT_GT(cells, 1000u);
+  else if (xarm) EXPECT_GT(cells, 100u);
+  else EXPECT_EQ(cells, 0u);
 }
 
 TEST(Paper, TinyPresetWritesEveryTableFigureAndACheckedReport) {
