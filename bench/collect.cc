@@ -228,7 +228,7 @@ CollectSummary Collect(const CollectConfig& config) {
     options.times = &times[w];
     if (const int size = ws.policy->ImageSize(); size > 0) {
       auto& r = ws.camera_renderers[job.task->Id()];
-      if (!r) r = sim::MakeOsMesaRenderer(env->RenderModel(), size, size);
+      if (!r) r = sim::MakeOsMesaRenderer(env->RenderModel(), size, size, ws.policy->ImageSamples());
       options.camera_renderer = r.get();
     }
     std::unique_ptr<sim::VideoWriter> video;

@@ -56,6 +56,10 @@ void Validate(const DemosConfig& c) {
     throw Error("demos: --image-size must be in [8, " + std::to_string(kMaxImageSize) + "], got " +
                 std::to_string(c.image_size));
   }
+  if (c.image_samples != sim::kSceneSamples && (c.image_samples < 0 || c.image_samples > sim::kMaxSamples)) {
+    throw Error("demos: --image-samples must be in [0, " + std::to_string(sim::kMaxSamples) + "], got " +
+                std::to_string(c.image_samples));
+  }
   if (c.handoff_policy.empty()) {
     if (!c.handoff_policy_file.empty() || c.handoff_min != 0 || c.handoff_max != 0)
       throw Error("demos: --handoff-policy-file and --handoff-steps need --handoff-policy");
@@ -78,8 +82,8 @@ int HandoffStep(const DemosConfig& c, const std::string& task, int attempt) {
 // rollout records what a learned policy will see
 class WithImages final : public policies::Policy {
  public:
-  WithImages(std::unique_ptr<policies::Policy> inner, int size)
-      : inner_(std::move(inner)), size_(size) {}
+  WithImages(std::unique_ptr<policies::Policy> inner, int size, int samples)
+      : inner_(std::move(inner)), size_(size), samples_(samples) {}
   std::string Name() const override { return inner_->Name(); }
   int EmbedDim() const override { return inner_->EmbedDim(); }
   int ActionDim() const override { return inner_->ActionDim(); }
@@ -87,12 +91,13 @@ class WithImages final : public policies::Policy {
   int Horizon() const override { return inner_->Horizon(); }
   int NumLayers() const override { return inner_->NumLayers(); }
   int ImageSize() const override { return size_; }
+  int ImageSamples() const override { return samples_; }
   void Reset(const sim::Task& task, uint64_t seed) override { inner_->Reset(task, seed); }
   policies::PolicyOutput Act(const sim::Observation& obs) override { return inner_->Act(obs); }
 
  private:
   std::unique_ptr<policies::Policy> inner_;
-  int size_;
+  int size_, samples_;
 };
 
 // A hand-off attempt's driver: the policy until HandOff(), then the expert. Its outputs have
@@ -102,6 +107,7 @@ class HandoffPolicy final : public policies::Policy {
  public:
   HandoffPolicy(std::unique_ptr<policies::Policy> policy, std::unique_ptr<policies::Policy> expert, int size)
       : policy_(std::move(policy)), expert_(std::move(expert)), size_(size) {}
+  int ImageSamples() const override { return policy_->ImageSamples(); }
   std::string Name() const override { return expert_->Name(); }
   int EmbedDim() const override { return expert_->EmbedDim(); }
   int ActionDim() const override { return expert_->ActionDim(); }
@@ -192,12 +198,17 @@ DemosSummary Demos(const DemosConfig& config) {
   prov["per_task"] = config.per_task;
   prov["noise"] = config.noise;
   prov["image_size"] = config.image_size;
+  if (config.image_samples != sim::kSceneSamples) prov["image_samples"] = config.image_samples;
   if (handoff) {
     // the policy handed over from, checked here before any episode runs: its suite, its images
     auto p = policies::MakePolicy(config.handoff_policy, hconfig);
     if (p->ImageSize() != 0 && p->ImageSize() != config.image_size)
       throw Error("demos: --handoff-policy " + config.handoff_policy + " sees " + std::to_string(p->ImageSize()) +
                   " px images, not --image-size " + std::to_string(config.image_size));
+    if (p->ImageSize() != 0 && p->ImageSamples() != config.image_samples)
+      throw Error("demos: --handoff-policy " + config.handoff_policy + " was trained on images of " +
+                  std::to_string(p->ImageSamples()) + " multisamples (-1: the scene's), not --image-samples " +
+                  std::to_string(config.image_samples));
     p->Reset(*tasks.front(), 0);  // a learned policy of another suite refuses here
     nlohmann::json h = {{"policy", config.handoff_policy}, {"steps", {config.handoff_min, config.handoff_max}}};
     if (const auto* lp = dynamic_cast<const policies::learned::LearnedPolicy*>(p.get()))
@@ -207,7 +218,7 @@ DemosSummary Demos(const DemosConfig& config) {
   const std::filesystem::path manifest = std::filesystem::path(config.out) / "dataset.json";
   if (std::filesystem::exists(manifest)) {
     const core::Dataset old = core::OpenDataset(config.out);
-    for (const char* key : {"command", "seed", "per_task", "noise", "image_size", "handoff"}) {
+    for (const char* key : {"command", "seed", "per_task", "noise", "image_size", "image_samples", "handoff"}) {
       const nlohmann::json& p = old.info.provenance;
       const nlohmann::json none;
       const nlohmann::json& was = p.contains(key) ? p[key] : none;
@@ -362,7 +373,10 @@ DemosSummary Demos(const DemosConfig& config) {
       auto& env = ws.envs[task.Id()];
       if (!env) env = sim::MakeEnvironment(task, scenes.at(task.Id()).get());
       auto& renderer = ws.renderers[task.Id()];
-      if (!renderer) renderer = sim::MakeOsMesaRenderer(env->RenderModel(), config.image_size, config.image_size);
+      if (!renderer) {
+        renderer = sim::MakeOsMesaRenderer(env->RenderModel(), config.image_size, config.image_size,
+                                           config.image_samples);
+      }
       RolloutOptions options;
       options.camera_renderer = renderer.get();
       options.action_noise = config.noise;
@@ -372,7 +386,8 @@ DemosSummary Demos(const DemosConfig& config) {
       core::Episode e;
       if (!handoff) {
         if (!ws.policy) {
-          ws.policy = std::make_unique<WithImages>(policies::MakePolicy(kPolicy, pconfig), config.image_size);
+          ws.policy = std::make_unique<WithImages>(policies::MakePolicy(kPolicy, pconfig), config.image_size,
+                                                   config.image_samples);
         }
         e = RunEpisode(*env, *ws.policy, 0, seed, options, -1);  // sampled start
       } else {

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "sim/render.h"
+
 namespace fdb::bench {
 
 // Measured choices. Image size (benchmarks/sim/bench_sim.cc, BM_RenderObservationCameras):
@@ -25,6 +27,11 @@ struct DemosConfig {
   uint64_t seed = 0;
   double noise = kDefaultDemoNoise;         // DART sigma on the executed pose actions
   int image_size = kDefaultDemoImageSize;   // square side of both cameras' images
+  // their multisamples per pixel (sim::MakeOsMesaRenderer; -1 = the scene's, MuJoCo's 4). A
+  // policy trained on them records it and is rendered with it; 0 makes the cameras about 3x
+  // cheaper under llvmpipe. Recorded in the manifest only when not -1 (older folders keep
+  // their recipe).
+  int image_samples = sim::kSceneSamples;
   int jobs = 1;
   std::string out;
   bool quiet = false;

@@ -92,6 +92,7 @@ const std::vector<OptionSpec> kDemosOptions = {
     {"seed", true, "demonstration seed (default 0)"},
     {"noise", true, "DART sigma on the executed pose actions (default 0.2)"},
     {"image-size", true, "square camera image side in pixels, at most 128 (default 64)"},
+    {"image-samples", true, "the images' multisamples per pixel, 0-16 (default: the scene's, MuJoCo's 4)"},
     {"out", true, "output dataset folder (resumed when it exists)"},
     {"jobs", true, "worker threads (default 1)"},
     {"quiet", false, "no progress bar"},
@@ -110,6 +111,7 @@ int Demos(int argc, char** argv) {
   c.seed = args.U64("seed", c.seed);
   c.noise = args.Double("noise", c.noise);
   c.image_size = args.Int("image-size", c.image_size);
+  c.image_samples = args.Int("image-samples", c.image_samples);
   c.out = args.Str("out", "");
   c.jobs = args.Int("jobs", c.jobs);
   c.quiet = args.Has("quiet");

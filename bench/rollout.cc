@@ -75,8 +75,15 @@ EpisodeStepper::EpisodeStepper(sim::Environment& env, policies::Policy& policy, 
   if (b.image_size > 0) {
     b.camera_renderer = options.camera_renderer;
     if (b.camera_renderer == nullptr) {
-      b.own_renderer = sim::MakeOsMesaRenderer(env.RenderModel(), b.image_size, b.image_size);
+      b.own_renderer = sim::MakeOsMesaRenderer(env.RenderModel(), b.image_size, b.image_size, policy.ImageSamples());
       b.camera_renderer = b.own_renderer.get();
+    }
+    // the policy sees the images it was trained on: a caller's renderer of another
+    // multisample count would shift every pixel's edge and the policy with it
+    if (const int want = sim::EffectiveSamples(env.RenderModel(), policy.ImageSamples());
+        b.camera_renderer->Samples() != want) {
+      throw Error("rollout: the camera renderer multisamples " + std::to_string(b.camera_renderer->Samples()) +
+                  " times, but policy " + policy.Name() + " was trained on images of " + std::to_string(want));
     }
     b.images.resize(sim::ObservationCameras().size());
   }

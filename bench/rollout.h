@@ -34,8 +34,9 @@ struct RolloutOptions {
   std::string camera = "agentview";
   std::vector<double>* ctrl_log = nullptr;  // benchmarks: every substep's ctrl, appended
   // Observation images for a policy with ImageSize() > 0: rendered from every camera of
-  // sim::ObservationCameras() before every Act by this renderer (whose size must be the
-  // policy's), or, when null, by one that RunEpisode creates for the episode. Renderer
+  // sim::ObservationCameras() before every Act by this renderer (whose size and multisample
+  // count must be the policy's: Policy::ImageSize, ImageSamples), or, when null, by one that
+  // RunEpisode creates for the episode. Renderer
   // contexts belong to one thread: give each worker its own.
   sim::Renderer* camera_renderer = nullptr;
   // DART-style noise injection (demonstrations): the executed action is the policy's action

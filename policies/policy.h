@@ -43,6 +43,9 @@ class Policy {
   // side in pixels of the square camera images the policy wants in Observation::images
   // (sim::ObservationCameras()); 0 = none, which spares the rollout the rendering
   virtual int ImageSize() const { return 0; }
+  // multisamples per pixel of those images, as sim::MakeOsMesaRenderer takes them: -1 = the
+  // scene's own (MuJoCo's 4), 0 = none. A learned policy sees what it was trained on.
+  virtual int ImageSamples() const { return -1; }
   // Starts an episode of `task`; deterministic given the seed.
   virtual void Reset(const sim::Task& task, uint64_t seed) = 0;
   virtual PolicyOutput Act(const sim::Observation& obs) = 0;

@@ -5,10 +5,10 @@ another build against the native build's).
     scripts/compare_tables.py A/tables B/tables [--skip latency] [--max-diff X]
     scripts/compare_tables.py --write-reference RUN/results/tables tests/bench/paper_tiny_tables
 
-For every table JSON in A (B must hold the same ones): the same rows and columns, the same text
+For every table JSON in A (B must hold the same ones, and no others): the same rows and columns, the same text
 in every non-numeric cell, and for every numeric cell |mean_A - mean_B|. Prints, per table, the
 cells compared, how many differ, the largest difference and where, and the largest difference
-over the cell's own seed-to-seed sd where the cell has one. Exits 1 when a table is missing or
+over the cell's own seed-to-seed sd where the cell has one. Exits 1 when a table is missing on either side or
 shaped differently, or when --max-diff is given and a difference exceeds it; 2 on bad usage.
 Tables of measured time (latency) are skipped by default.
 
@@ -71,6 +71,10 @@ def main():
     if not names:
         sys.exit(f"compare_tables.py: {args.a} holds no table JSON")
     failed = False
+    for name in sorted(n for n in os.listdir(args.b) if n.endswith(".json") and n[:-5] not in skip):
+        if name not in names:
+            print(f"{name[:-5]:34} missing in {args.a}")
+            failed = True
     worst = (0.0, "")
     total = differing = 0
     print(f"{'table':34} {'cells':>6} {'differ':>7} {'max |diff|':>11} {'max |diff|/sd':>14}  where")

@@ -21,8 +21,9 @@ int CameraId(const mjModel* m, const std::string& camera) {
 
 class OsMesaRenderer final : public Renderer {
  public:
-  OsMesaRenderer(const mjModel* m, int width, int height)
-      : width_(width), height_(height), buffer_(static_cast<size_t>(width) * height * 4) {
+  OsMesaRenderer(const mjModel* m, int width, int height, int samples)
+      : width_(width), height_(height), samples_(EffectiveSamples(m, samples)),
+        buffer_(static_cast<size_t>(width) * height * 4) {
     if (m->vis.global.offwidth < width || m->vis.global.offheight < height) {
       throw Error("model's offscreen buffer " + std::to_string(m->vis.global.offwidth) + "x" +
                   std::to_string(m->vis.global.offheight) + " is smaller than the requested " +
@@ -36,7 +37,18 @@ class OsMesaRenderer final : public Renderer {
     mjv_defaultCamera(&camera_);
     mjr_defaultContext(&context_);
     mjv_makeScene(m, &scene_, 2000);
-    mjr_makeContext(m, &context_, mjFONTSCALE_100);
+    if (samples_ == m->vis.quality.offsamples) {
+      mjr_makeContext(m, &context_, mjFONTSCALE_100);
+    } else {
+      // mjr_makeContext sizes its multisampled buffer from the model; the model may be shared
+      // by other threads' renderers, so a copy carries the other count (the context keeps
+      // nothing of the model but what it uploads)
+      mjModel* copy = mj_copyModel(nullptr, m);
+      if (!copy) throw Error("cannot copy the model for a renderer of " + std::to_string(samples_) + " samples");
+      copy->vis.quality.offsamples = samples_;
+      mjr_makeContext(copy, &context_, mjFONTSCALE_100);
+      mj_deleteModel(copy);
+    }
     mjr_setBuffer(mjFB_OFFSCREEN, &context_);
     if (context_.currentBuffer != mjFB_OFFSCREEN) throw Error("offscreen buffer not supported");
   }
@@ -49,6 +61,7 @@ class OsMesaRenderer final : public Renderer {
   }
 
   bool enabled() const override { return true; }
+  int Samples() const override { return samples_; }
 
   void Render(const mjModel* m, const mjData* d, const std::string& camera, Image* out) override {
     MakeCurrent();
@@ -76,7 +89,7 @@ class OsMesaRenderer final : public Renderer {
     }
   }
 
-  int width_, height_;
+  int width_, height_, samples_;
   std::vector<unsigned char> buffer_;
   std::vector<unsigned char> flipped_;
   OSMesaContext ctx_ = nullptr;
@@ -94,9 +107,18 @@ void PrepareSoftwareRenderer() {
   std::call_once(once, [] { setenv("LP_NUM_THREADS", "0", /*overwrite=*/0); });
 }
 
-std::unique_ptr<Renderer> MakeOsMesaRenderer(const mjModel* m, int width, int height) {
+int EffectiveSamples(const mjModel* m, int samples) {
+  if (samples == kSceneSamples) return m->vis.quality.offsamples;
+  if (samples < 0 || samples > kMaxSamples) {
+    throw Error("renderer: multisamples must be " + std::to_string(kSceneSamples) + " (the scene's) or in [0, " +
+                std::to_string(kMaxSamples) + "], got " + std::to_string(samples));
+  }
+  return samples;
+}
+
+std::unique_ptr<Renderer> MakeOsMesaRenderer(const mjModel* m, int width, int height, int samples) {
   PrepareSoftwareRenderer();
-  return std::make_unique<OsMesaRenderer>(m, width, height);
+  return std::make_unique<OsMesaRenderer>(m, width, height, samples);
 }
 
 bool ProjectToPixel(const mjModel* m, const mjData* d, const std::string& camera,

@@ -19,6 +19,8 @@ class Renderer {
   virtual bool enabled() const = 0;
   // Renders the named camera of the model for the state in d into out (resized as needed).
   virtual void Render(const mjModel* m, const mjData* d, const std::string& camera, Image* out) = 0;
+  // multisamples per pixel of the images it renders (0: none; NullRenderer: 0)
+  virtual int Samples() const { return 0; }
 };
 
 // Renders nothing; Render() leaves out empty. For runs without video and for tests.
@@ -42,8 +44,19 @@ class NullRenderer final : public Renderer {
 // value. The pixels do not depend on it (llvmpipe's tiles are independent); the time does:
 // `fdbench collect --suite libero10 --policy openvla-bc --episodes 4 --jobs 2`, AMD EPYC, alone,
 // 122.0 s with Mesa's pool, 89.5 s without, byte-identical datasets.
+//
+// samples: multisamples per pixel; -1 (kSceneSamples) takes the model's own <visual><quality
+// offsamples> (MuJoCo's default 4, which every scene here keeps). Multisampling is most of a
+// small image's cost under llvmpipe (BM_RenderObservationCameras: 7.0 against 2.5 ms a pair
+// of 64-pixel cameras, AMD EPYC Zen 5), and it changes the pixels, so a learned policy records
+// the count it was trained with (policies::Policy::ImageSamples) and is rendered with it.
+inline constexpr int kSceneSamples = -1;
+inline constexpr int kMaxSamples = 16;
 void PrepareSoftwareRenderer();
-std::unique_ptr<Renderer> MakeOsMesaRenderer(const mjModel* m, int width = 256, int height = 256);
+std::unique_ptr<Renderer> MakeOsMesaRenderer(const mjModel* m, int width = 256, int height = 256,
+                                             int samples = kSceneSamples);
+// the multisample count a renderer made with `samples` for model m uses
+int EffectiveSamples(const mjModel* m, int samples);
 
 // Pixel (column, row from the top) where a world point projects in a fixed camera, for
 // tests and overlays; returns false when the point is behind the camera.

@@ -143,18 +143,18 @@ void BM_RenderAgentview(benchmark::State& state) {
 BENCHMARK(BM_RenderAgentview)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The observation images of a policy that asks for them (bench::RunEpisode): both cameras of
-// sim::ObservationCameras() at the policy's ImageSize(), once per control step: Time is one
+// sim::ObservationCameras() at the policy's ImageSize() and ImageSamples() (the second
+// argument: -1 = the scene's 4x multisampling, 0 = none), once per control step: Time is one
 // step's pair (wall clock). The default demonstration image size (bench/demos.h) was chosen from
-// these figures. The cost hardly depends on the size: MuJoCo's 4x multisampling (offsamples) is
-// about two thirds of it (AMD EPYC, one thread: 7.2 ms a pair at 64 pixels, 2.5 ms with
-// offsamples="0" written by hand into the scenes' <quality> for that run), and the shipped
-// policies were trained on multisampled images.
+// these figures. The cost hardly depends on the size; multisampling is most of it (llvmpipe's
+// per-sample coverage loop is about half of the profile), so a policy trained on
+// `fdbench demos --image-samples 0` renders about 3x cheaper.
 void BM_RenderObservationCameras(benchmark::State& state) {
   Fixture& f = Get();
   const int size = static_cast<int>(state.range(0));
   sim::Env env(*f.scene);
   env.Reset(f.seed);
-  auto renderer = sim::MakeOsMesaRenderer(f.scene->model(), size, size);
+  auto renderer = sim::MakeOsMesaRenderer(f.scene->model(), size, size, static_cast<int>(state.range(1)));
   sim::Image img;
   for (auto _ : state) {
     for (const std::string& camera : sim::ObservationCameras()) {
@@ -164,7 +164,8 @@ void BM_RenderObservationCameras(benchmark::State& state) {
   }
   state.counters["bytes_per_step"] = 2.0 * size * size * 3;
 }
-BENCHMARK(BM_RenderObservationCameras)->Arg(32)->Arg(64)->Arg(96)->Arg(128)
+BENCHMARK(BM_RenderObservationCameras)
+    ->ArgsProduct({{32, 64, 96, 128}, {sim::kSceneSamples, 0}})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

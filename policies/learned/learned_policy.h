@@ -38,6 +38,7 @@ class LearnedPolicy final : public Policy {
   int Horizon() const override { return file_.model.arch == "flow" ? file_.model.horizon : 1; }
   int NumLayers() const override { return options_.layers ? file_.model.trunk_layers : 0; }
   int ImageSize() const override { return file_.model.image_size; }
+  int ImageSamples() const override { return file_.model.image_samples; }
   void Reset(const sim::Task& task, uint64_t seed) override;
   PolicyOutput Act(const sim::Observation& obs) override;
   // flow: the executed chunk is dropped and the next Act infers a new one (its noise drawn

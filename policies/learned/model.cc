@@ -36,6 +36,7 @@ void Validate(const ModelConfig& c) {
   auto bad = [](const std::string& what) { throw Error("policy model config: " + what); };
   if (c.arch != "openvla" && c.arch != "flow") bad("arch must be openvla or flow, not '" + c.arch + "'");
   if (c.image_size < 16 || c.image_size > 128) bad("image_size must be in [16, 128]");
+  if (c.image_samples < -1 || c.image_samples > 16) bad("image_samples must be -1 (the scene's) or in [0, 16]");
   if (c.cameras < 1 || c.cameras > 2) bad("cameras must be 1 or 2");
   if (c.channels.empty() || c.channels.size() != c.kernels.size() ||
       c.channels.size() != c.strides.size())
@@ -56,6 +57,7 @@ json ToJson(const ModelConfig& config) {
   ModelConfig c = config;
   VisitFields(c, [&](const char* name, auto& v) { j[name] = v; });
   if (c.flow_net != "mlp") j["flow_net"] = c.flow_net;
+  if (c.image_samples != -1) j["image_samples"] = c.image_samples;
   return j;
 }
 
@@ -77,13 +79,18 @@ ModelConfig ModelConfigFromJson(const json& j) {
     c.flow_net = j.at("flow_net").get<std::string>();
     ++seen;
   }
+  if (j.contains("image_samples")) {  // optional (see ModelConfig::image_samples)
+    if (!j.at("image_samples").is_number_integer()) throw Error("policy model config: bad value of 'image_samples'");
+    c.image_samples = j.at("image_samples").get<int>();
+    ++seen;
+  }
   if (seen != j.size()) {
     ModelConfig known;
     for (const auto& item : j.items()) {
       const std::string& key = item.key();  // not a structured binding: lambdas capture it (clang 14)
       bool found = false;
       VisitFields(known, [&](const char* name, auto&) { found = found || key == name; });
-      found = found || key == "flow_net";
+      found = found || key == "flow_net" || key == "image_samples";
       if (!found) throw Error("policy model config: unknown field '" + key + "'");
     }
   }

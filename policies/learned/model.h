@@ -29,6 +29,10 @@ namespace fdb::policies::learned {
 struct ModelConfig {
   std::string arch = "openvla";  // "openvla": 7 tokens over 256 bins; "flow": action chunks
   int image_size = 64;           // square camera images, agentview and eye-in-hand
+  // the images' multisamples per pixel (sim::MakeOsMesaRenderer): -1 = the scene's (MuJoCo's
+  // 4), 0 = none. Written to a policy file only when not -1, so the files trained before it
+  // existed keep their bytes; absent means -1.
+  int image_samples = -1;
   int cameras = 2;
   std::vector<int> channels = {16, 32, 64};  // the encoder's convolutions
   std::vector<int> kernels = {5, 3, 3};

@@ -70,6 +70,7 @@ struct Demos {
   std::string suite;
   int control_hz = 0;
   int cameras = 0, size = 0, proprio_dim = 0, action_dim = 0;
+  int samples = -1;  // the images' multisamples (fdbench demos --image-samples; -1 = the scene's)
   std::vector<std::string> vocab;
   std::vector<Demo> episodes;
   std::string hash;
@@ -77,10 +78,14 @@ struct Demos {
   std::vector<json> more_recipes;  // the same for each of more_demos
 };
 
+std::string SamplesText(int samples) {
+  return samples < 0 ? std::string("the scene's multisampling") : std::to_string(samples) + " multisamples";
+}
+
 // the folder's recipe: the settings of `fdbench demos` its provenance records
 json DemosRecipe(const core::Dataset& ds) {
   json r = {{"suite", ds.info.suite}};
-  for (const char* key : {"seed", "per_task", "noise", "image_size", "handoff"})
+  for (const char* key : {"seed", "per_task", "noise", "image_size", "image_samples", "handoff"})
     if (ds.info.provenance.contains(key)) r[key] = ds.info.provenance.at(key);
   return r;
 }
@@ -97,14 +102,24 @@ Demos LoadDemos(const TrainConfig& cfg) {
     if (!std::filesystem::exists(folder + "/dataset.json"))
       throw Error("demonstrations " + folder + ": no dataset.json (not a folder written by fdbench demos)");
     const core::Dataset ds = core::OpenDataset(folder);
+    int samples = -1;
+    if (const auto it = ds.info.provenance.find("image_samples"); it != ds.info.provenance.end()) {
+      if (!it->is_number_integer() || it->get<int>() < 0 || it->get<int>() > 16)
+        throw Error("demonstrations " + folder + ": bad image_samples " + it->dump() + " in its dataset.json");
+      samples = it->get<int>();
+    }
     if (f == 0) {
       out.suite = ds.info.suite;
       out.control_hz = ds.info.control_hz;
       out.recipe = DemosRecipe(ds);
+      out.samples = samples;
     } else {
       if (ds.info.suite != out.suite)
         throw Error("demonstrations " + folder + " are of suite '" + ds.info.suite + "', but " + cfg.demos + "'s are of '" +
                     out.suite + "'");
+      if (samples != out.samples)
+        throw Error("demonstrations " + folder + "'s images have " + SamplesText(samples) + ", but " + cfg.demos +
+                    "'s have " + SamplesText(out.samples));
       out.more_recipes.push_back(DemosRecipe(ds));
     }
     if (!cfg.suite.empty() && cfg.suite != ds.info.suite)
@@ -219,6 +234,7 @@ std::string DemosCommand(const json& r, const std::string& placeholder) {
   if (r.contains("seed")) s += " --seed " + std::to_string(r.at("seed").get<uint64_t>());
   if (r.contains("noise")) s += " --noise " + FloatText(r.at("noise").get<double>());
   if (r.contains("image_size")) s += " --image-size " + std::to_string(r.at("image_size").get<int>());
+  if (r.contains("image_samples")) s += " --image-samples " + std::to_string(r.at("image_samples").get<int>());
   if (r.contains("handoff")) {
     const json& h = r.at("handoff");
     s += " --handoff-policy " + h.at("policy").get<std::string>();
@@ -288,6 +304,7 @@ TrainResult TrainPolicy(const TrainConfig& cfg) {
   ModelConfig mc;
   mc.arch = cfg.arch;
   mc.image_size = demos.size;
+  mc.image_samples = demos.samples;
   mc.cameras = demos.cameras;
   mc.width = cfg.width;
   mc.trunk_layers = cfg.trunk_layers;

@@ -32,14 +32,17 @@ using testutil::TempDir;
 // the scripted expert, asking for images of `size` and remembering what it saw and said
 class Spy final : public policies::Policy {
  public:
-  explicit Spy(int size) : inner_(policies::PolicyConfig{}), size_(size) {}
+  explicit Spy(int size, int samples = sim::kSceneSamples)
+      : inner_(policies::PolicyConfig{}), size_(size), samples_(samples) {}
   std::string Name() const override { return "spy"; }
   int EmbedDim() const override { return inner_.EmbedDim(); }
   int ImageSize() const override { return size_; }
+  int ImageSamples() const override { return samples_; }
   void Reset(const sim::Task& task, uint64_t seed) override { inner_.Reset(task, seed); }
   policies::PolicyOutput Act(const sim::Observation& obs) override {
     std::vector<std::pair<int, int>> dims;
     for (const sim::Image& im : obs.images) dims.emplace_back(im.width, im.height);
+    if (seen.empty() && !obs.images.empty()) first_agentview = obs.images[0].rgb;
     seen.push_back(dims);
     policies::PolicyOutput out = inner_.Act(obs);
     actions.push_back(out.action);
@@ -47,10 +50,11 @@ class Spy final : public policies::Policy {
   }
   std::vector<std::vector<std::pair<int, int>>> seen;
   std::vector<sim::Action> actions;
+  std::vector<uint8_t> first_agentview;
 
  private:
   policies::ScriptedPolicy inner_;
-  int size_;
+  int size_, samples_;
 };
 
 struct Libero0 {
@@ -105,6 +109,45 @@ TEST(RolloutImages, NoImagesUnlessAskedAndTheSizeIsCapped) {
   Spy small(16);
   EXPECT_THAT([&] { RunEpisode(f.env, small, 0, 5, options); },
               ::testing::ThrowsMessage<Error>(HasSubstr("asks for 16x16")));
+}
+
+// the first observation's agentview as `spy` sees it, through the rollout's own renderer
+std::vector<uint8_t> FirstAgentview(Libero0& f, Spy& spy, const RolloutOptions& options = {}) {
+  EpisodeStepper stepper(f.env, spy, 0, 5, options);
+  stepper.Act();
+  return spy.first_agentview;
+}
+
+TEST(RolloutImages, APolicyTrainedWithoutMultisamplingSeesItsImagesAndNoOthers) {
+  Libero0 f;
+  Spy scene_samples(32), none(32, 0), again(32, 0);
+  const std::vector<uint8_t> a = FirstAgentview(f, scene_samples);
+  const std::vector<uint8_t> b = FirstAgentview(f, none);
+  ASSERT_EQ(a.size(), 32u * 32u * 3u);
+  ASSERT_EQ(b.size(), a.size());
+  EXPECT_EQ(FirstAgentview(f, again), b) << "deterministic";
+  // the same picture with other edges: most pixels within a few levels, some far apart
+  int near = 0, far = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const int diff = std::abs(int(a[i]) - int(b[i]));
+    near += diff <= 4;
+    far += diff > 30;
+  }
+  EXPECT_GT(near, static_cast<int>(a.size() * 6 / 10));
+  EXPECT_GT(far, 0);
+  // a caller's renderer of another count than the policy's is an error, both ways
+  auto four = sim::MakeOsMesaRenderer(f.scene.model(), 32, 32);
+  auto zero = sim::MakeOsMesaRenderer(f.scene.model(), 32, 32, 0);
+  RolloutOptions with_four, with_zero;
+  with_four.camera_renderer = four.get();
+  with_zero.camera_renderer = zero.get();
+  Spy none2(32, 0), scene2(32);
+  EXPECT_THAT([&] { FirstAgentview(f, none2, with_four); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("multisamples 4 times, but policy spy was trained on images of 0")));
+  EXPECT_THAT([&] { FirstAgentview(f, scene2, with_zero); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("multisamples 0 times")));
+  Spy none3(32, 0);
+  EXPECT_EQ(FirstAgentview(f, none3, with_zero), b) << "the caller's renderer of the policy's count";
 }
 
 TEST(RolloutImages, DartNoisePerturbsTheExecutedActionsAndRecordsTheCleanOnes) {
@@ -194,6 +237,12 @@ TEST(DemosTest, ByteIdenticalWithOneOrTwoJobsAndResumable) {
   DemosConfig other = TinyDemos(a.str(), 1);
   other.image_size = 32;
   EXPECT_THAT([&] { Demos(other); }, ::testing::ThrowsMessage<Error>(HasSubstr("image_size")));
+  // the scene's multisampling is not recorded (the recipes from before it keep their
+  // folders); another count is, and does not resume this folder
+  EXPECT_FALSE(da.info.provenance.contains("image_samples"));
+  other = TinyDemos(a.str(), 1);
+  other.image_samples = 0;
+  EXPECT_THAT([&] { Demos(other); }, ::testing::ThrowsMessage<Error>(HasSubstr("image_samples")));
 }
 
 // hand-off: the competence stand-in drives 5-40 steps, then the expert
@@ -310,6 +359,9 @@ TEST(DemosTest, BadConfigIsAClearError) {
   DemosConfig c = TinyDemos(dir.str(), 1);
   c.image_size = 129;
   EXPECT_THAT([&] { Demos(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("--image-size")));
+  c = TinyDemos(dir.str(), 1);
+  c.image_samples = 17;
+  EXPECT_THAT([&] { Demos(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("--image-samples must be in [0, 16], got 17")));
   c = TinyDemos(dir.str(), 1);
   c.noise = -0.1;
   EXPECT_THAT([&] { Demos(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("--noise")));

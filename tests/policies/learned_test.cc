@@ -86,6 +86,19 @@ TEST(LearnedModel, ConfigJsonRoundTripsAndRejectsUnknownOrBadFields) {
   j = ToJson(c);
   j.erase("width");
   EXPECT_THROW(ModelConfigFromJson(j), Error);
+  // image_samples: absent for the scene's multisampling (the files from before it), written
+  // otherwise, and checked
+  EXPECT_FALSE(ToJson(c).contains("image_samples"));
+  EXPECT_EQ(back.image_samples, -1);
+  ModelConfig none = c;
+  none.image_samples = 0;
+  j = ToJson(none);
+  EXPECT_EQ(j.at("image_samples"), 0);
+  EXPECT_EQ(ModelConfigFromJson(j).image_samples, 0);
+  for (const nlohmann::json& bad : {nlohmann::json(17), nlohmann::json(-2), nlohmann::json("none")}) {
+    j["image_samples"] = bad;
+    EXPECT_THROW(ModelConfigFromJson(j), Error) << bad;
+  }
   // flow_net: absent for the MLP (the files from before it keep their bytes), written for
   // tokens, and checked
   EXPECT_FALSE(ToJson(c).contains("flow_net"));
@@ -179,11 +192,12 @@ TEST(LearnedInputs, WordsVocabularyAndShiftAugmentation) {
 
 // a tiny demonstration folder with images, proprioception and actions
 std::string WriteDemos(const std::string& name, int episodes, int length, int size,
-                       const std::string& suite = "unit") {
+                       const std::string& suite = "unit", int image_samples = -1) {
   const std::string dir = testing::TempDir() + "/" + name;
   fs::remove_all(dir);
   core::DatasetInfo info;
   info.suite = suite;
+  if (image_samples >= 0) info.provenance["image_samples"] = image_samples;  // fdbench demos --image-samples
   info.policy = "scripted";
   info.embed_dim = 2;
   info.action_dim = 7;
@@ -421,6 +435,10 @@ TEST(LearnedTrain, DemosCommandSpellsTheRecipe) {
   nlohmann::json r = {{"suite", "libero10"}, {"per_task", 25}, {"seed", 0}, {"noise", 0.2}, {"image_size", 64}};
   EXPECT_EQ(DemosCommand(r),
             "fdbench demos --suite libero10 --per-task 25 --seed 0 --noise 0.2 --image-size 64 --out DEMOS");
+  nlohmann::json r0 = r;
+  r0["image_samples"] = 0;
+  EXPECT_EQ(DemosCommand(r0),
+            "fdbench demos --suite libero10 --per-task 25 --seed 0 --noise 0.2 --image-size 64 --image-samples 0 --out DEMOS");
   // hand-off demonstrations name their policy's weights by a placeholder (their hash is recorded)
   r["handoff"] = {{"policy", "openvla-bc"}, {"steps", {20, 300}}, {"weights_hash", "ab12"}};
   EXPECT_EQ(DemosCommand(r, "DEMOS2"),
@@ -460,6 +478,35 @@ TEST(LearnedTrain, MoreDemonstrationFoldersAreTrainedOnAndRecorded) {
   const std::string said = TrainError(c, "a folder of another suite");
   EXPECT_NE(said.find("learned_more_other"), std::string::npos) << said;
   EXPECT_NE(said.find("'libero10'"), std::string::npos) << said;
+  EXPECT_FALSE(fs::exists(c.out));
+}
+
+// demonstrations rendered without multisampling train a policy that records it (and is
+// rendered so: LearnedPolicy::ImageSamples); folders of two counts do not mix
+TEST(LearnedTrain, TheImagesMultisamplesGoFromTheDemonstrationsIntoThePolicyFile) {
+  const std::string a = WriteDemos("learned_samples_a", 2, 6, 16, "unit", 0);
+  const std::string b = WriteDemos("learned_samples_b", 2, 6, 16, "unit");
+  const std::string dir = testing::TempDir() + "/learned_samples";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  TrainConfig c = TinyTrain("flow", a, dir + "/zero.policy");
+  c.epochs = 1;
+  TrainPolicy(c);
+  const PolicyFile f = LoadPolicy(c.out);
+  EXPECT_EQ(f.model.image_samples, 0);
+  EXPECT_EQ(LearnedPolicy("p", f).ImageSamples(), 0);
+  EXPECT_NE(f.training.at("demos_command").get<std::string>().find("--image-samples 0 --out DEMOS"),
+            std::string::npos)
+      << f.training.at("demos_command");
+  c.demos = b;
+  c.out = dir + "/scene.policy";
+  TrainPolicy(c);
+  EXPECT_EQ(LoadPolicy(c.out).model.image_samples, -1);
+  EXPECT_EQ(LearnedPolicy("p", LoadPolicy(c.out)).ImageSamples(), -1);
+  c.more_demos = {a};
+  c.out = dir + "/mixed.policy";
+  const std::string said = TrainError(c, "folders of two multisample counts");
+  EXPECT_NE(said.find("learned_samples_a's images have 0 multisamples"), std::string::npos) << said;
   EXPECT_FALSE(fs::exists(c.out));
 }
 

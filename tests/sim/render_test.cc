@@ -85,6 +85,39 @@ TEST_F(RenderTest, AgentviewOfTheTaskSceneShowsTheTable) {
   EXPECT_EQ(img.width, 256);
 }
 
+TEST_F(RenderTest, MultisamplesAreTheScenesUnlessAskedAndAnotherCountIsTheSameAsTheScenesOwn) {
+  ModelPtr m = LoadModelFromString(kColourScene);
+  DataPtr d = MakeData(m.get());
+  mj_forward(m.get(), d.get());
+  EXPECT_EQ(m->vis.quality.offsamples, 4);  // MuJoCo's default, which the scenes keep
+  auto scene_count = MakeOsMesaRenderer(m.get(), 64, 64);
+  auto none = MakeOsMesaRenderer(m.get(), 64, 64, 0);
+  EXPECT_EQ(scene_count->Samples(), 4);
+  EXPECT_EQ(none->Samples(), 0);
+  EXPECT_EQ(NullRenderer().Samples(), 0);
+  Image a, b, c;
+  scene_count->Render(m.get(), d.get(), "cam", &a);
+  none->Render(m.get(), d.get(), "cam", &b);
+  EXPECT_NE(a.rgb, b.rgb) << "the box's and the sphere's edges are drawn otherwise";
+  // a model that itself says offsamples="0" renders the same bytes as the count asked of a
+  // renderer on the default model (which renders through a copy of the model)
+  std::string zero_xml = kColourScene;
+  zero_xml.replace(zero_xml.find("<visual>"), 8, "<visual><quality offsamples=\"0\"/>");
+  ModelPtr m0 = LoadModelFromString(zero_xml.c_str());
+  DataPtr d0 = MakeData(m0.get());
+  mj_forward(m0.get(), d0.get());
+  auto own_zero = MakeOsMesaRenderer(m0.get(), 64, 64);
+  EXPECT_EQ(own_zero->Samples(), 0);
+  own_zero->Render(m0.get(), d0.get(), "cam", &c);
+  EXPECT_EQ(c.rgb, b.rgb);
+  EXPECT_EQ(m->vis.quality.offsamples, 4) << "the shared model is left as it was";
+  for (int bad : {-2, 17}) {
+    EXPECT_THAT([&] { MakeOsMesaRenderer(m.get(), 64, 64, bad); },
+                ::testing::ThrowsMessage<Error>(::testing::HasSubstr("multisamples must be -1 (the scene's) or in [0, 16], got " +
+                                                                     std::to_string(bad))));
+  }
+}
+
 TEST_F(RenderTest, NullRendererRendersNothing) {
   NullRenderer r;
   Image img;
