@@ -75,6 +75,9 @@ Preset GetPreset(const std::string& name) {
     // (docs/protocol.md, "Presets"); 60 epochs bring Hide-and-Seek within 0.1 bACC of the full
     // preset's. To stay within 20 minutes the refitting ablations run on pi0 only.
     p.episodes_per_task = 25;
+    // pi05-bc succeeds on about a third of VLABench's starts: 40 a task give its splits the
+    // calibration successes that 25 give the LIBERO-10 policies
+    p.vlabench_episodes_per_task = 40;
     p.seeds = 1;
     p.epochs = 60, p.warmup = 1;
     p.baseline_epoch_scale = 0.2;
@@ -1679,7 +1682,10 @@ PaperSummary RunPaper(const PaperConfig& config) {
   std::vector<Data> data;
   for (const auto& [suite, policy] : PaperPolicies(config.policies))
     data.push_back(MakeData(suite, policy, config.run_dir));
-  for (const Data& d : data) CollectData(d, p, config.jobs, config.quiet, config.seed, p.episodes_per_task);
+  for (const Data& d : data) {
+    const bool vlab = d.suite == "vlabench" && p.vlabench_episodes_per_task > 0;
+    CollectData(d, p, config.jobs, config.quiet, config.seed, vlab ? p.vlabench_episodes_per_task : p.episodes_per_task);
+  }
   // the paper's third setting (Table 3): the xArm on Bullet, both suites by one stand-in
   // and the engine shift: CUBE on MuJoCo too (data[5])
   for (const char* suite : {"cube", "kitchen", "cube-mujoco"}) {
@@ -2122,6 +2128,7 @@ PaperSummary RunPaper(const PaperConfig& config) {
   prov["ablation_split_seeds"] = p.ablation_seeds;
   prov["policies"] = config.policies;
   prov["episodes_per_task"] = p.episodes_per_task;
+  if (p.vlabench_episodes_per_task > 0) prov["vlabench_episodes_per_task"] = p.vlabench_episodes_per_task;
   prov["epochs"] = p.epochs;
   prov["ablation_epochs"] = p.ablation_epochs;
   prov["jobs"] = config.jobs;

@@ -22,6 +22,9 @@ namespace fdb::bench {
 struct Preset {
   std::string name;
   int episodes_per_task = 50;
+  // VLABench's rollouts per task where not 0 (else episodes_per_task): its policy succeeds
+  // less often, so its splits need more episodes for the same calibration successes
+  int vlabench_episodes_per_task = 0;
   int seeds = 3;               // split seeds of Tables 1 and 2
   int epochs = 300, warmup = 50;  // Hide-and-Seek
   double baseline_epoch_scale = 1.0;  // learned baselines' epochs x this

@@ -35,13 +35,13 @@ done
 # placeholders for the folders). Why these knobs: docs/learned-policies.md ("First training
 # round" and after). openvla-bc: 50 demonstrations per task and 40 epochs ("Fourth round");
 # pi0-bc: the same 50 demonstrations per task, the tokens velocity network and 40 epochs
-# ("Fifth round"); pi05-bc: 50 demonstrations per task, the tokens velocity network and 60
-# epochs ("Sixth round"). pi05-cube-bc is not shipped.
+# ("Fifth round"); pi05-bc: 100 demonstrations per task rendered without multisampling, the
+# tokens velocity network and 30 epochs ("Seventh round"). pi05-cube-bc is not shipped.
 demos_recipe() {
   case "$1" in
     openvla-bc) echo "fdbench demos --suite libero10 --per-task 50 --seed 0 --noise 0.2 --image-size 64 --out DEMOS" ;;
     pi0-bc) echo "fdbench demos --suite libero10 --per-task 50 --seed 0 --noise 0.2 --image-size 64 --out DEMOS" ;;
-    pi05-bc) echo "fdbench demos --suite vlabench --per-task 50 --seed 0 --noise 0.2 --image-size 64 --out DEMOS" ;;
+    pi05-bc) echo "fdbench demos --suite vlabench --per-task 100 --seed 0 --noise 0.2 --image-size 64 --image-samples 0 --out DEMOS" ;;
     pi05-cube-bc) echo "fdbench demos --suite cube --per-task 25 --seed 0 --noise 0.2 --image-size 64 --out DEMOS" ;;
     *) echo "train-policies: unknown policy '$1' (known: openvla-bc, pi0-bc, pi05-bc, pi05-cube-bc)" >&2; return 2 ;;
   esac
@@ -50,7 +50,7 @@ train_recipe() {
   case "$1" in
     openvla-bc) echo "fdbench train-policy --arch openvla --suite libero10 --demos DEMOS --epochs 40 --batch 64 --width 256 --trunk-layers 4 --lr 0.0003 --weight-decay 0.0001 --warmup 100 --shift 4 --seed 0 --out OUT" ;;
     pi0-bc) echo "fdbench train-policy --arch flow --suite libero10 --demos DEMOS --epochs 40 --batch 64 --width 256 --trunk-layers 4 --horizon 50 --execute-steps 5 --flow-net tokens --lr 0.0003 --weight-decay 0.0001 --warmup 100 --shift 4 --seed 0 --out OUT" ;;
-    pi05-bc) echo "fdbench train-policy --arch flow --suite vlabench --demos DEMOS --epochs 60 --batch 64 --width 256 --trunk-layers 4 --horizon 10 --execute-steps 5 --flow-net tokens --lr 0.0003 --weight-decay 0.0001 --warmup 100 --shift 4 --seed 0 --out OUT" ;;
+    pi05-bc) echo "fdbench train-policy --arch flow --suite vlabench --demos DEMOS --epochs 30 --batch 64 --width 256 --trunk-layers 4 --horizon 10 --execute-steps 5 --flow-net tokens --lr 0.0003 --weight-decay 0.0001 --warmup 100 --shift 4 --seed 0 --out OUT" ;;
     pi05-cube-bc) echo "fdbench train-policy --arch flow --suite cube --demos DEMOS --epochs 100 --batch 64 --width 256 --trunk-layers 4 --horizon 10 --execute-steps 5 --lr 0.0003 --weight-decay 0.0001 --warmup 100 --shift 4 --seed 0 --out OUT" ;;
     *) return 2 ;;
   esac

@@ -383,6 +383,9 @@ TEST(DemosTest, BadConfigIsAClearError) {
   c.handoff_policy = "pi05-bc";  // shipped, on 64 px images of VLABench
   EXPECT_THAT([&] { Demos(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("sees 64 px images, not --image-size 16")));
   c.image_size = 64;
+  EXPECT_THAT([&] { Demos(c); }, ::testing::ThrowsMessage<Error>(HasSubstr(
+                                     "trained on images of 0 multisamples (-1: the scene's), not --image-samples -1")));
+  c.image_samples = 0;
   EXPECT_THAT([&] { Demos(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("trained on suite 'vlabench'")));
   c.handoff_policy = "no-such-policy";
   EXPECT_THAT([&] { Demos(c); }, ::testing::ThrowsMessage<Error>(HasSubstr("no-such-policy")));

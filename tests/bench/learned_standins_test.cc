@@ -45,11 +45,11 @@ const Recorded kPi0[] = {
     {0, 0, true, 212, {0.873507f, 0.734911f, 1.643896f, 3.591366f}},
     {1, 0, false, 520, {0.827830f, 0.685445f, 1.960372f, 3.413929f}},
 };
-const Recorded kPi05[] = {  // the weights of 2026-12-24 ("Sixth round")
-    {7, 0, true, 51, {0.527277f, 0.509488f, 1.444661f, 0.500725f}},
-    {7, 1, true, 38, {0.508460f, 0.409259f, 1.359067f, 0.445895f}},
-    {2, 0, true, 37, {0.335921f, 0.318961f, 1.037782f, 0.663066f}},
-    {0, 0, false, 200, {0.373642f, -0.013843f, 1.426221f, 0.742532f}},
+const Recorded kPi05[] = {  // the weights of 2026-12-24 ("Seventh round": images without multisampling)
+    {7, 0, true, 40, {0.747434f, 0.406413f, 1.189979f, 0.481357f}},
+    {7, 1, true, 39, {0.714134f, 0.310793f, 1.157364f, 0.449272f}},
+    {2, 0, true, 37, {0.224754f, 0.248726f, 0.896786f, 0.310908f}},
+    {0, 0, false, 200, {0.526373f, 0.020806f, 0.928189f, 0.374415f}},
 };
 
 #if defined(__AVX512F__)
@@ -95,6 +95,7 @@ TEST(LearnedStandins, Pi05bcReproducesItsRecordedEpisodesWithTheManifestsShapes)
   for (const Recorded& r : kPi05) {
     SCOPED_TRACE("task " + std::to_string(r.task) + " start " + std::to_string(r.start));
     auto policy = policies::MakePolicy("pi05-bc", {0, false, ""});
+    EXPECT_EQ(policy->ImageSamples(), 0);  // trained on images without multisampling
     const core::Episode e = RunRecorded(r, *policy);
     // N = 10 chunks of 10 actions per inference, one inference every 5 steps
     ExpectRecorded(r, e, *policy, {(e.length + 4) / 5, 10, 10, 7});
@@ -106,6 +107,7 @@ TEST(LearnedStandins, OpenVlabcReproducesItsRecordedEpisodesWithTheManifestsShap
   for (const Recorded& r : kOpenVla) {
     SCOPED_TRACE("task " + std::to_string(r.task) + " start " + std::to_string(r.start));
     auto policy = policies::MakePolicy("openvla-bc", {0, false, ""});
+    EXPECT_EQ(policy->ImageSamples(), -1);  // the scenes' 4x multisampling
     const core::Episode e = RunRecorded(r, *policy, "libero10");
     // N = 10 sampled actions every step; 7 tokens' probabilities and entropies every step
     ExpectRecorded(r, e, *policy, {e.length, 10, 1, 7});
@@ -122,6 +124,7 @@ TEST(LearnedStandins, Pi0bcReproducesItsRecordedEpisodesWithTheManifestsShapes) 
   for (const Recorded& r : kPi0) {
     SCOPED_TRACE("task " + std::to_string(r.task) + " start " + std::to_string(r.start));
     auto policy = policies::MakePolicy("pi0-bc", {0, false, ""});
+    EXPECT_EQ(policy->ImageSamples(), -1);  // the scenes' 4x multisampling
     const core::Episode e = RunRecorded(r, *policy, "libero10");
     // N = 10 chunks of 50 actions per inference, one inference every 5 steps
     ExpectRecorded(r, e, *policy, {(e.length + 4) / 5, 10, 50, 7});

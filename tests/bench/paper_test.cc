@@ -46,6 +46,8 @@ TEST(Paper, PresetsAndUnknownNames) {
   EXPECT_EQ(GetPreset("full").seeds, 3);
   EXPECT_EQ(GetPreset("full").epochs, 300);
   EXPECT_LT(GetPreset("tiny").episodes_per_task, GetPreset("quick").episodes_per_task);
+  EXPECT_EQ(GetPreset("full").vlabench_episodes_per_task, 0);  // the paper's 50 on every suite
+  EXPECT_GT(GetPreset("quick").vlabench_episodes_per_task, GetPreset("quick").episodes_per_task);
   EXPECT_THAT([] { GetPreset("huge"); }, ::testing::ThrowsMessage<Error>(HasSubstr("tiny, quick, full")));
 }
 

@@ -191,6 +191,14 @@ TEST(LearnedInputs, WordsVocabularyAndShiftAugmentation) {
 }
 
 // a tiny demonstration folder with images, proprioception and actions
+// an empty folder of that name under the test's temporary folder
+std::string FreshDir(const std::string& name) {
+  const std::string dir = testing::TempDir() + "/" + name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
 std::string WriteDemos(const std::string& name, int episodes, int length, int size,
                        const std::string& suite = "unit", int image_samples = -1) {
   const std::string dir = testing::TempDir() + "/" + name;
@@ -264,9 +272,7 @@ class LearnedTrainTest : public testing::TestWithParam<std::string> {};
 
 TEST_P(LearnedTrainTest, SameBitsOnOneAndTwoThreadsAndAcrossAKillAndResume) {
   const std::string demos = WriteDemos("learned_demos_" + GetParam(), 4, 10, 16);
-  const std::string dir = testing::TempDir() + "/learned_train_" + GetParam();
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const std::string dir = FreshDir("learned_train_" + GetParam());
   TrainConfig c = TinyTrain(GetParam(), demos, dir + "/one.policy");
   c.threads = 1;
   const TrainResult r1 = TrainPolicy(c);
@@ -383,9 +389,7 @@ TEST(LearnedTrain, BadDemonstrationsAndOptionsFailNamingTheInput) {
 
 TEST(LearnedPolicyFile, RoundTripAndBadFilesFailNamingTheFile) {
   const std::string demos = WriteDemos("learned_file_demos", 2, 6, 16);
-  const std::string dir = testing::TempDir() + "/learned_file";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const std::string dir = FreshDir("learned_file");
   TrainConfig c = TinyTrain("flow", demos, dir + "/flow.policy");
   c.epochs = 1;
   TrainPolicy(c);
@@ -449,9 +453,7 @@ TEST(LearnedTrain, DemosCommandSpellsTheRecipe) {
 // more demonstration folders (hand-off demos) are trained on after the first, and recorded
 TEST(LearnedTrain, MoreDemonstrationFoldersAreTrainedOnAndRecorded) {
   const std::string a = WriteDemos("learned_more_a", 2, 6, 16), b = WriteDemos("learned_more_b", 4, 5, 16);
-  const std::string dir = testing::TempDir() + "/learned_more";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const std::string dir = FreshDir("learned_more");
   TrainConfig c = TinyTrain("openvla", a, dir + "/one.policy");
   c.epochs = 1;
   const TrainResult one = TrainPolicy(c);
@@ -486,9 +488,7 @@ TEST(LearnedTrain, MoreDemonstrationFoldersAreTrainedOnAndRecorded) {
 TEST(LearnedTrain, TheImagesMultisamplesGoFromTheDemonstrationsIntoThePolicyFile) {
   const std::string a = WriteDemos("learned_samples_a", 2, 6, 16, "unit", 0);
   const std::string b = WriteDemos("learned_samples_b", 2, 6, 16, "unit");
-  const std::string dir = testing::TempDir() + "/learned_samples";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const std::string dir = FreshDir("learned_samples");
   TrainConfig c = TinyTrain("flow", a, dir + "/zero.policy");
   c.epochs = 1;
   TrainPolicy(c);
@@ -514,9 +514,7 @@ TEST(LearnedTrain, TheImagesMultisamplesGoFromTheDemonstrationsIntoThePolicyFile
 // normalisation is kept, and a network of another shape is refused
 TEST(LearnedTrain, InitFineTunesAPolicyFileKeepingItsNormalisation) {
   const std::string a = WriteDemos("learned_init_a", 2, 6, 16), b = WriteDemos("learned_init_b", 4, 5, 16);
-  const std::string dir = testing::TempDir() + "/learned_init";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const std::string dir = FreshDir("learned_init");
   TrainConfig c = TinyTrain("openvla", a, dir + "/base.policy");
   c.epochs = 1;
   TrainPolicy(c);
@@ -669,9 +667,7 @@ INSTANTIATE_TEST_SUITE_P(Widths, LearnedPolicyTest, testing::Values(16, 1024));
 // the registry's learned stand-ins: shipped or given weights, checked for architecture,
 // suite and width
 TEST(LearnedRegistry, LearnedStandinsLoadTheirWeightsAndRejectTheWrongOnes) {
-  const std::string dir = testing::TempDir() + "/learned_registry";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const std::string dir = FreshDir("learned_registry");
   auto train = [&](const std::string& arch, const std::string& suite) {
     const std::string out = dir + "/" + arch + "-" + suite + ".policy";
     TrainConfig c = TinyTrain(arch, WriteDemos("learned_registry_demos_" + suite, 2, 6, 16, suite), out);
