@@ -105,9 +105,12 @@ class WithImages final : public policies::Policy {
 // and a zero embedding, and are cut from the demonstration anyway.
 class HandoffPolicy final : public policies::Policy {
  public:
-  HandoffPolicy(std::unique_ptr<policies::Policy> policy, std::unique_ptr<policies::Policy> expert, int size)
-      : policy_(std::move(policy)), expert_(std::move(expert)), size_(size) {}
-  int ImageSamples() const override { return policy_->ImageSamples(); }
+  // the images are the demonstrations' (size, samples); a learned hand-off policy was checked
+  // to see the same before any attempt
+  HandoffPolicy(std::unique_ptr<policies::Policy> policy, std::unique_ptr<policies::Policy> expert, int size,
+                int samples)
+      : policy_(std::move(policy)), expert_(std::move(expert)), size_(size), samples_(samples) {}
+  int ImageSamples() const override { return samples_; }
   std::string Name() const override { return expert_->Name(); }
   int EmbedDim() const override { return expert_->EmbedDim(); }
   int ActionDim() const override { return expert_->ActionDim(); }
@@ -131,7 +134,7 @@ class HandoffPolicy final : public policies::Policy {
 
  private:
   std::unique_ptr<policies::Policy> policy_, expert_;
-  int size_;
+  int size_, samples_;
   bool expert_on_ = false;
 };
 
@@ -393,7 +396,8 @@ DemosSummary Demos(const DemosConfig& config) {
       } else {
         if (!ws.handoff) {
           ws.handoff = std::make_unique<HandoffPolicy>(policies::MakePolicy(config.handoff_policy, hconfig),
-                                                       policies::MakePolicy(kPolicy, pconfig), config.image_size);
+                                                       policies::MakePolicy(kPolicy, pconfig), config.image_size,
+                                                       config.image_samples);
         }
         const int k = HandoffStep(config, task.Name(), job.attempt);
         options.noise_from_step = k;

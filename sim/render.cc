@@ -29,6 +29,15 @@ class OsMesaRenderer final : public Renderer {
                   std::to_string(m->vis.global.offheight) + " is smaller than the requested " +
                   std::to_string(width) + "x" + std::to_string(height));
     }
+    // mjr_makeContext sizes its multisampled buffer from the model; the model may be shared by
+    // other threads' renderers, so a copy carries another count (the context keeps nothing of
+    // the model but what it uploads)
+    std::unique_ptr<mjModel, void (*)(mjModel*)> copy(nullptr, mj_deleteModel);
+    if (samples_ != m->vis.quality.offsamples) {
+      copy.reset(mj_copyModel(nullptr, m));
+      if (!copy) throw Error("cannot copy the model for a renderer of " + std::to_string(samples_) + " samples");
+      copy->vis.quality.offsamples = samples_;
+    }
     ctx_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
     if (!ctx_) throw Error("cannot create an OSMesa context");
     MakeCurrent();
@@ -37,18 +46,7 @@ class OsMesaRenderer final : public Renderer {
     mjv_defaultCamera(&camera_);
     mjr_defaultContext(&context_);
     mjv_makeScene(m, &scene_, 2000);
-    if (samples_ == m->vis.quality.offsamples) {
-      mjr_makeContext(m, &context_, mjFONTSCALE_100);
-    } else {
-      // mjr_makeContext sizes its multisampled buffer from the model; the model may be shared
-      // by other threads' renderers, so a copy carries the other count (the context keeps
-      // nothing of the model but what it uploads)
-      mjModel* copy = mj_copyModel(nullptr, m);
-      if (!copy) throw Error("cannot copy the model for a renderer of " + std::to_string(samples_) + " samples");
-      copy->vis.quality.offsamples = samples_;
-      mjr_makeContext(copy, &context_, mjFONTSCALE_100);
-      mj_deleteModel(copy);
-    }
+    mjr_makeContext(copy ? copy.get() : m, &context_, mjFONTSCALE_100);
     mjr_setBuffer(mjFB_OFFSCREEN, &context_);
     if (context_.currentBuffer != mjFB_OFFSCREEN) throw Error("offscreen buffer not supported");
   }

@@ -310,6 +310,16 @@ TEST(DemosTest, HandoffDemosStartWhereThePolicyLeftOffWhateverTheJobs) {
 // a hand-off step at the episode's last step leaves the expert nothing to do: every attempt
 // ends without a demonstration (the policy's own successes are not kept either), and after
 // 8 N attempts the task is reported short instead of failing the run
+// the images are the demonstrations' own, whatever the hand-off policy (a stand-in sees none)
+TEST(DemosTest, HandoffDemosWithoutMultisamplingRecordItFromAStandin) {
+  TempDir a("handoff_samples");
+  DemosConfig c = HandoffDemos(a.str(), 2);
+  c.per_task = 1;
+  c.image_samples = 0;
+  EXPECT_EQ(Demos(c).demos, 1);
+  EXPECT_EQ(core::OpenDataset(a.str()).info.provenance.at("image_samples"), 0);
+}
+
 TEST(DemosTest, HandoffTaskWhoseAttemptsRunOutIsLeftShortAndNamed) {
   TempDir dir("handoff_short");
   const auto tasks = sim::SuiteTasks("vlabench");
