@@ -147,8 +147,9 @@ BENCHMARK(BM_RenderAgentview)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealT
 // argument: -1 = the scene's 4x multisampling, 0 = none), once per control step: Time is one
 // step's pair (wall clock). The default demonstration image size (bench/demos.h) was chosen from
 // these figures. The cost hardly depends on the size; multisampling is most of it (llvmpipe's
-// per-sample coverage loop is about half of the profile), so a policy trained on
-// `fdbench demos --image-samples 0` renders about 3x cheaper.
+// per-sample coverage loop is the hottest code of the profile): AMD EPYC Zen 5, 6.91 ms a pair
+// at 64 px against 2.47 ms without, so a policy trained on `fdbench demos --image-samples 0`
+// renders about 2.8x cheaper.
 void BM_RenderObservationCameras(benchmark::State& state) {
   Fixture& f = Get();
   const int size = static_cast<int>(state.range(0));
