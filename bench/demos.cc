@@ -56,7 +56,7 @@ void Validate(const DemosConfig& c) {
     throw Error("demos: --image-size must be in [8, " + std::to_string(kMaxImageSize) + "], got " +
                 std::to_string(c.image_size));
   }
-  if (c.image_samples != sim::kSceneSamples && (c.image_samples < 0 || c.image_samples > sim::kMaxSamples)) {
+  if (!sim::ValidSamples(c.image_samples)) {
     throw Error("demos: --image-samples must be in [0, " + std::to_string(sim::kMaxSamples) + "], got " +
                 std::to_string(c.image_samples));
   }

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/render.h"
+#include "sim/image.h"
 
 namespace fdb::bench {
 
@@ -28,7 +28,7 @@ struct DemosConfig {
   double noise = kDefaultDemoNoise;         // DART sigma on the executed pose actions
   int image_size = kDefaultDemoImageSize;   // square side of both cameras' images
   // their multisamples per pixel (sim::MakeOsMesaRenderer; -1 = the scene's, MuJoCo's 4). A
-  // policy trained on them records it and is rendered with it; 0 makes the cameras about 3x
+  // policy trained on them records it and is rendered with it; 0 makes the cameras about 2.8x
   // cheaper under llvmpipe. Recorded in the manifest only when not -1 (older folders keep
   // their recipe).
   int image_samples = sim::kSceneSamples;

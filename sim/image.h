@@ -13,4 +13,13 @@ struct Image {
   const uint8_t* pixel(int x, int y) const { return rgb.data() + 3 * (y * width + x); }
 };
 
+// Multisamples per pixel of a rendered image (sim::MakeOsMesaRenderer, Policy::ImageSamples):
+// kSceneSamples takes the scene's own <visual><quality offsamples> (MuJoCo's 4), else 0 (none)
+// to kMaxSamples.
+inline constexpr int kSceneSamples = -1;
+inline constexpr int kMaxSamples = 16;
+inline constexpr bool ValidSamples(int samples) {
+  return samples == kSceneSamples || (samples >= 0 && samples <= kMaxSamples);
+}
+
 }  // namespace fdb::sim

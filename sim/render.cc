@@ -107,7 +107,7 @@ void PrepareSoftwareRenderer() {
 
 int EffectiveSamples(const mjModel* m, int samples) {
   if (samples == kSceneSamples) return m->vis.quality.offsamples;
-  if (samples < 0 || samples > kMaxSamples) {
+  if (!ValidSamples(samples)) {
     throw Error("renderer: multisamples must be " + std::to_string(kSceneSamples) + " (the scene's) or in [0, " +
                 std::to_string(kMaxSamples) + "], got " + std::to_string(samples));
   }

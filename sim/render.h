@@ -47,11 +47,9 @@ class NullRenderer final : public Renderer {
 //
 // samples: multisamples per pixel; -1 (kSceneSamples) takes the model's own <visual><quality
 // offsamples> (MuJoCo's default 4, which every scene here keeps). Multisampling is most of a
-// small image's cost under llvmpipe (BM_RenderObservationCameras: 7.0 against 2.5 ms a pair
+// small image's cost under llvmpipe (BM_RenderObservationCameras: 6.91 against 2.47 ms a pair
 // of 64-pixel cameras, AMD EPYC Zen 5), and it changes the pixels, so a learned policy records
 // the count it was trained with (policies::Policy::ImageSamples) and is rendered with it.
-inline constexpr int kSceneSamples = -1;
-inline constexpr int kMaxSamples = 16;
 void PrepareSoftwareRenderer();
 std::unique_ptr<Renderer> MakeOsMesaRenderer(const mjModel* m, int width = 256, int height = 256,
                                              int samples = kSceneSamples);

@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "core/random.h"
+#include "sim/image.h"
 
 namespace fdb::policies::learned {
 
@@ -36,7 +37,7 @@ void Validate(const ModelConfig& c) {
   auto bad = [](const std::string& what) { throw Error("policy model config: " + what); };
   if (c.arch != "openvla" && c.arch != "flow") bad("arch must be openvla or flow, not '" + c.arch + "'");
   if (c.image_size < 16 || c.image_size > 128) bad("image_size must be in [16, 128]");
-  if (c.image_samples < -1 || c.image_samples > 16) bad("image_samples must be -1 (the scene's) or in [0, 16]");
+  if (!sim::ValidSamples(c.image_samples)) bad("image_samples must be -1 (the scene's) or in [0, 16]");
   if (c.cameras < 1 || c.cameras > 2) bad("cameras must be 1 or 2");
   if (c.channels.empty() || c.channels.size() != c.kernels.size() ||
       c.channels.size() != c.strides.size())

@@ -20,6 +20,7 @@
 #include "nn/threads.h"
 #include "policies/learned/inputs.h"
 #include "policies/learned/policy_file.h"
+#include "sim/image.h"
 
 namespace fdb::policies::learned {
 
@@ -104,7 +105,8 @@ Demos LoadDemos(const TrainConfig& cfg) {
     const core::Dataset ds = core::OpenDataset(folder);
     int samples = -1;
     if (const auto it = ds.info.provenance.find("image_samples"); it != ds.info.provenance.end()) {
-      if (!it->is_number_integer() || it->get<int>() < 0 || it->get<int>() > 16)
+      // recorded only when not the scene's, so -1 is not a recorded value
+      if (!it->is_number_integer() || it->get<int>() < 0 || !sim::ValidSamples(it->get<int>()))
         throw Error("demonstrations " + folder + ": bad image_samples " + it->dump() + " in its dataset.json");
       samples = it->get<int>();
     }
