@@ -33,9 +33,9 @@ done
 
 # The recipes, in the canonical form fdbench train-policy records (DEMOS and OUT are
 # placeholders for the folders). Why these knobs: docs/learned-policies.md ("First training
-# round" and after). openvla-bc: 50 demonstrations per task and 40 epochs ("Fourth round");
-# pi0-bc: the same 50 demonstrations per task, the tokens velocity network and 40 epochs
-# ("Fifth round"); pi05-bc: 100 demonstrations per task rendered without multisampling, the
+# round" and after). openvla-bc: 50 demonstrations per task and 40 epochs ("Fourth round"),
+# then the second stage below; pi0-bc: the same 50 demonstrations per task, the tokens velocity
+# network and 40 epochs ("Fifth round"), then the second stage; pi05-bc: 100 demonstrations per task rendered without multisampling, the
 # tokens velocity network and 30 epochs ("Seventh round"). pi05-cube-bc is not shipped.
 demos_recipe() {
   case "$1" in
@@ -56,18 +56,33 @@ train_recipe() {
   esac
 }
 
-# A DAgger round, for the policies that have one (docs/learned-policies.md, "Hand-off
-# demonstrations"): hand-off demonstrations made with the first round's weights (HANDOFF),
-# then the first round fine-tuned (INIT) on both folders (DEMOS2: the hand-off one). Empty for
-# the others.
-handoff_recipe() {
+# A second stage, for the policies that have one: the first round (INIT) fine-tuned. Its second
+# folder of demonstrations comes from second_demos_recipe: hand-off demonstrations driven by the
+# first round's weights (a DAgger round, docs/learned-policies.md "Hand-off demonstrations": the
+# recipe names HANDOFF, writes DEMOS2 and is fine-tuned on with the first folder, --demos DEMOS
+# --more-demos DEMOS2), or the first folder's starts made another way and fine-tuned on alone
+# (tune_on says "second": the recipe writes DEMOS, which is the fine-tune's only folder).
+# openvla-bc and pi0-bc: their first rounds saw MuJoCo's 4x multisampled images, and 4 epochs
+# at a third of the learning rate move them onto the same demonstrations rendered without
+# multisampling, which render 2.8x faster ("Cameras without multisampling on LIBERO-10").
+# Empty for the others.
+second_demos_recipe() {
   case "$1" in
+    openvla-bc|pi0-bc) echo "fdbench demos --suite libero10 --per-task 50 --seed 0 --noise 0.2 --image-size 64 --image-samples 0 --out DEMOS" ;;
     *) echo "" ;;
   esac
 }
 tune_recipe() {
   case "$1" in
+    openvla-bc) echo "fdbench train-policy --arch openvla --suite libero10 --demos DEMOS --epochs 4 --batch 64 --width 256 --trunk-layers 4 --lr 0.0001 --weight-decay 0.0001 --warmup 100 --shift 4 --init INIT --seed 0 --out OUT" ;;
+    pi0-bc) echo "fdbench train-policy --arch flow --suite libero10 --demos DEMOS --epochs 4 --batch 64 --width 256 --trunk-layers 4 --horizon 50 --execute-steps 5 --flow-net tokens --lr 0.0001 --weight-decay 0.0001 --warmup 100 --shift 4 --init INIT --seed 0 --out OUT" ;;
     *) echo "" ;;
+  esac
+}
+tune_on() {
+  case "$1" in
+    openvla-bc|pi0-bc) echo second ;;
+    *) echo both ;;
   esac
 }
 
@@ -106,11 +121,19 @@ status=0
 for name in "${names[@]}"; do
   dr=$(demos_recipe "$name")
   tr=$(train_recipe "$name")
-  hr=$(handoff_recipe "$name")
+  hr=$(second_demos_recipe "$name")
   ur=$(tune_recipe "$name")
+  on=$(tune_on "$name")
   shipped=assets/policies/$name.policy
   if [ $check = 1 ]; then
     [ -f "$shipped" ] || { echo "train-policies: $shipped is missing" >&2; status=1; continue; }
+    if [ -z "$ur" ]; then
+      fields=("demos_command:$dr" "command:$tr")
+    elif [ "$on" = second ]; then
+      fields=("demos_command:$hr" "command:$ur" "init.command:$tr" "init.demos_command:$dr")
+    else
+      fields=("demos_command:$dr" "command:$ur" "more_demos_commands.0:$hr" "init.command:$tr" "init.demos_command:$dr")
+    fi
     while IFS= read -r pair; do
       field=${pair%%:*}
       want=${pair#*:}
@@ -119,7 +142,7 @@ for name in "${names[@]}"; do
         echo "train-policies: $shipped records $field '$got', its recipe is '$want'" >&2
         status=1
       fi
-    done < <(printf '%s\n' "demos_command:$dr" "command:${ur:-$tr}" ${ur:+"more_demos_commands.0:$hr"} ${ur:+"init.command:$tr"})
+    done < <(printf '%s\n' "${fields[@]}")
   fi
   demos="$work/demos-$(echo "$dr" | sha1sum | cut -c1-12)"
   start=$(date +%s)
@@ -132,9 +155,15 @@ for name in "${names[@]}"; do
     round1="$work/$name.round1.policy"
     rm -f "$round1"
     run_recipe "$tr" "$demos" "$round1"
-    demos2="$work/handoff-$( (echo "$hr"; sha1sum < "$round1") | sha1sum | cut -c1-12)"
-    run_recipe "$hr" "$demos" "-" "$demos2" "$round1"
-    run_recipe "$ur" "$demos" "$out" "$demos2" "$round1"
+    if [ "$on" = second ]; then
+      demos2="$work/demos-$(echo "$hr" | sha1sum | cut -c1-12)"
+      run_recipe "$hr" "$demos2" "-"
+      run_recipe "$ur" "$demos2" "$out" "" "$round1"
+    else
+      demos2="$work/handoff-$( (echo "$hr"; sha1sum < "$round1") | sha1sum | cut -c1-12)"
+      run_recipe "$hr" "$demos" "-" "$demos2" "$round1"
+      run_recipe "$ur" "$demos" "$out" "$demos2" "$round1"
+    fi
   else
     run_recipe "$tr" "$demos" "$out"
   fi

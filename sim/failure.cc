@@ -303,20 +303,29 @@ std::optional<FailureEvent> FailureTracker::Onset(bool success, int length) cons
     const auto after = std::lower_bound(progress_steps_.begin(), progress_steps_.end(), until);
     return after == progress_steps_.begin() ? 0 : *std::prev(after);
   };
+  // idle: the first stretch of idle_steps from step `from` on that ends by step `until`
+  auto idled = [&](int from, int until) -> std::optional<int> {
+    until = std::min(until, static_cast<int>(ee_.size()));
+    for (int a = from; a + config_.idle_steps <= until; ++a)
+      if (hovers(a, config_.idle_steps)) return a;
+    return std::nullopt;
+  };
   if (first_ && first_->step < length) {
-    // idle: the first such stretch of idle_steps after the last progress and before the event
-    const int until = std::min(first_->step, static_cast<int>(ee_.size()));
-    for (int a = progress_before(first_->step); a + config_.idle_steps <= until; ++a)
-      if (hovers(a, config_.idle_steps))
-        return FailureEvent{a, core::FailureType::kStuck, "the hand idled without progress before " + first_->detail};
+    if (const auto a = idled(progress_before(first_->step), first_->step))
+      return FailureEvent{*a, core::FailureType::kStuck, "the hand idled without progress before " + first_->detail};
     return first_;
   }
   const int last = std::min(length, static_cast<int>(ee_.size())) - 1;
   if (last < 0) return FailureEvent{0, core::FailureType::kOther, "no steps"};
-  // stuck: the hand hovered about where it ended, without progress, through the end
   const int progress = std::clamp(progress_before(last + 1), 0, last);
+  // where the hand's final hover began (within hover_radius of where it ended)
   int t0 = last;
   while (t0 > 0 && (ee_[t0 - 1] - ee_[last]).norm() < config_.hover_radius) --t0;
+  // the same idling without an event: a hand that idled after its last progress, then moved
+  // on without progress (to hover elsewhere, or to wander), failed where it began to idle
+  if (const auto a = idled(progress, t0))
+    return FailureEvent{*a, core::FailureType::kStuck, "the hand idled without progress, and made none after"};
+  // stuck: the hand hovered about where it ended, without progress, through the end
   t0 = std::max(t0, progress);
   if (last - t0 + 1 >= config_.still_steps)
     return FailureEvent{t0, core::FailureType::kStuck, "the hand hovered where it ended, without progress"};

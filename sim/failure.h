@@ -21,6 +21,10 @@
 //                  began to idle (docs/learned-policies.md). Shorter pauses (a grasp, a
 //                  hesitation) leave the event the onset.
 // Failing any event, it is where progress ended:
+//   stuck          the hand idled so (idle_steps within hover_radius) after its last
+//                  progress, in a stretch that ended before its final hover began: from the
+//                  first such stretch's start. pi0-bc hovers beside the book for 240 steps,
+//                  then wanders to hover over the caddy (docs/learned-policies.md); else
 //   stuck          the hand hovered within hover_radius of where it ended for the last
 //                  still_steps (40) steps or more without progress: from the later of the
 //                  hover's start and the last progress

@@ -356,7 +356,11 @@ TrainResult TrainPolicy(const TrainConfig& cfg) {
   // fine-tuning: the starting file's normalisation (the tokens keep their meaning) and weights
   std::string init_hash;
   if (init) {
-    if (ToJson(init->model) != ToJson(mc))
+    // the same network; the images' multisample count may differ (a fine-tune onto cameras without
+    // multisampling), and the new file takes the demonstrations' count
+    ModelConfig same = init->model;
+    same.image_samples = mc.image_samples;
+    if (ToJson(same) != ToJson(mc))
       throw Error("train-policy: --init " + cfg.init + " is a network of " + ToJson(init->model).dump() +
                   ", but these options and demonstrations build " + ToJson(mc).dump());
     if (init->actions.absolute() != file.actions.absolute())
@@ -565,8 +569,12 @@ TrainResult TrainPolicy(const TrainConfig& cfg) {
     file.training["more_demos_commands"] = cmds;
   }
   if (init) {
-    // what was fine-tuned: its weights' hash (LearnedPolicy::WeightsHash) and how it was made
-    file.training["init"] = {{"weights_hash", init_hash}, {"command", init->training.value("command", std::string())}};
+    // what was fine-tuned: its weights' hash (LearnedPolicy::WeightsHash) and how it was made,
+    // from which demonstrations (a fine-tune onto other images names both folders' commands)
+    file.training["init"] = {{"weights_hash", init_hash},
+                             {"command", init->training.value("command", std::string())},
+                             {"demos_command", init->training.value("demos_command", std::string())},
+                             {"demos_hash", init->demos_hash}};
   }
   SavePolicy(cfg.out, file);
   std::filesystem::remove(ckpt);

@@ -37,13 +37,13 @@ struct Recorded {
 // seed 0 of collection: EpisodeSeed(0, suite, task, start) from stored start `start`;
 // recorded on AMD EPYC Zen 5 (an AVX-512 build). openvla-bc on libero10: one success and one
 // failure at the 520-step cap; pi0-bc the same; pi05-bc on vlabench.
-const Recorded kOpenVla[] = {
-    {0, 0, true, 226, {6.160275f, -25.622366f, 13.207765f, -21.123013f}},
-    {9, 0, false, 520, {2.628206f, -14.342446f, 7.090431f, -8.151525f}},
+const Recorded kOpenVla[] = {  // fine-tuned onto images without multisampling (2026-12-25)
+    {0, 0, true, 189, {6.522725f, -26.495127f, 13.709385f, -21.882351f}},
+    {9, 0, false, 520, {2.582065f, -14.348177f, 7.273361f, -8.465380f}},
 };
-const Recorded kPi0[] = {
-    {0, 0, true, 212, {0.873507f, 0.734911f, 1.643896f, 3.591366f}},
-    {1, 0, false, 520, {0.827830f, 0.685445f, 1.960372f, 3.413929f}},
+const Recorded kPi0[] = {  // the same; task 1 start 0 succeeds since, so the failure is task 0 start 1
+    {0, 0, true, 204, {0.870187f, 0.755814f, 1.579341f, 3.475344f}},
+    {0, 1, false, 520, {0.815210f, 0.863389f, 1.476385f, 3.367736f}},
 };
 const Recorded kPi05[] = {  // the weights of 2026-12-24 ("Seventh round": images without multisampling)
     {7, 0, true, 40, {0.747434f, 0.406413f, 1.189979f, 0.481357f}},
@@ -107,7 +107,7 @@ TEST(LearnedStandins, OpenVlabcReproducesItsRecordedEpisodesWithTheManifestsShap
   for (const Recorded& r : kOpenVla) {
     SCOPED_TRACE("task " + std::to_string(r.task) + " start " + std::to_string(r.start));
     auto policy = policies::MakePolicy("openvla-bc", {0, false, ""});
-    EXPECT_EQ(policy->ImageSamples(), -1);  // the scenes' 4x multisampling
+    EXPECT_EQ(policy->ImageSamples(), 0);  // fine-tuned onto images without multisampling
     const core::Episode e = RunRecorded(r, *policy, "libero10");
     // N = 10 sampled actions every step; 7 tokens' probabilities and entropies every step
     ExpectRecorded(r, e, *policy, {e.length, 10, 1, 7});
@@ -124,7 +124,7 @@ TEST(LearnedStandins, Pi0bcReproducesItsRecordedEpisodesWithTheManifestsShapes) 
   for (const Recorded& r : kPi0) {
     SCOPED_TRACE("task " + std::to_string(r.task) + " start " + std::to_string(r.start));
     auto policy = policies::MakePolicy("pi0-bc", {0, false, ""});
-    EXPECT_EQ(policy->ImageSamples(), -1);  // the scenes' 4x multisampling
+    EXPECT_EQ(policy->ImageSamples(), 0);  // fine-tuned onto images without multisampling
     const core::Episode e = RunRecorded(r, *policy, "libero10");
     // N = 10 chunks of 50 actions per inference, one inference every 5 steps
     ExpectRecorded(r, e, *policy, {(e.length + 4) / 5, 10, 50, 7});

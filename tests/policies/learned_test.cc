@@ -503,6 +503,23 @@ TEST(LearnedTrain, TheImagesMultisamplesGoFromTheDemonstrationsIntoThePolicyFile
   TrainPolicy(c);
   EXPECT_EQ(LoadPolicy(c.out).model.image_samples, -1);
   EXPECT_EQ(LearnedPolicy("p", LoadPolicy(c.out)).ImageSamples(), -1);
+  // a fine-tune of that file onto images without multisampling: the same network, and the new
+  // file is rendered as its demonstrations were
+  {
+    TrainConfig tune = c;
+    tune.demos = a;
+    tune.init = c.out;
+    tune.out = dir + "/tuned.policy";
+    TrainPolicy(tune);
+    const PolicyFile t = LoadPolicy(tune.out);
+    EXPECT_EQ(t.model.image_samples, 0);
+    EXPECT_EQ(t.params.size(), LoadPolicy(c.out).params.size());
+    const PolicyFile scene = LoadPolicy(c.out);
+    EXPECT_EQ(t.training.at("init").at("command"), scene.training.at("command"));
+    EXPECT_EQ(t.training.at("init").at("demos_command"), scene.training.at("demos_command"));
+    EXPECT_EQ(t.training.at("init").at("demos_hash"), scene.demos_hash);
+    EXPECT_NE(t.training.at("demos_command"), scene.training.at("demos_command"));
+  }
   c.more_demos = {a};
   c.out = dir + "/mixed.policy";
   const std::string said = TrainError(c, "folders of two multisample counts");

@@ -1,7 +1,8 @@
 // The failure tracker's onset rules on a scripted world (a FailureView whose bodies the test
 // moves by hand), so every expected onset is known: a jittery hover after an approach is
 // stuck from where progress ended, a jiggle at the end of an episode does not move the onset,
-// an irreversible event comes first unless the hand idled long before it, and a success has
+// an irreversible event comes first unless the hand idled long before it, a hand that idled
+// long and then moved on without progress failed where it began to idle, and a success has
 // no onset.
 #include <gtest/gtest.h>
 
@@ -209,6 +210,25 @@ TEST(FailureOnset, AnIdleStretchThatProgressFollowsWasAPause) {
   ASSERT_TRUE(onset.has_value());
   EXPECT_EQ(onset->type, core::FailureType::kDrop);
   EXPECT_EQ(onset->step, 250);
+}
+
+TEST(FailureOnset, WithoutAnEventAnIdleHandThatMovedOnLaterFailedWhereItBeganToIdle) {
+  // the can pushed along the table to step 29 (the last progress), the hand still at it up to
+  // step `leave`, then away to hover elsewhere for the last 71-72 steps, no event: 100 idle
+  // steps (29-128) are where the failure began (pi0-bc beside the book, then over the caddy);
+  // 99 are a pause, and the final hover is the onset
+  for (const int leave : {128, 129}) {
+    const auto onset = Track(200, [leave](ScriptedWorld& w, int k) {
+      w.can = {0.015 * std::min(k + 1, 30), 0.0, 0.0};
+      w.hand = k < leave ? w.can : Eigen::Vector3d{0.2, 0.4, 0.3};
+    });
+    ASSERT_TRUE(onset.has_value()) << leave;
+    EXPECT_EQ(onset->type, core::FailureType::kStuck) << leave;
+    EXPECT_EQ(onset->step, leave == 128 ? 128 : 29) << leave;
+    EXPECT_EQ(onset->detail, leave == 128 ? "the hand hovered where it ended, without progress"
+                                          : "the hand idled without progress, and made none after")
+        << leave;
+  }
 }
 
 }  // namespace
