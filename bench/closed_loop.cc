@@ -212,6 +212,9 @@ DetectorChoice PrepareDetector(const ClosedLoopConfig& c, int embed_dim) {
 struct Worker {
   std::map<int, std::unique_ptr<sim::Environment>> envs, forks;  // per task
   std::map<int, std::unique_ptr<sim::Renderer>> renderers;  // per task, for videos
+  // per task, the policy's observation cameras, for the run and every replay of it (making a
+  // renderer costs about 0.1 s: a replay used to make its own)
+  std::map<int, std::unique_ptr<sim::Renderer>> cameras;
   std::unique_ptr<policies::Policy> policy, replay_policy, expert;
   std::unique_ptr<detector::Monitor> monitor, replay_monitor, sweep_monitor;
   double monitor_seconds = 0;
@@ -483,6 +486,15 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
   // the continued branch, the monitor watching; the sweep's bands judge the same scores
   RolloutOptions ro;
   ro.times = &ws.times;
+  if (const int size = ws.policy->ImageSize(); size > 0) {
+    auto& r = ws.cameras[job.task->Id()];
+    if (!r) r = sim::MakeOsMesaRenderer(env->RenderModel(), size, size, ws.policy->ImageSamples());
+    ro.camera_renderer = r.get();
+  }
+  // a replay of the run (the replay policy is another instance of the same one) sees its images
+  // through the same renderer
+  RolloutOptions replay_ro;
+  replay_ro.camera_renderer = ro.camera_renderer;
   ws.monitor->Reset();
   std::vector<int> sweep_alarm(sweep_bands.size(), -1), sweep_window(sweep_bands.size(), -1);
   struct Fork {
@@ -547,7 +559,7 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
   }
   if (!need.empty() && c.on_alarm != OnAlarm::kReplan) {  // replan's points replay from the start
     if (!ws.replay_policy) ws.replay_policy = policies::MakePolicy(c.policy, pc);
-    EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, {}, job.k);
+    EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, replay_ro, job.k);
     while (!replay.done() && replay.step() <= *need.rbegin()) {
       const int t = replay.step();
       replay.Act();
@@ -579,7 +591,7 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
     if (!ws.replay_policy) ws.replay_policy = policies::MakePolicy(c.policy, pc);
     if (!ws.replay_monitor) ws.replay_monitor = std::make_unique<detector::Monitor>(detector::Monitor::Load(det.path));
     ws.replay_monitor->Reset();
-    EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, {}, job.k);
+    EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, replay_ro, job.k);
     while (!replay.done() && replay.step() <= e.alarm_step) {
       ws.replay_monitor->Step(replay.Act().embedding);
       replay.Execute();
@@ -621,7 +633,7 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
   auto replan_run = [&](const std::vector<int>& at) -> const Replanned& {
     if (auto it = replanned.find(at); it != replanned.end()) return it->second;
     if (!ws.replay_policy) ws.replay_policy = policies::MakePolicy(c.policy, pc);
-    EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, {}, job.k);
+    EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, replay_ro, job.k);
     size_t next = 0;
     while (!replay.done()) {
       const int t = replay.step();
@@ -713,7 +725,7 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
     } else if (!e.success_continue && e.onset_step) {
       const int at = std::max(*e.onset_step - 1, 0);
       if (!ws.replay_policy) ws.replay_policy = policies::MakePolicy(c.policy, pc);
-      EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, {}, job.k);
+      EpisodeStepper replay(*fork, *ws.replay_policy, job.id, seed, replay_ro, job.k);
       while (!replay.done() && replay.step() <= at) {
         replay.Act();
         replay.Execute();

@@ -13,6 +13,19 @@ namespace fdb::sim {
 
 namespace {
 
+// Every call into OSMesa and MuJoCo's GL renderer, from any renderer on any thread, holds this
+// lock. All of a process's OSMesa contexts share one llvmpipe screen, and rendering from two
+// threads at once crashed it: Paper.Tiny's collection segfaulted inside mjr_render while the
+// other worker waited in mjr_readPixels (1 run in 3 of the preset on an oversubscribed machine,
+// Mesa 22.3.6, LP_NUM_THREADS=0). Only the GL part is held: the scene update and the row flip run
+// outside it, so two workers still overlap everything but the rasterising. Its cost, measured
+// (`fdbench collect --suite libero10 --policy openvla-bc --episodes 2 --jobs 2`, AMD EPYC Zen 5,
+// alone, 3 runs each): 24.97 s against 23.02 s without the lock, 8 %.
+std::mutex& GlMutex() {
+  static std::mutex mu;
+  return mu;
+}
+
 int CameraId(const mjModel* m, const std::string& camera) {
   int id = mj_name2id(m, mjOBJ_CAMERA, camera.c_str());
   if (id < 0) throw Error("model has no camera named '" + camera + "'");
@@ -38,23 +51,32 @@ class OsMesaRenderer final : public Renderer {
       if (!copy) throw Error("cannot copy the model for a renderer of " + std::to_string(samples_) + " samples");
       copy->vis.quality.offsamples = samples_;
     }
-    ctx_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
-    if (!ctx_) throw Error("cannot create an OSMesa context");
-    MakeCurrent();
     mjv_defaultScene(&scene_);
     mjv_defaultOption(&option_);
     mjv_defaultCamera(&camera_);
     mjr_defaultContext(&context_);
+    const std::lock_guard<std::mutex> hold(GlMutex());
+    ctx_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
+    if (!ctx_) throw Error("cannot create an OSMesa context");
+    bool made = false;
+    try {
+      MakeCurrent();
+      mjr_makeContext(copy ? copy.get() : m, &context_, mjFONTSCALE_100);
+      made = true;
+      mjr_setBuffer(mjFB_OFFSCREEN, &context_);
+      if (context_.currentBuffer != mjFB_OFFSCREEN) throw Error("offscreen buffer not supported");
+    } catch (...) {
+      if (made) mjr_freeContext(&context_);
+      OSMesaDestroyContext(ctx_);
+      throw;
+    }
     mjv_makeScene(m, &scene_, 2000);
-    mjr_makeContext(copy ? copy.get() : m, &context_, mjFONTSCALE_100);
-    mjr_setBuffer(mjFB_OFFSCREEN, &context_);
-    if (context_.currentBuffer != mjFB_OFFSCREEN) throw Error("offscreen buffer not supported");
   }
 
   ~OsMesaRenderer() override {
-    MakeCurrent();
-    mjr_freeContext(&context_);
     mjv_freeScene(&scene_);
+    const std::lock_guard<std::mutex> hold(GlMutex());
+    if (OSMesaMakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_)) mjr_freeContext(&context_);
     OSMesaDestroyContext(ctx_);
   }
 
@@ -62,15 +84,18 @@ class OsMesaRenderer final : public Renderer {
   int Samples() const override { return samples_; }
 
   void Render(const mjModel* m, const mjData* d, const std::string& camera, Image* out) override {
-    MakeCurrent();
     camera_.type = mjCAMERA_FIXED;
     camera_.fixedcamid = CameraId(m, camera);
-    // mjv_updateScene takes a mutable mjData but only reads it
+    // mjv_updateScene takes a mutable mjData but only reads it (and uses no GL)
     mjv_updateScene(m, const_cast<mjData*>(d), &option_, nullptr, &camera_, mjCAT_ALL, &scene_);
     mjrRect viewport = {0, 0, width_, height_};
-    mjr_render(viewport, &scene_, &context_);
     flipped_.resize(static_cast<size_t>(width_) * height_ * 3);
-    mjr_readPixels(flipped_.data(), nullptr, viewport, &context_);
+    {
+      const std::lock_guard<std::mutex> hold(GlMutex());
+      MakeCurrent();
+      mjr_render(viewport, &scene_, &context_);
+      mjr_readPixels(flipped_.data(), nullptr, viewport, &context_);
+    }
     out->width = width_;
     out->height = height_;
     out->rgb.resize(flipped_.size());

@@ -33,7 +33,9 @@ class NullRenderer final : public Renderer {
 };
 
 // An OSMesa context and MuJoCo render context of width x height for model m. One renderer
-// belongs to one thread at a time (it makes its context current on each Render call).
+// belongs to one thread at a time (it makes its context current on each Render call). The
+// renderers of a process take turns in GL (one lock around making, rendering and freeing):
+// llvmpipe crashed under two threads rendering at once (sim/render.cc).
 // Throws fdb::Error when the context cannot be created or the model's offscreen buffer
 // (<visual><global offwidth offheight>) is smaller than the requested size.
 //

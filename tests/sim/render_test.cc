@@ -118,6 +118,44 @@ TEST_F(RenderTest, MultisamplesAreTheScenesUnlessAskedAndAnotherCountIsTheSameAs
   }
 }
 
+// Collection renders on every worker thread at once (each worker its own renderers), and the
+// renderers take turns in GL (sim/render.cc): images rendered by two threads at once are the ones
+// each renderer gives alone, with multisampled and plain renderers of two sizes interleaved.
+TEST_F(RenderTest, TwoThreadsRenderingAtOnceGiveTheImagesEachGivesAlone) {
+  const Scene& scene = testing::Libero0Scene();
+  constexpr int kStates = 6, kRounds = 4;
+  std::vector<std::unique_ptr<Env>> envs;
+  for (int s = 0; s < kStates; ++s) {
+    envs.push_back(std::make_unique<Env>(scene));
+    envs.back()->Reset(uint64_t(s));
+  }
+  struct Lane {
+    int size, samples;
+    std::vector<Image> alone, together;
+  };
+  std::vector<Lane> lanes = {{64, 0, {}, {}}, {96, kSceneSamples, {}, {}}};
+  const char* cameras[] = {"agentview", "eye_in_hand"};
+  auto run = [&](Lane& lane, std::vector<Image>* out) {
+    auto r = MakeOsMesaRenderer(scene.model(), lane.size, lane.size, lane.samples);
+    for (int round = 0; round < kRounds; ++round)
+      for (int s = 0; s < kStates; ++s)
+        for (const char* cam : cameras) r->Render(scene.model(), envs[size_t(s)]->data(), cam, &out->emplace_back());
+  };
+  for (Lane& lane : lanes) run(lane, &lane.alone);
+  std::thread other([&] { run(lanes[1], &lanes[1].together); });
+  run(lanes[0], &lanes[0].together);
+  other.join();
+  for (const Lane& lane : lanes) {
+    ASSERT_EQ(lane.together.size(), size_t(kRounds * kStates * 2));
+    for (size_t i = 0; i < lane.alone.size(); ++i) {
+      EXPECT_EQ(lane.together[i].width, lane.size);
+      EXPECT_TRUE(lane.together[i].rgb == lane.alone[i].rgb) << lane.size << " px, image " << i;
+    }
+    // the states differ, so the images do (the comparison above is not of blank frames)
+    EXPECT_NE(lane.alone[0].rgb, lane.alone[2].rgb);
+  }
+}
+
 TEST_F(RenderTest, NullRendererRendersNothing) {
   NullRenderer r;
   Image img;
