@@ -91,7 +91,9 @@ Preset GetPreset(const std::string& name) {
     p.layers = {0, 4, -1};
     p.videos_per_task = 1;
     p.video_tasks = {0, 1, 2};
-    p.closed_loop_episodes = 2;
+    // one fresh episode of every task on every alpha: 2 took 227 s of the 20 minutes
+    // (2026-12-25, docs/protocol.md)
+    p.closed_loop_episodes = 1;
     p.closed_loop_alphas = AssistanceAlphas();
     // the paper's 40: at 10 the stand-in's KITCHEN successes (80 %) leave split seed 0's
     // training episodes without a failure
