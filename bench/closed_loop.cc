@@ -212,8 +212,8 @@ DetectorChoice PrepareDetector(const ClosedLoopConfig& c, int embed_dim) {
 struct Worker {
   std::map<int, std::unique_ptr<sim::Environment>> envs, forks;  // per task
   std::map<int, std::unique_ptr<sim::Renderer>> renderers;  // per task, for videos
-  // per task, the policy's observation cameras, for the run and every replay of it (making a
-  // renderer costs about 0.1 s: a replay used to make its own)
+  // per task, the policy's observation cameras, for the run and every replay of it (a replay
+  // used to make its own renderer, each a new GL context and an upload of the scene)
   std::map<int, std::unique_ptr<sim::Renderer>> cameras;
   std::unique_ptr<policies::Policy> policy, replay_policy, expert;
   std::unique_ptr<detector::Monitor> monitor, replay_monitor, sweep_monitor;
@@ -486,11 +486,7 @@ EpisodeRecord RunOneEpisode(const ClosedLoopEpisodes::State& st, size_t i, Worke
   // the continued branch, the monitor watching; the sweep's bands judge the same scores
   RolloutOptions ro;
   ro.times = &ws.times;
-  if (const int size = ws.policy->ImageSize(); size > 0) {
-    auto& r = ws.cameras[job.task->Id()];
-    if (!r) r = sim::MakeOsMesaRenderer(env->RenderModel(), size, size, ws.policy->ImageSamples());
-    ro.camera_renderer = r.get();
-  }
+  ro.camera_renderer = WorkerCameraRenderer(ws.cameras, *env, *ws.policy);
   // a replay of the run (the replay policy is another instance of the same one) sees its images
   // through the same renderer
   RolloutOptions replay_ro;

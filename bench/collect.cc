@@ -226,11 +226,7 @@ CollectSummary Collect(const CollectConfig& config) {
     RolloutOptions options;
     options.record_images = config.images;
     options.times = &times[w];
-    if (const int size = ws.policy->ImageSize(); size > 0) {
-      auto& r = ws.camera_renderers[job.task->Id()];
-      if (!r) r = sim::MakeOsMesaRenderer(env->RenderModel(), size, size, ws.policy->ImageSamples());
-      options.camera_renderer = r.get();
-    }
+    options.camera_renderer = WorkerCameraRenderer(ws.camera_renderers, *env, *ws.policy);
     std::unique_ptr<sim::VideoWriter> video;
     const std::string video_rel = core::DatasetWriter::VideoPath(job.id);
     const bool video_task = config.video_tasks.empty() ||

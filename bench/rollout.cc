@@ -75,7 +75,7 @@ EpisodeStepper::EpisodeStepper(sim::Environment& env, policies::Policy& policy, 
   if (b.image_size > 0) {
     b.camera_renderer = options.camera_renderer;
     if (b.camera_renderer == nullptr) {
-      b.own_renderer = sim::MakeOsMesaRenderer(env.RenderModel(), b.image_size, b.image_size, policy.ImageSamples());
+      b.own_renderer = MakeCameraRenderer(env, policy);
       b.camera_renderer = b.own_renderer.get();
     }
     // the policy sees the images it was trained on: a caller's renderer of another
@@ -237,6 +237,20 @@ core::Episode EpisodeStepper::Finish() {
     e.token_entropy = Eigen::Map<core::MatrixF>(b.token_entropy.data(), t, b.tokens);
   }
   return e;
+}
+
+std::unique_ptr<sim::Renderer> MakeCameraRenderer(const sim::Environment& env, const policies::Policy& policy) {
+  const int size = policy.ImageSize();
+  if (size <= 0) return nullptr;
+  return sim::MakeOsMesaRenderer(env.RenderModel(), size, size, policy.ImageSamples());
+}
+
+sim::Renderer* WorkerCameraRenderer(std::map<int, std::unique_ptr<sim::Renderer>>& renderers,
+                                    const sim::Environment& env, const policies::Policy& policy) {
+  if (policy.ImageSize() <= 0) return nullptr;
+  auto& r = renderers[env.task().Id()];
+  if (!r) r = MakeCameraRenderer(env, policy);
+  return r.get();
 }
 
 core::Episode RunEpisode(sim::Environment& env, policies::Policy& policy, int episode_id,

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -108,5 +110,13 @@ class EpisodeStepper {
 // options.record_images.
 core::Episode RunEpisode(sim::Environment& env, policies::Policy& policy, int episode_id,
                          uint64_t seed, const RolloutOptions& options = {}, int init_index = -1);
+
+// A renderer of the policy's observation cameras for env's scene (the policy's ImageSize and
+// ImageSamples), or null for a policy that sees no images.
+std::unique_ptr<sim::Renderer> MakeCameraRenderer(const sim::Environment& env, const policies::Policy& policy);
+// A worker's camera renderer for env's task, made on first use and kept in `renderers` (by task
+// id) for the worker's later episodes and their replays; null for a policy that sees no images.
+sim::Renderer* WorkerCameraRenderer(std::map<int, std::unique_ptr<sim::Renderer>>& renderers,
+                                    const sim::Environment& env, const policies::Policy& policy);
 
 }  // namespace fdb::bench

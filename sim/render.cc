@@ -19,8 +19,8 @@ namespace {
 // other worker waited in mjr_readPixels (1 run in 3 of the preset on an oversubscribed machine,
 // Mesa 22.3.6, LP_NUM_THREADS=0). Only the GL part is held: the scene update and the row flip run
 // outside it, so two workers still overlap everything but the rasterising. Its cost, measured
-// (`fdbench collect --suite libero10 --policy openvla-bc --episodes 2 --jobs 2`, AMD EPYC Zen 5,
-// alone, 3 runs each): 24.97 s against 23.02 s without the lock, 8 %.
+// (`fdbench collect --suite libero10 --policy openvla-bc --episodes 2 --jobs 2`, its own
+// "collected ... in" time, AMD EPYC Zen 5, alone, 3 runs each): 25.5 s against 23.5 s, 9 %.
 std::mutex& GlMutex() {
   static std::mutex mu;
   return mu;
@@ -58,17 +58,16 @@ class OsMesaRenderer final : public Renderer {
     const std::lock_guard<std::mutex> hold(GlMutex());
     ctx_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
     if (!ctx_) throw Error("cannot create an OSMesa context");
-    bool made = false;
-    try {
-      MakeCurrent();
-      mjr_makeContext(copy ? copy.get() : m, &context_, mjFONTSCALE_100);
-      made = true;
-      mjr_setBuffer(mjFB_OFFSCREEN, &context_);
-      if (context_.currentBuffer != mjFB_OFFSCREEN) throw Error("offscreen buffer not supported");
-    } catch (...) {
-      if (made) mjr_freeContext(&context_);
+    if (!Current()) {
       OSMesaDestroyContext(ctx_);
-      throw;
+      throw Error("cannot make the OSMesa context current");
+    }
+    mjr_makeContext(copy ? copy.get() : m, &context_, mjFONTSCALE_100);
+    mjr_setBuffer(mjFB_OFFSCREEN, &context_);
+    if (context_.currentBuffer != mjFB_OFFSCREEN) {
+      mjr_freeContext(&context_);
+      OSMesaDestroyContext(ctx_);
+      throw Error("offscreen buffer not supported");
     }
     mjv_makeScene(m, &scene_, 2000);
   }
@@ -76,7 +75,7 @@ class OsMesaRenderer final : public Renderer {
   ~OsMesaRenderer() override {
     mjv_freeScene(&scene_);
     const std::lock_guard<std::mutex> hold(GlMutex());
-    if (OSMesaMakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_)) mjr_freeContext(&context_);
+    if (Current()) mjr_freeContext(&context_);
     OSMesaDestroyContext(ctx_);
   }
 
@@ -106,10 +105,10 @@ class OsMesaRenderer final : public Renderer {
   }
 
  private:
+  // binds the context to this thread (callers hold GlMutex)
+  bool Current() { return OSMesaMakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_); }
   void MakeCurrent() {
-    if (!OSMesaMakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_)) {
-      throw Error("cannot make the OSMesa context current");
-    }
+    if (!Current()) throw Error("cannot make the OSMesa context current");
   }
 
   int width_, height_, samples_;
