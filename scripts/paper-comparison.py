@@ -1,9 +1,15 @@
-# Prints the README's comparison of Tables 1 and 2 with the paper (bACC seen / unseen): ours
-# from RESULTS/tables/{table1_libero10,table2_vlabench}.json, the paper's from its Tables 1
-# and 2 (Hide-and-Seek, arXiv text in the team's shared seed). Usage:
-#   python3 scripts/paper-comparison.py [RESULTS]   (default: results)
+# Prints the README's comparison of Tables 1 and 2 (bACC seen / unseen, every method): the
+# paper's (its Tables 1 and 2, the arXiv text in the team's shared seed) beside one or more
+# fdbench runs, each read from RESULTS/tables/{table1_libero10,table2_vlabench}.json. The
+# runs' policies are matched by position (openvla, pi0 on LIBERO-10; pi05 on VLABench), so a
+# learned-policy run and a stand-in run sit side by side. Usage:
+#   python3 scripts/paper-comparison.py [LABEL=RESULTS ...]
+#       default: learned=results stand-ins=results/standins
+#   python3 scripts/paper-comparison.py --delta QUICK FULL
+#       Hide-and-Seek's bACC in QUICK's tables minus FULL's, per policy and split (the quick
+#       preset is sized to stay within 0.1 of the full preset)
 import json, sys
-res = sys.argv[1] if len(sys.argv) > 1 else 'results'
+
 P = {  # paper: (openvla seen, unseen), (pi0 seen, unseen), (pi05 seen, unseen); bACC
  'Hide-and-Seek (ours)': [(0.852,0.834),(0.885,0.892),(0.856,0.713)],
  'Mahalanobis': [(0.670,0.513),(0.788,0.634),(0.637,0.611)],
@@ -22,29 +28,86 @@ P = {  # paper: (openvla seen, unseen), (pi0 seen, unseen), (pi05 seen, unseen);
  'Max Entropy': [(0.514,0.521),None,None],
  'Mean Entropy': [(0.513,0.491),None,None],
 }
-def load(t):
-  j = json.load(open(f'{res}/tables/{t}.json'))
-  cols = [' / '.join(c) for c in j['columns']]
-  return j, cols
-ours = {}
-heads = []
-for t, pols in [('table1_libero10', ['openvla', 'pi0']), ('table2_vlabench', ['pi05'])]:
-  j, cols = load(t)
-  for pol in pols:
-    ci = [i for i, c in enumerate(cols) if c.startswith(pol + ' ') and c.endswith('bACC')]
-    heads.append(cols[ci[0]].split(' / ')[0])
+PAPER_SR = ['51.0%', '84.2%', '40.3%']
+TABLES = [('table1_libero10', 2), ('table2_vlabench', 1)]
+
+
+def die(msg):
+  sys.exit('paper-comparison.py: ' + msg)
+
+
+def load(res):
+  """{method: [(seen cell, unseen cell, seen mean, unseen mean) per policy]}, [policy heads]"""
+  rows, heads = {}, []
+  for t, n in TABLES:
+    path = f'{res}/tables/{t}.json'
+    try:
+      j = json.load(open(path))
+    except (OSError, ValueError) as e:
+      die(f'cannot read {path}: {e}')
+    cols = j['columns']
+    b = [i for i, c in enumerate(cols) if c[-1] == 'bACC']
+    if len(b) != 2 * n or any(cols[b[2 * k]][1] != 'Seen' or cols[b[2 * k + 1]][1] != 'Unseen' for k in range(n)):
+      die(f'{path}: expected {n} policies with Seen and Unseen bACC columns')
+    for k in range(n):
+      heads.append(cols[b[2 * k]][0])
     for r in j['rows']:
-      name = r[0]['text']
-      def f(c):
-        if c['mean'] is None: return '-' if not c['text'] else c['text']
-        return f"{c['mean']:.3f}" + (f" ± {c['sd']:.3f}" if c['sd'] is not None else '')
-      ours.setdefault(name, []).append((f(r[ci[0]]), f(r[ci[1]])))
-print('| Method | ' + ' | '.join(f'{h}: paper | ours' for h in heads) + ' |')
-print('|---|' + '---|---|' * len(heads))
-for name, o in ours.items():
-  p = P.get(name, [None] * 3)
-  cells = []
-  for k in range(len(heads)):
-    cells.append('-' if p[k] is None else f'{p[k][0]:.3f} / {p[k][1]:.3f}')
-    cells.append(f'{o[k][0]} / {o[k][1]}')
-  print(f'| {name} | ' + ' | '.join(cells) + ' |')
+      def cell(c):
+        if c['mean'] is None: return ('-' if not c['text'] else c['text']), None
+        return f"{c['mean']:.3f}" + (f" ± {c['sd']:.3f}" if c['sd'] is not None else ''), c['mean']
+      for k in range(n):
+        (s, sm), (u, um) = cell(r[b[2 * k]]), cell(r[b[2 * k + 1]])
+        rows.setdefault(r[0]['text'], []).append((s, u, sm, um))
+  return rows, heads
+
+
+def compare(runs):
+  loaded = [(label, *load(res)) for label, res in runs]
+  names = list(loaded[0][1])
+  for _, rows, _ in loaded[1:]:
+    names += [n for n in rows if n not in names]
+  pols = ['openvla', 'pi0', 'pi05']
+  head = ['Method']
+  for k, pol in enumerate(pols):
+    head.append(f'{pol}: paper (SR {PAPER_SR[k]})')
+    for label, _, heads in loaded:
+      head.append(f'{label}: {heads[k]}')
+  print('| ' + ' | '.join(head) + ' |')
+  print('|---' * len(head) + '|')
+  for name in names:
+    p = P.get(name, [None] * 3)
+    cells = [name]
+    for k in range(3):
+      cells.append('-' if p[k] is None else f'{p[k][0]:.3f} / {p[k][1]:.3f}')
+      for _, rows, _ in loaded:
+        o = rows.get(name)
+        cells.append('-' if o is None else f'{o[k][0]} / {o[k][1]}')
+    print('| ' + ' | '.join(cells) + ' |')
+
+
+def delta(quick, full):
+  (q, qh), (f, _) = load(quick), load(full)
+  name = 'Hide-and-Seek (ours)'
+  if name not in q or name not in f: die(f'no {name} row in both runs')
+  worst = 0.0
+  print('| Policy | split | quick | full | quick - full |')
+  print('|---|---|---|---|---|')
+  for k, h in enumerate(qh):
+    for s, label in [(2, 'seen'), (3, 'unseen')]:
+      a, b = q[name][k][s], f[name][k][s]
+      if a is None or b is None: die(f'{h} {label}: no Hide-and-Seek bACC in both runs')
+      worst = max(worst, abs(a - b))
+      print(f'| {h.split(" ")[0]} | {label} | {a:.3f} | {b:.3f} | {a - b:+.3f} |')
+  print(f'\nlargest |quick - full|: {worst:.3f}')
+
+
+args = sys.argv[1:]
+if args[:1] == ['--delta']:
+  if len(args) != 3: die('usage: --delta QUICK_RESULTS FULL_RESULTS')
+  delta(args[1], args[2])
+else:
+  runs = []
+  for a in args or ['learned=results', 'stand-ins=results/standins']:
+    if '=' not in a: die(f"'{a}': expected LABEL=RESULTS")
+    runs.append(tuple(a.split('=', 1)))
+  compare(runs)

@@ -1,0 +1,236 @@
+# Prints the README's finding-by-finding check of the paper's claims: for each claim, the
+# paper's own numbers and each run's, read from RUN/tables/*.json, with whether the run
+# reproduces it by the rule in the claim's text below. Usage:
+#   python3 scripts/paper-findings.py [LABEL=RESULTS ...]
+#       default: learned=results stand-ins=results/standins
+# Policies are named by their columns with any "-bc" dropped, so learned and stand-in runs
+# line up. A run without a table (the quick preset runs some ablations on pi0 only) shows
+# what it has.
+import json, os, sys
+
+PAPER = {  # the paper's Tables 1-2 (bACC seen, unseen), its ablation tables and appendix
+  't1': {
+    'openvla': {'Hide-and-Seek (ours)': (0.852, 0.834), 'Mahalanobis': (0.670, 0.513), 'k-NN (cosine)': (0.758, 0.639),
+                'PCA-KMeans': (0.534, 0.486), 'RND': (0.526, 0.509), 'LogpZO': (0.658, 0.545),
+                'Cluster Entropy': (0.552, 0.570), 'EigenScore': (0.663, 0.671), 'STAC': (0.665, 0.624),
+                'ACE': (0.607, 0.604), 'SAFE-LSTM': (0.670, 0.686), 'SAFE-MLP': (0.823, 0.775),
+                'Max NLL': (0.494, 0.525), 'Mean NLL': (0.506, 0.495), 'Max Entropy': (0.514, 0.521),
+                'Mean Entropy': (0.513, 0.491)},
+    'pi0': {'Hide-and-Seek (ours)': (0.885, 0.892), 'Mahalanobis': (0.788, 0.634), 'k-NN (cosine)': (0.580, 0.623),
+            'PCA-KMeans': (0.591, 0.461), 'RND': (0.706, 0.520), 'LogpZO': (0.786, 0.681),
+            'Cluster Entropy': (0.548, 0.732), 'EigenScore': (0.691, 0.613), 'STAC': (0.619, 0.490),
+            'ACE': (0.672, 0.609), 'SAFE-LSTM': (0.774, 0.609), 'SAFE-MLP': (0.870, 0.801)},
+    'pi05': {'Hide-and-Seek (ours)': (0.856, 0.713), 'Mahalanobis': (0.637, 0.611), 'k-NN (cosine)': (0.535, 0.704),
+             'PCA-KMeans': (0.642, 0.616), 'RND': (0.628, 0.551), 'LogpZO': (0.618, 0.674),
+             'Cluster Entropy': (0.629, 0.526), 'EigenScore': (0.553, 0.566), 'STAC': (0.615, 0.591),
+             'ACE': (0.596, 0.591), 'SAFE-LSTM': (0.629, 0.484), 'SAFE-MLP': (0.788, 0.641)},
+  },
+  # average bACC over seen and unseen tasks
+  'loss': {'openvla': {'inter': 0.825, 'intra': 0.579, 'both': 0.843}, 'pi0': {'inter': 0.856, 'intra': 0.601, 'both': 0.888}},
+  'uniform': {'openvla': 0.194, 'pi0': 0.186},  # the paper's "+19.4 % / +18.6 % bACC" of ours over uniform
+  'backbone': {'openvla': {'MLP': 0.765, 'GRU': 0.834, 'Transformer': 0.804, 'LSTM': 0.843},
+               'pi0': {'MLP': 0.743, 'GRU': 0.893, 'Transformer': 0.824, 'LSTM': 0.888}},
+  # estimated onset (normalised), bACC seen, unseen
+  'proxy': {'openvla': {'oracle': (0.401, 0.854, 0.836), 't_max': (0.508, 0.845, 0.803), 't_onset': (0.417, 0.852, 0.834)},
+            'pi0': {'oracle': (0.478, 0.853, 0.924), 't_max': (0.546, 0.859, 0.854), 't_onset': (0.470, 0.885, 0.892)}},
+  # bACC seen, unseen
+  'threshold': {'openvla': {'fixed': (0.859, 0.792), 'split': (0.850, 0.833), 'functional': (0.852, 0.834)},
+                'pi0': {'fixed': (0.827, 0.707), 'split': (0.729, 0.703), 'functional': (0.885, 0.892)}},
+}
+OOD = ['Mahalanobis', 'k-NN (cosine)', 'PCA-KMeans', 'RND', 'LogpZO']
+MULTI = ['Cluster Entropy', 'EigenScore', 'STAC', 'ACE']
+CLASSIFIERS = ['SAFE-LSTM', 'SAFE-MLP']
+HNS = 'Hide-and-Seek (ours)'
+
+
+def die(msg):
+  sys.exit('paper-findings.py: ' + msg)
+
+
+def pol_name(head):
+  return head.split(' (')[0].removesuffix('-bc')
+
+
+def load(res, t):
+  """{row name: {(policy, column labels...): mean}}, or None when the run has no such table"""
+  path = f'{res}/tables/{t}.json'
+  if not os.path.exists(path): return None
+  try:
+    j = json.load(open(path))
+  except ValueError as e:
+    die(f'cannot read {path}: {e}')
+  out = {}
+  for r in j['rows']:
+    cells = {}
+    for c, v in zip(j['columns'][1:], r[1:]):
+      if c[0] and v.get('mean') is not None:
+        cells[(pol_name(c[0]),) + tuple(x for x in c[1:] if x)] = v['mean']
+    out[r[0]['text']] = cells
+  return out
+
+
+def row(t, prefix):
+  for name, cells in t.items():
+    if name.startswith(prefix): return cells
+  return {}
+
+
+def policies(t, key):
+  return [k[0] for k in t[next(iter(t))] if k[1:] == key] if t else []
+
+
+def yes(ok):
+  return '**yes**' if ok else '**no**'
+
+
+def main_tables(res):
+  """{policy: {method: (seen, unseen)}} from Tables 1 and 2"""
+  out = {}
+  for name in ['table1_libero10', 'table2_vlabench']:
+    t = load(res, name)
+    if t is None: die(f'{res} has no tables/{name}.json')
+    for method, cells in t.items():
+      for k, v in cells.items():
+        if k[1:] in [('Seen', 'bACC'), ('Unseen', 'bACC')]:
+          out.setdefault(k[0], {}).setdefault(method, [None, None])[0 if k[1] == 'Seen' else 1] = v
+  return {p: {m: tuple(v) for m, v in ms.items() if None not in v} for p, ms in out.items()}
+
+
+def lead(t1, split):
+  parts, ok = [], True
+  for p, ms in t1.items():
+    order = sorted(ms, key=lambda m: -ms[m][split])
+    if HNS not in ms: continue
+    rank = order.index(HNS) + 1
+    ok &= rank == 1
+    best = order[0] if rank > 1 else order[1]
+    parts.append(f'{p} {ms[HNS][split]:.3f}, rank {rank} of {len(order)} ({"next" if rank == 1 else "best"}: {best} {ms[best][split]:.3f})')
+  return '; '.join(parts) + f' - {yes(ok)}'
+
+
+def mean(xs):
+  xs = list(xs)
+  return sum(xs) / len(xs) if xs else float('nan')
+
+
+def ood_drop(t1):
+  d = mean(ms[m][0] - ms[m][1] for ms in t1.values() for m in OOD if m in ms)
+  h = mean(ms[HNS][0] - ms[HNS][1] for ms in t1.values() if HNS in ms)
+  return f'OOD seen - unseen {d:+.3f} on average, Hide-and-Seek {h:+.3f} - {yes(d > 0.05 and d > h)}'
+
+
+def multi_vs_classifiers(t1):
+  ms_ = mean((ms[m][0] + ms[m][1]) / 2 for ms in t1.values() for m in MULTI if m in ms)
+  cl = mean((ms[m][0] + ms[m][1]) / 2 for ms in t1.values() for m in CLASSIFIERS if m in ms)
+  return f'multi-sampling {ms_:.3f}, SAFE classifiers {cl:.3f} (mean bACC) - {yes(ms_ < cl)}'
+
+
+def loss_rows(res):
+  t = load(res, 'ablation_loss')
+  if t is None: return None
+  a = {'inter': row(t, 'L_inter only'), 'intra': row(t, 'L_intra only'), 'both': row(t, 'L_inter + L_intra')}
+  return {p: {k: v[(p, 'bACC avg')] for k, v in a.items()} for p in policies(t, ('bACC avg',))}
+
+
+def loss_cell(d):
+  if not d: return 'not run'
+  ok = all(v['both'] > v['inter'] > v['intra'] for v in d.values())
+  return '; '.join(f"{p} inter {v['inter']:.3f}, intra {v['intra']:.3f}, both {v['both']:.3f}" for p, v in d.items()) + \
+      f' - {yes(ok)} (both > inter > intra)'
+
+
+def uniform_cell(res):
+  t = load(res, 'ablation_uniform')
+  if t is None: return 'not run'
+  u, o = row(t, 'Uniform'), row(t, 'Hide-and-Seek')
+  ps = policies(t, ('bACC avg',))
+  d = {p: o[(p, 'bACC avg')] - u[(p, 'bACC avg')] for p in ps}
+  return '; '.join(f"{p} {u[(p, 'bACC avg')]:.3f} -> {o[(p, 'bACC avg')]:.3f} ({d[p]:+.3f})" for p in ps) + \
+      f' - {yes(all(x > 0.05 for x in d.values()))}'
+
+
+def backbone_cell(d):
+  if not d: return 'not run'
+  ok, parts = True, []
+  for p, v in d.items():
+    order = sorted(v, key=lambda k: -v[k])
+    parts.append(f'{p} ' + ' > '.join(f'{k} {v[k]:.3f}' for k in order))
+    ok &= order[-1] == 'MLP' and order[0] in ('LSTM', 'GRU')
+  return '; '.join(parts) + f' - {yes(ok)} (context beats MLP, LSTM or GRU first)'
+
+
+def backbone_rows(res):
+  t = load(res, 'ablation_architecture')
+  if t is None: return None
+  return {p: {k.split(' ')[0]: c[(p, 'bACC avg')] for k, c in t.items()} for p in policies(t, ('bACC avg',))}
+
+
+def proxy_rows(res):
+  t = load(res, 'ablation_onset_proxy')
+  if t is None: return None
+  rows = {'oracle': row(t, 'Oracle'), 't_max': row(t, 't_max'), 't_onset': row(t, 't_onset')}
+  return {p: {k: (c[(p, 'Estimated onset')], c[(p, 'Seen', 'bACC')], c[(p, 'Unseen', 'bACC')]) for k, c in rows.items()}
+          for p in policies(t, ('Estimated onset',))}
+
+
+def proxy_cell(d):
+  if not d: return 'not run'
+  ok, parts = True, []
+  for p, v in d.items():
+    avg = {k: (x[1] + x[2]) / 2 for k, x in v.items()}
+    gap = {k: v[k][0] - v['oracle'][0] for k in ('t_max', 't_onset')}
+    parts.append(f"{p} onset oracle {v['oracle'][0]:.3f}, t_max {gap['t_max']:+.3f}, t_onset {gap['t_onset']:+.3f}; "
+                 f"bACC {avg['oracle']:.3f} / {avg['t_max']:.3f} / {avg['t_onset']:.3f}")
+    ok &= abs(gap['t_onset']) < abs(gap['t_max']) and avg['t_onset'] > avg['t_max']
+  return '; '.join(parts) + f' - {yes(ok)} (t_onset nearer the oracle and better than t_max)'
+
+
+def threshold_rows(res):
+  t = load(res, 'ablation_thresholding')
+  if t is None: return None
+  rows = {'fixed': row(t, 'Fixed'), 'split': row(t, 'Split CP'), 'functional': row(t, 'Functional CP (ours)')}
+  return {p: {k: (c[(p, 'Seen', 'bACC')], c[(p, 'Unseen', 'bACC')]) for k, c in rows.items()}
+          for p in policies(t, ('Seen', 'bACC'))}
+
+
+def threshold_cell(d):
+  if not d: return 'not run'
+  avg = {p: {k: (x[0] + x[1]) / 2 for k, x in v.items()} for p, v in d.items()}
+  worst = {k: min(a[k] for a in avg.values()) for k in ('fixed', 'split', 'functional')}
+  ok = worst['functional'] >= max(worst['fixed'], worst['split'])
+  return '; '.join(f"{p} fixed {a['fixed']:.3f}, split {a['split']:.3f}, functional {a['functional']:.3f}" for p, a in avg.items()) + \
+      f' - {yes(ok)} (functional CP has the best worst policy)'
+
+
+def paper_column():
+  t1 = {p: dict(ms) for p, ms in PAPER['t1'].items()}
+  proxy = {p: {k: v for k, v in d.items()} for p, d in PAPER['proxy'].items()}
+  thr = PAPER['threshold']
+  uni = '; '.join(f'{p} +{v * 100:.1f} %' for p, v in PAPER['uniform'].items()) + ' - **yes**'
+  return [lead(t1, 0), lead(t1, 1), ood_drop(t1), multi_vs_classifiers(t1), loss_cell(PAPER['loss']), uni,
+          backbone_cell(PAPER['backbone']), proxy_cell(proxy), threshold_cell(thr)]
+
+
+def run_column(res):
+  t1 = main_tables(res)
+  return [lead(t1, 0), lead(t1, 1), ood_drop(t1), multi_vs_classifiers(t1), loss_cell(loss_rows(res)),
+          uniform_cell(res), backbone_cell(backbone_rows(res)), proxy_cell(proxy_rows(res)),
+          threshold_cell(threshold_rows(res))]
+
+
+CLAIMS = ["Hide-and-Seek leads on seen tasks (bACC)", "Hide-and-Seek leads on unseen tasks (bACC)",
+          "OOD methods drop on unseen tasks (more than Hide-and-Seek, by over 0.05)",
+          "multi-sampling below the classifiers (mean of seen and unseen bACC)",
+          "L_inter + L_intra beats either alone (bACC avg)", "uniform labelling is worse (by over 0.05 bACC avg)",
+          "backbone order (bACC avg)", "onset proxy against the oracle (estimated onset; bACC avg)",
+          "threshold stability (bACC avg)"]
+
+runs = []
+for a in sys.argv[1:] or ['learned=results', 'stand-ins=results/standins']:
+  if '=' not in a: die(f"'{a}': expected LABEL=RESULTS")
+  runs.append(tuple(a.split('=', 1)))
+cols = [('paper', paper_column())] + [(label, run_column(res)) for label, res in runs]
+print('| Claim | ' + ' | '.join(c[0] for c in cols) + ' |')
+print('|---' * (len(cols) + 1) + '|')
+for i, claim in enumerate(CLAIMS):
+  print(f'| {claim} | ' + ' | '.join(c[1][i] for c in cols) + ' |')
