@@ -1,5 +1,5 @@
 # Prints the README's comparison of Tables 1 and 2 (bACC seen / unseen, every method): the
-# paper's (its Tables 1 and 2, the arXiv text in the team's shared seed) beside one or more
+# paper's (scripts/paper_numbers.py) beside one or more
 # fdbench runs, each read from RESULTS/tables/{table1_libero10,table2_vlabench}.json. The
 # runs' policies are matched by position (openvla, pi0 on LIBERO-10; pi05 on VLABench), so a
 # learned-policy run and a stand-in run sit side by side. Usage:
@@ -10,25 +10,7 @@
 #       preset is sized to stay within 0.1 of the full preset)
 import json, sys
 
-P = {  # paper: (openvla seen, unseen), (pi0 seen, unseen), (pi05 seen, unseen); bACC
- 'Hide-and-Seek (ours)': [(0.852,0.834),(0.885,0.892),(0.856,0.713)],
- 'Mahalanobis': [(0.670,0.513),(0.788,0.634),(0.637,0.611)],
- 'k-NN (cosine)': [(0.758,0.639),(0.580,0.623),(0.535,0.704)],
- 'PCA-KMeans': [(0.534,0.486),(0.591,0.461),(0.642,0.616)],
- 'RND': [(0.526,0.509),(0.706,0.520),(0.628,0.551)],
- 'LogpZO': [(0.658,0.545),(0.786,0.681),(0.618,0.674)],
- 'Cluster Entropy': [(0.552,0.570),(0.548,0.732),(0.629,0.526)],
- 'EigenScore': [(0.663,0.671),(0.691,0.613),(0.553,0.566)],
- 'STAC': [(0.665,0.624),(0.619,0.490),(0.615,0.591)],
- 'ACE': [(0.607,0.604),(0.672,0.609),(0.596,0.591)],
- 'SAFE-LSTM': [(0.670,0.686),(0.774,0.609),(0.629,0.484)],
- 'SAFE-MLP': [(0.823,0.775),(0.870,0.801),(0.788,0.641)],
- 'Max NLL': [(0.494,0.525),None,None],
- 'Mean NLL': [(0.506,0.495),None,None],
- 'Max Entropy': [(0.514,0.521),None,None],
- 'Mean Entropy': [(0.513,0.491),None,None],
-}
-PAPER_SR = ['51.0%', '84.2%', '40.3%']
+from paper_numbers import SUCCESS_RATES as PAPER_SR, TABLES_1_2 as P
 TABLES = [('table1_libero10', 2), ('table2_vlabench', 1)]
 
 

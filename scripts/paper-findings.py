@@ -8,35 +8,11 @@
 # what it has.
 import json, os, sys
 
-PAPER = {  # the paper's Tables 1-2 (bACC seen, unseen), its ablation tables and appendix
-  't1': {
-    'openvla': {'Hide-and-Seek (ours)': (0.852, 0.834), 'Mahalanobis': (0.670, 0.513), 'k-NN (cosine)': (0.758, 0.639),
-                'PCA-KMeans': (0.534, 0.486), 'RND': (0.526, 0.509), 'LogpZO': (0.658, 0.545),
-                'Cluster Entropy': (0.552, 0.570), 'EigenScore': (0.663, 0.671), 'STAC': (0.665, 0.624),
-                'ACE': (0.607, 0.604), 'SAFE-LSTM': (0.670, 0.686), 'SAFE-MLP': (0.823, 0.775),
-                'Max NLL': (0.494, 0.525), 'Mean NLL': (0.506, 0.495), 'Max Entropy': (0.514, 0.521),
-                'Mean Entropy': (0.513, 0.491)},
-    'pi0': {'Hide-and-Seek (ours)': (0.885, 0.892), 'Mahalanobis': (0.788, 0.634), 'k-NN (cosine)': (0.580, 0.623),
-            'PCA-KMeans': (0.591, 0.461), 'RND': (0.706, 0.520), 'LogpZO': (0.786, 0.681),
-            'Cluster Entropy': (0.548, 0.732), 'EigenScore': (0.691, 0.613), 'STAC': (0.619, 0.490),
-            'ACE': (0.672, 0.609), 'SAFE-LSTM': (0.774, 0.609), 'SAFE-MLP': (0.870, 0.801)},
-    'pi05': {'Hide-and-Seek (ours)': (0.856, 0.713), 'Mahalanobis': (0.637, 0.611), 'k-NN (cosine)': (0.535, 0.704),
-             'PCA-KMeans': (0.642, 0.616), 'RND': (0.628, 0.551), 'LogpZO': (0.618, 0.674),
-             'Cluster Entropy': (0.629, 0.526), 'EigenScore': (0.553, 0.566), 'STAC': (0.615, 0.591),
-             'ACE': (0.596, 0.591), 'SAFE-LSTM': (0.629, 0.484), 'SAFE-MLP': (0.788, 0.641)},
-  },
-  # average bACC over seen and unseen tasks
-  'loss': {'openvla': {'inter': 0.825, 'intra': 0.579, 'both': 0.843}, 'pi0': {'inter': 0.856, 'intra': 0.601, 'both': 0.888}},
-  'uniform': {'openvla': 0.194, 'pi0': 0.186},  # the paper's "+19.4 % / +18.6 % bACC" of ours over uniform
-  'backbone': {'openvla': {'MLP': 0.765, 'GRU': 0.834, 'Transformer': 0.804, 'LSTM': 0.843},
-               'pi0': {'MLP': 0.743, 'GRU': 0.893, 'Transformer': 0.824, 'LSTM': 0.888}},
-  # estimated onset (normalised), bACC seen, unseen
-  'proxy': {'openvla': {'oracle': (0.401, 0.854, 0.836), 't_max': (0.508, 0.845, 0.803), 't_onset': (0.417, 0.852, 0.834)},
-            'pi0': {'oracle': (0.478, 0.853, 0.924), 't_max': (0.546, 0.859, 0.854), 't_onset': (0.470, 0.885, 0.892)}},
-  # bACC seen, unseen
-  'threshold': {'openvla': {'fixed': (0.859, 0.792), 'split': (0.850, 0.833), 'functional': (0.852, 0.834)},
-                'pi0': {'fixed': (0.827, 0.707), 'split': (0.729, 0.703), 'functional': (0.885, 0.892)}},
-}
+from paper_numbers import ABLATIONS, POLICIES, TABLES_1_2
+
+# the paper's Tables 1-2 as {policy: {method: (seen, unseen)}}, and its ablations
+PAPER = dict(ABLATIONS, t1={p: {m: v[k] for m, v in TABLES_1_2.items() if v[k] is not None}
+                            for k, p in enumerate(POLICIES)})
 OOD = ['Mahalanobis', 'k-NN (cosine)', 'PCA-KMeans', 'RND', 'LogpZO']
 MULTI = ['Cluster Entropy', 'EigenScore', 'STAC', 'ACE']
 CLASSIFIERS = ['SAFE-LSTM', 'SAFE-MLP']
