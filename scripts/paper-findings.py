@@ -131,8 +131,8 @@ def backbone_cell(d):
   for p, v in d.items():
     order = sorted(v, key=lambda k: -v[k])
     parts.append(f'{p} ' + ' > '.join(f'{k} {v[k]:.3f}' for k in order))
-    ok &= order[-1] == 'MLP' and order[0] in ('LSTM', 'GRU')
-  return '; '.join(parts) + f' - {yes(ok)} (context beats MLP, LSTM or GRU first)'
+    ok &= order[-1] == 'MLP' and v['Transformer'] < min(v['LSTM'], v['GRU'])
+  return '; '.join(parts) + f' - {yes(ok)} (MLP last, LSTM and GRU above the Transformer)'
 
 
 def backbone_rows(res):
