@@ -10,12 +10,10 @@
 #       preset is sized to stay within 0.1 of the full preset)
 import json, sys
 
-from paper_numbers import SUCCESS_RATES as PAPER_SR, TABLES_1_2 as P
+from paper_numbers import POLICIES, SUCCESS_RATES as PAPER_SR, TABLES_1_2 as P
+from paper_runs import die, parse_runs
+
 TABLES = [('table1_libero10', 2), ('table2_vlabench', 1)]
-
-
-def die(msg):
-  sys.exit('paper-comparison.py: ' + msg)
 
 
 def load(res):
@@ -48,18 +46,17 @@ def compare(runs):
   names = list(loaded[0][1])
   for _, rows, _ in loaded[1:]:
     names += [n for n in rows if n not in names]
-  pols = ['openvla', 'pi0', 'pi05']
   head = ['Method']
-  for k, pol in enumerate(pols):
+  for k, pol in enumerate(POLICIES):
     head.append(f'{pol}: paper (SR {PAPER_SR[k]})')
     for label, _, heads in loaded:
       head.append(f'{label}: {heads[k]}')
   print('| ' + ' | '.join(head) + ' |')
   print('|---' * len(head) + '|')
   for name in names:
-    p = P.get(name, [None] * 3)
+    p = P.get(name, [None] * len(POLICIES))
     cells = [name]
-    for k in range(3):
+    for k in range(len(POLICIES)):
       cells.append('-' if p[k] is None else f'{p[k][0]:.3f} / {p[k][1]:.3f}')
       for _, rows, _ in loaded:
         o = rows.get(name)
@@ -88,8 +85,4 @@ if args[:1] == ['--delta']:
   if len(args) != 3: die('usage: --delta QUICK_RESULTS FULL_RESULTS')
   delta(args[1], args[2])
 else:
-  runs = []
-  for a in args or ['learned=results', 'stand-ins=results/standins']:
-    if '=' not in a: die(f"'{a}': expected LABEL=RESULTS")
-    runs.append(tuple(a.split('=', 1)))
-  compare(runs)
+  compare(parse_runs(args))

@@ -9,6 +9,7 @@
 import json, os, sys
 
 from paper_numbers import ABLATIONS, POLICIES, TABLES_1_2
+from paper_runs import die, parse_runs
 
 # the paper's Tables 1-2 as {policy: {method: (seen, unseen)}}, and its ablations
 PAPER = dict(ABLATIONS, t1={p: {m: v[k] for m, v in TABLES_1_2.items() if v[k] is not None}
@@ -17,10 +18,6 @@ OOD = ['Mahalanobis', 'k-NN (cosine)', 'PCA-KMeans', 'RND', 'LogpZO']
 MULTI = ['Cluster Entropy', 'EigenScore', 'STAC', 'ACE']
 CLASSIFIERS = ['SAFE-LSTM', 'SAFE-MLP']
 HNS = 'Hide-and-Seek (ours)'
-
-
-def die(msg):
-  sys.exit('paper-findings.py: ' + msg)
 
 
 def pol_name(head):
@@ -179,12 +176,10 @@ def threshold_cell(d):
 
 
 def paper_column():
-  t1 = {p: dict(ms) for p, ms in PAPER['t1'].items()}
-  proxy = {p: {k: v for k, v in d.items()} for p, d in PAPER['proxy'].items()}
-  thr = PAPER['threshold']
-  uni = '; '.join(f'{p} +{v * 100:.1f} %' for p, v in PAPER['uniform'].items()) + ' - **yes**'
+  t1, uniform = PAPER['t1'], PAPER['uniform']  # the paper states the uniform gain relative, as a fraction
+  uni = '; '.join(f'{p} +{v * 100:.1f} %' for p, v in uniform.items()) + f' - {yes(all(v > 0.05 for v in uniform.values()))}'
   return [lead(t1, 0), lead(t1, 1), ood_drop(t1), multi_vs_classifiers(t1), loss_cell(PAPER['loss']), uni,
-          backbone_cell(PAPER['backbone']), proxy_cell(proxy), threshold_cell(thr)]
+          backbone_cell(PAPER['backbone']), proxy_cell(PAPER['proxy']), threshold_cell(PAPER['threshold'])]
 
 
 def run_column(res):
@@ -201,11 +196,7 @@ CLAIMS = ["Hide-and-Seek leads on seen tasks (bACC)", "Hide-and-Seek leads on un
           "backbone order (bACC avg)", "onset proxy against the oracle (estimated onset; bACC avg)",
           "threshold stability (bACC avg)"]
 
-runs = []
-for a in sys.argv[1:] or ['learned=results', 'stand-ins=results/standins']:
-  if '=' not in a: die(f"'{a}': expected LABEL=RESULTS")
-  runs.append(tuple(a.split('=', 1)))
-cols = [('paper', paper_column())] + [(label, run_column(res)) for label, res in runs]
+cols = [('paper', paper_column())] + [(label, run_column(res)) for label, res in parse_runs(sys.argv[1:])]
 print('| Claim | ' + ' | '.join(c[0] for c in cols) + ' |')
 print('|---' * (len(cols) + 1) + '|')
 for i, claim in enumerate(CLAIMS):

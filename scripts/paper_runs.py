@@ -1,0 +1,18 @@
+# What scripts/paper-comparison.py and scripts/paper-findings.py share about the fdbench runs
+# they read: the command line's LABEL=RESULTS pairs and the error exit.
+import os, sys
+
+DEFAULT_RUNS = ['learned=results', 'stand-ins=results/standins']
+
+
+def die(msg):
+  sys.exit(f'{os.path.basename(sys.argv[0])}: {msg}')
+
+
+def parse_runs(args):
+  """[(label, results folder)] from LABEL=RESULTS arguments, the default runs when none"""
+  runs = []
+  for a in args or DEFAULT_RUNS:
+    if '=' not in a: die(f"'{a}': expected LABEL=RESULTS")
+    runs.append(tuple(a.split('=', 1)))
+  return runs
