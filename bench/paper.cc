@@ -72,11 +72,13 @@ Preset GetPreset(const std::string& name) {
   } else if (name == "quick") {
     // the README's main job: all tables at reduced scale. 25 episodes per task give each
     // split about 8 calibration successes, which a functional band at alpha 0.15 needs
-    // (docs/protocol.md, "Presets"); 60 epochs bring Hide-and-Seek within 0.1 bACC of the full
-    // preset's. To stay within 20 minutes the refitting ablations run on pi0 only.
+    // (docs/protocol.md, "Presets"); 60 epochs brought the competence stand-ins' Hide-and-Seek
+    // within 0.1 bACC of their full preset's (one split seed does not promise that on the
+    // learned policies: docs/protocol.md). The refitting ablations run on pi0 only.
     p.episodes_per_task = 25;
     // pi05-bc succeeds on about a third of VLABench's starts: 40 a task give its splits the
-    // calibration successes that 25 give the LIBERO-10 policies
+    // calibration successes that 25 give the LIBERO-10 policies (35 give as many, 4 a seen task,
+    // but saved only 4 s of collecting: docs/protocol.md)
     p.vlabench_episodes_per_task = 40;
     p.seeds = 1;
     p.epochs = 60, p.warmup = 1;
@@ -91,11 +93,13 @@ Preset GetPreset(const std::string& name) {
     p.layers = {0, 4, -1};
     p.videos_per_task = 1;
     p.video_tasks = {0, 1, 2};
-    // one fresh episode of every task on every alpha: 2 took 227 s of the 20 minutes
-    // (2026-12-25, docs/protocol.md)
+    // one fresh episode of half the tasks on every alpha: 98 s of the 20 minutes, where one of
+    // every task took 139 s and two 227 s (2026-12-25, docs/protocol.md)
     p.closed_loop_episodes = 1;
+    p.closed_loop_tasks = {0, 1, 2, 3, 4};
     p.closed_loop_alphas = AssistanceAlphas();
-    // the paper's 40: at 10 the stand-in's KITCHEN successes (80 %) leave split seed 0's
+    // the paper's 40: at 20 every band of Table 3 falls back to the largest calibration score
+    // (docs/protocol.md), at 10 the stand-in's KITCHEN successes (80 %) leave split seed 0's
     // training episodes without a failure
     p.xarm_episodes_per_task = 40;
   } else if (name == "full") {
