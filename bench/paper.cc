@@ -93,7 +93,7 @@ Preset GetPreset(const std::string& name) {
     p.layers = {0, 4, -1};
     p.videos_per_task = 1;
     p.video_tasks = {0, 1, 2};
-    // one fresh episode of half the tasks on every alpha: 98 s of the 20 minutes, where one of
+    // one fresh episode of half the tasks on every alpha: 73 s of the 20 minutes, where one of
     // every task took 139 s and two 227 s (2026-12-25, docs/protocol.md)
     p.closed_loop_episodes = 1;
     p.closed_loop_tasks = {0, 1, 2, 3, 4};
