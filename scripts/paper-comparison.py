@@ -8,10 +8,10 @@
 #   python3 scripts/paper-comparison.py --delta QUICK FULL
 #       Hide-and-Seek's bACC in QUICK's tables minus FULL's, per policy and split (the quick
 #       preset is sized to stay within 0.1 of the full preset)
-import json, sys
+import sys
 
 from paper_numbers import POLICIES, SUCCESS_RATES as PAPER_SR, TABLES_1_2 as P
-from paper_runs import die, parse_runs
+from paper_runs import die, parse_runs, read_table
 
 TABLES = [('table1_libero10', 2), ('table2_vlabench', 1)]
 
@@ -21,10 +21,7 @@ def load(res):
   rows, heads = {}, []
   for t, n in TABLES:
     path = f'{res}/tables/{t}.json'
-    try:
-      j = json.load(open(path))
-    except (OSError, ValueError) as e:
-      die(f'cannot read {path}: {e}')
+    j = read_table(res, t)
     cols = j['columns']
     b = [i for i, c in enumerate(cols) if c[-1] == 'bACC']
     if len(b) != 2 * n or any(cols[b[2 * k]][1] != 'Seen' or cols[b[2 * k + 1]][1] != 'Unseen' for k in range(n)):

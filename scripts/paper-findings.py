@@ -6,10 +6,10 @@
 # Policies are named by their columns with any "-bc" dropped, so learned and stand-in runs
 # line up. A run without a table (the quick preset runs some ablations on pi0 only) shows
 # what it has.
-import json, os, sys
+import sys
 
 from paper_numbers import ABLATIONS, POLICIES, TABLES_1_2
-from paper_runs import die, parse_runs
+from paper_runs import parse_runs, read_table
 
 # the paper's Tables 1-2 as {policy: {method: (seen, unseen)}}, and its ablations
 PAPER = dict(ABLATIONS, t1={p: {m: v[k] for m, v in TABLES_1_2.items() if v[k] is not None}
@@ -24,14 +24,10 @@ def pol_name(head):
   return head.split(' (')[0].removesuffix('-bc')
 
 
-def load(res, t):
+def load(res, t, required=False):
   """{row name: {(policy, column labels...): mean}}, or None when the run has no such table"""
-  path = f'{res}/tables/{t}.json'
-  if not os.path.exists(path): return None
-  try:
-    j = json.load(open(path))
-  except ValueError as e:
-    die(f'cannot read {path}: {e}')
+  j = read_table(res, t, required)
+  if j is None: return None
   out = {}
   for r in j['rows']:
     cells = {}
@@ -60,8 +56,7 @@ def main_tables(res):
   """{policy: {method: (seen, unseen)}} from Tables 1 and 2"""
   out = {}
   for name in ['table1_libero10', 'table2_vlabench']:
-    t = load(res, name)
-    if t is None: die(f'{res} has no tables/{name}.json')
+    t = load(res, name, required=True)
     for method, cells in t.items():
       for k, v in cells.items():
         if k[1:] in [('Seen', 'bACC'), ('Unseen', 'bACC')]:
