@@ -78,7 +78,7 @@ Preset GetPreset(const std::string& name) {
     p.episodes_per_task = 25;
     // pi05-bc succeeds on about a third of VLABench's starts: 40 a task give its splits the
     // calibration successes that 25 give the LIBERO-10 policies (35 give as many, 4 a seen task,
-    // but saved only 4 s of collecting: docs/protocol.md)
+    // but would save at most about 26 s of collecting: docs/protocol.md)
     p.vlabench_episodes_per_task = 40;
     p.seeds = 1;
     p.epochs = 60, p.warmup = 1;
